@@ -24,7 +24,6 @@ from pathlib import Path
 import numpy as np
 
 from keymotion.experiment import run_experiment
-from keymotion.movement import POSITION_TRIM
 from keymotion.pipeline import METHODS
 from keymotion.reactions import ContingencyRule
 from keymotion.tutor import (
@@ -42,7 +41,7 @@ VOCABULARIES = {
 
 CONTINGENCY = dict(rule=ContingencyRule(), n_baseline=10)
 # keymotion's learner as ``keymotion demo`` runs it on the tutor's hand positions.
-DEMO = dict(**METHODS["keymotion"], trim=POSITION_TRIM, join_repeats=True)
+DEMO = dict(METHODS["keymotion-positions"])
 SETTINGS: dict[str, dict] = {
     "paper": dict(n_states=10, n_iter=5),
     "paper, 50 EM iterations": dict(n_states=10, n_iter=50),
@@ -62,15 +61,18 @@ SETTINGS: dict[str, dict] = {
     "6 states, 50 it., F_max 0.8, score_min -1 + contingency": dict(
         n_states=6, n_iter=50, fmax=0.8, score_min=-1.0, **CONTINGENCY
     ),
-    # keymotion's method as ``keymotion demo`` runs it: METHODS["keymotion"], occurrences
-    # trimmed to the movement, repeats without a rest joined, the contingency filter.
+    # keymotion's method as ``keymotion demo`` runs it: METHODS["keymotion-positions"]
+    # (occurrences trimmed to the movement, repeats without a rest joined, no prior on Z),
+    # the contingency filter.
     "keymotion (learned Z, 50 it., 3 restarts, MDL gain, trim, join) + contingency": dict(
         **DEMO, **CONTINGENCY
     ),
     "keymotion, trim, no join + contingency": dict(
-        **METHODS["keymotion"], trim=POSITION_TRIM, **CONTINGENCY
+        **{**DEMO, "join_repeats": False}, **CONTINGENCY
     ),
-    "keymotion, no trim + contingency": dict(**METHODS["keymotion"], **CONTINGENCY),
+    "keymotion, no trim + contingency": dict(
+        **{**DEMO, "trim": None, "join_repeats": False}, **CONTINGENCY
+    ),
     "keymotion, contingency against idle and the other actions": dict(
         **DEMO, rule=ContingencyRule(against="idle+others"), n_baseline=10
     ),
@@ -79,6 +81,9 @@ SETTINGS: dict[str, dict] = {
         **{**DEMO, "chunker": {"criterion": "topical"}}, **CONTINGENCY
     ),
     "keymotion, 8 states + contingency": dict(**{**DEMO, "n_states": 8}, **CONTINGENCY),
+    "keymotion, sticky prior on Z (transition_weight 0.5, as METHODS keymotion)": dict(
+        **{**DEMO, "transition_weight": 0.5}, **CONTINGENCY
+    ),
 }
 
 

@@ -24,6 +24,9 @@ def test_evaluate_is_a_command(tmp_path, capsys):
                  "--seeds", "1", "--quick", "--quiet", "--out", str(tmp_path)])  # fmt: skip
     out = capsys.readouterr().out
     assert code == 0
-    assert "keymotion's method (learned Z, 50 EM it., 3 restarts, MDL chunker)" in out
+    assert (
+        "keymotion's method (learned Z with a sticky prior, 50 EM it., 3 restarts, MDL chunker)"
+        in out
+    )
     assert (tmp_path / "evaluation.md").read_text().strip() in out
     assert main(["evaluate", "-d", "nosuch", "--quick"]) == 2

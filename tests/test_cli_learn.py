@@ -582,6 +582,17 @@ def test_help(capsys, command):
         assert "(default: 10)" in out and "(default: 0.964)" in out
 
 
+def test_evaluate_help_names_every_method(capsys):
+    from keymotion.evaluate import METHODS
+
+    code, out, _ = run(capsys, "evaluate", "--help")
+    flat = " ".join(out.replace("│", " ").split())
+    assert code == 0
+    for m in METHODS:  # the help lists the keys by hand; this keeps it in step
+        assert re.search(rf"(?<![\w-]){re.escape(m.key)}(?![\w-])", flat), m.key
+    assert "keymotion[baselines]" in flat.replace(" ", "")
+
+
 # --------------------------------------------------------------------------- --states auto
 
 
@@ -654,6 +665,7 @@ def test_mean_duration_and_transition_prior_reach_the_model(tmp_path, capsys, mo
     learner = load_model(tmp_path / "m").learner
     assert learner.self_transition == pytest.approx(self_transition_for(0.5, 25.0))  # 0.92
     assert learner.transition_prior == 200.0 and learner.fit_transitions
+    assert learner.transition_weight == 0.0  # the pseudo-counts replace the preset's weight
     ref = KeyMotionLearner.from_method(
         "keymotion", n_states=4, n_iter=5, random_state=0,
         self_transition=self_transition_for(0.5, 25.0), transition_prior=200.0,
@@ -661,6 +673,28 @@ def test_mean_duration_and_transition_prior_reach_the_model(tmp_path, capsys, mo
     np.testing.assert_allclose(learner.model_.params_.Z, ref.model_.params_.Z)
     code, _, err = run(capsys, "learn", *files, "--out", tmp_path / "n", *args)
     assert code == 2 and "--mean-duration needs the frame rate" in err
+
+
+def test_method_presets_and_transition_weight_reach_the_model(tmp_path, capsys, motif):
+    files = [np.save(tmp_path / f"s{i}.npy", X) or tmp_path / f"s{i}.npy" for i, X in
+             enumerate(motif[:4])]  # fmt: skip
+    args = ["--states", "4", "--iters", "3", "--n-init", "1", "--quiet", "--no-report"]
+    stored = {}
+    for name, extra in (("default", []), ("positions", ["--method", "keymotion-positions"]),
+                        ("weight", ["--transition-weight", "2"])):  # fmt: skip
+        code, _, err = run(capsys, "learn", *files, "--out", tmp_path / name, *args, *extra)
+        assert code == 0, err
+        stored[name] = load_model(tmp_path / name).learner
+    assert stored["default"].transition_weight == 0.5 and stored["default"].trim is None
+    pos = stored["positions"]
+    assert (pos.transition_weight, pos.trim, pos.join_repeats) == (0.0, 0.05, True)
+    ref = KeyMotionLearner.from_method(
+        "keymotion", n_states=4, n_iter=3, n_init=1, random_state=0, transition_weight=2.0
+    ).fit(motif[:4])
+    np.testing.assert_allclose(stored["weight"].model_.params_.Z, ref.model_.params_.Z)
+    code, _, err = run(capsys, "learn", *files, "--out", tmp_path / "x", *args,
+                       "--transition-weight", "1", "--transition-prior", "10")  # fmt: skip
+    assert code == 2 and "give one of them" in err
 
 
 def test_learn_trim_flag_trims_occurrences_like_the_library(tmp_path, capsys, motif):

@@ -61,7 +61,7 @@ def test_keymotion_method_finds_the_motions_far_better_than_the_paper(seed):
 
     paper = run_experiment(seed=seed, n_demos=2)
     ours = run_experiment(
-        seed=seed, n_demos=2, rule=ContingencyRule(), n_baseline=5, **METHODS["keymotion"]
+        seed=seed, n_demos=2, rule=ContingencyRule(), n_baseline=5, **METHODS["keymotion-positions"]
     )
     assert ours.motif.f1 >= paper.motif.f1 + 0.2
     assert ours.motif.per_class["up-down"][3] >= 0.5  # the up-down is found
@@ -72,13 +72,17 @@ def test_keymotion_method_finds_the_motions_far_better_than_the_paper(seed):
 def test_keymotion_method_seeded_run_finds_and_keeps_both_motions():
     """A seeded end-to-end regression guard (issue 3): seed 0 is one where it works.
 
-    Over 10 seeds both motions are kept in 2 of them (docs/demo_paper.md), so
-    this is not a claim about every seed; it fails if the method regresses here.
+    The tutor's data are hand positions, so this is keymotion's method for
+    positions, as ``keymotion demo`` runs it. Both motions are kept in only some
+    seeds (docs/demo_paper.md), so this is not a claim about every seed; it
+    fails if the method regresses here.
     """
     from keymotion.pipeline import METHODS
     from keymotion.reactions import ContingencyRule
 
-    res = run_experiment(seed=0, rule=ContingencyRule(), n_baseline=10, **METHODS["keymotion"])
+    res = run_experiment(
+        seed=0, rule=ContingencyRule(), n_baseline=10, **METHODS["keymotion-positions"]
+    )
     assert set(res.motions_kept) == {"up-down", "square"}
     assert res.kept_exactly_meaningful
     assert res.motif.f1 >= 0.8

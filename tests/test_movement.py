@@ -209,9 +209,10 @@ def test_joined_occurrences_are_runs_of_trimmed_ones_and_round_trip(tmp_path):
     # waves: the person's side-to-side cycles follow each other without a rest
     tutor = SimulatedTutor(vocabulary=alternative_vocabulary())
     sessions = [r.X for r in tutor.record_sessions(np.random.default_rng(1), n_per_topic=3)]
-    kwargs = dict(random_state=1, n_init=1, trim=0.05)
-    cut = KeyMotionLearner.from_method("keymotion", **kwargs).fit(sessions)
-    joined = KeyMotionLearner.from_method("keymotion", **kwargs, join_repeats=True).fit(sessions)
+    kwargs = dict(random_state=1, n_init=1)  # keymotion's method for positions
+    cut = KeyMotionLearner.from_method("keymotion-positions", **kwargs, join_repeats=False)
+    cut.fit(sessions)
+    joined = KeyMotionLearner.from_method("keymotion-positions", **kwargs).fit(sessions)
     assert joined.keywords_ == cut.keywords_
     n_joined = 0
     for kw in cut.keywords_:

@@ -496,3 +496,25 @@ def test_transition_prior_is_a_dirichlet_map_between_learned_and_fixed_z():
     assert np.abs(z_strong - Z0).max() < np.abs(z_weak - Z0).max() < np.abs(z_ml - Z0).max()
     with pytest.raises(InvalidInputError, match="transition_prior"):
         SARM(n_states=3, fit_transitions=True, transition_prior=-1.0).fit(data.sessions)
+
+
+@pytest.mark.parametrize("order", [1, 2])
+def test_transition_weight_is_the_prior_in_shares_of_the_data(order):
+    data = make_switching_ar(n_sessions=3, n_frames=300, n_regimes=3, random_state=4)
+    data.sessions[1] = data.sessions[1][:220]  # sessions of different lengths
+    # T - order - 1 transitions per session (the chain starts at frame `order`), over M rows.
+    per_row = sum(len(X) - order - 1 for X in data.sessions) / 3
+
+    def fit(**prior):
+        return SARM(n_states=3, n_iter=4, order=order, self_transition=0.9, fit_transitions=True,
+                    random_state=0, **prior).fit(data.sessions)  # fmt: skip
+
+    by_weight = fit(transition_weight=0.5)
+    by_count = fit(transition_prior=0.5 * per_row)
+    assert np.allclose(by_weight.params_.Z, by_count.params_.Z, atol=1e-10)
+    assert np.allclose(by_weight.params_.A, by_count.params_.A, atol=1e-8)
+    assert not np.allclose(by_weight.params_.Z, fit().params_.Z, atol=1e-3)
+    with pytest.raises(InvalidInputError, match="transition_weight"):
+        fit(transition_weight=-0.1)
+    with pytest.raises(InvalidInputError, match="give one of them"):
+        fit(transition_weight=0.5, transition_prior=10.0)

@@ -84,6 +84,7 @@ _LEARN_SETTINGS: dict[str, tuple[Any, str]] = {
     "self-transition": (0.964, "float"),
     "mean-duration": (None, "float"),
     "transition-prior": (0.0, "float"),
+    "transition-weight": (0.0, "float"),
     "fit-transitions": (False, "bool"),
     "fit-pi": (False, "bool"),
     "reg-covar": (1e-6, "float"),
@@ -267,7 +268,10 @@ _PRESET_KEYS = {
     "n_iter": "iters",
     "n_init": "n-init",
     "fit_transitions": "fit-transitions",
+    "transition_weight": "transition-weight",
     "extractor": "extractor",
+    "trim": "trim",
+    "join_repeats": "join-repeats",
 }
 
 
@@ -297,7 +301,10 @@ def _resolve(flags: dict[str, Any], config: Path | None) -> dict[str, Any]:
     settings.update(_preset(method))
     settings["method"] = method
     settings.update(from_file)
-    settings.update({k: v for k, v in flags.items() if v is not None})
+    given = {**from_file, **{k: v for k, v in flags.items() if v is not None}}
+    settings.update(given)
+    if given.get("transition-prior") and "transition-weight" not in given:
+        settings["transition-weight"] = 0.0  # a prior in pseudo-counts replaces the preset's
     return settings
 
 
@@ -377,9 +384,11 @@ def learn(
     ),
     method: str | None = typer.Option(
         None,
-        help="Settings preset: 'keymotion' (learned transitions, 50 EM iterations, 3 "
-        "restarts, MDL chunker) or 'paper' (the paper's pipeline exactly, SPEC); the "
-        "other options override it. (default: keymotion)",
+        help="Settings preset: 'keymotion' (learned transitions shrunk towards the sticky "
+        "Z, 50 EM iterations, 3 restarts, MDL chunker), 'keymotion-positions' (the same "
+        "for marker or keypoint positions: no prior on Z, --trim 0.05, --join-repeats) or "
+        "'paper' (the paper's pipeline exactly, SPEC); the other options override it. "
+        "(default: keymotion)",
     ),
     states: str | None = typer.Option(
         None,
@@ -427,6 +436,14 @@ def learn(
         help="With learned Z: pseudo-transitions per row of a Dirichlet prior centred on "
         "the sticky Z (0: maximum likelihood; large: close to the fixed Z). (default: 0)",
     ),
+    transition_weight: float | None = typer.Option(
+        None,
+        "--transition-weight",
+        help="The same prior with its strength as a share of the data: "
+        "weight x transitions / states pseudo-transitions per row (1: the prior weighs as "
+        "much as an average state's own transitions). Not with --transition-prior. "
+        "(default: 0.5; 0 with --method paper or keymotion-positions)",
+    ),
     fit_transitions: bool | None = typer.Option(
         None,
         "--fit-transitions/--fixed-transitions",
@@ -462,13 +479,15 @@ def learn(
         "--trim",
         help="Trim keyword occurrences to the movement: drop leading and trailing frames "
         "slower than this fraction of the occurrence's peak speed, e.g. 0.05 for positions "
-        "(markers, keypoints). Leave unset for IMU or joint-angle data. (default: unset)",
+        "(markers, keypoints). Leave unset for IMU or joint-angle data. (default: unset; "
+        "0.05 with --method keymotion-positions)",
     ),
     join_repeats: bool | None = typer.Option(
         None,
         "--join-repeats/--no-join-repeats",
         help="With --trim: occurrences of a keyword with no rest between them are one "
-        "occurrence (a key motion done several times in one movement). (default: no)",
+        "occurrence (a key motion done several times in one movement). (default: no; yes "
+        "with --method keymotion-positions)",
     ),
     extractor: str | None = typer.Option(
         None,
@@ -549,6 +568,7 @@ def learn(
         "self-transition": self_transition,
         "mean-duration": mean_duration,
         "transition-prior": transition_prior,
+        "transition-weight": transition_weight,
         "fit-transitions": fit_transitions,
         "fit-pi": fit_pi,
         "reg-covar": reg_covar,
@@ -658,6 +678,7 @@ def _sarm_settings(s: dict[str, Any]) -> dict[str, Any]:
         "self_transition": s["self-transition"],
         "fit_transitions": s["fit-transitions"],
         "transition_prior": s["transition-prior"],
+        "transition_weight": s["transition-weight"],
         "fit_pi": s["fit-pi"],
         "reg_covar": s["reg-covar"],
         "n_init": s["n-init"],
@@ -1066,9 +1087,10 @@ def demo(
     seed: int = typer.Option(0, help="Seed of the simulated person and of EM."),
     method: str = typer.Option(
         "keymotion",
-        help="'keymotion' (learned transitions, 50 EM iterations, 3 restarts, MDL chunker, "
-        "contingency filter against idle behaviour) or 'paper' (the paper's pipeline and "
-        "filter, SPEC).",
+        help="'keymotion' (keymotion's method for positions, --method keymotion-positions "
+        "of learn: learned transitions, 50 EM iterations, 3 restarts, MDL chunker, "
+        "occurrences trimmed, repeats joined; contingency filter against idle behaviour) "
+        "or 'paper' (the paper's pipeline and filter, SPEC).",
     ),
     states: int | None = typer.Option(None, help="Number of SARM states. (default: 10)"),
     iters: int | None = typer.Option(
@@ -1104,7 +1126,6 @@ def demo(
     """
     from .experiment import run_experiment
     from .io import SessionInfo, interaction_record, write_json
-    from .movement import POSITION_TRIM
     from .reactions import ContingencyRule
     from .tutor import (
         SimulatedTutor,
@@ -1122,7 +1143,14 @@ def demo(
         raise InvalidInputError(
             f"--vocabulary must be one of {sorted(vocabularies)}, got {vocabulary!r}."
         )
-    settings = _method_settings(method)
+    if method not in ("keymotion", "paper"):
+        raise InvalidInputError(
+            f"--method must be 'keymotion' or 'paper', got {method!r}; the demo's data are "
+            "hand positions, so 'keymotion' already runs keymotion-positions."
+        )
+    # The tutor's data are hand positions: keymotion's method for positions (occurrences
+    # trimmed to the movement, repetitions that are one movement joined).
+    settings = _method_settings("keymotion-positions" if method == "keymotion" else method)
     given = {"n_states": states, "n_iter": iters, "n_init": n_init}
     settings.update({k: v for k, v in given.items() if v is not None})
     states, iters = settings["n_states"], settings["n_iter"]
@@ -1131,11 +1159,6 @@ def demo(
     # The paper keeps a keyword when any keyword is recognised in most reactions (SPEC R3);
     # keymotion compares reactions with what the person does when nothing is shown.
     rule = ContingencyRule() if method == "keymotion" else None
-    if method == "keymotion":
-        # The tutor's data are hand positions: trim occurrences to the movement, and
-        # join a key motion's repetitions that are one movement (no rest between).
-        settings["trim"] = POSITION_TRIM
-        settings["join_repeats"] = True
     t0 = time.perf_counter()
     res = run_experiment(
         seed=seed,

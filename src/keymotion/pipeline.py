@@ -21,7 +21,7 @@ from .documents import Document, as_letters, compress
 from .errors import InvalidInputError, InvalidTypeError, NotFittedError
 from .keywords import Extraction, ExtractorConfig, extract_keywords
 from .motion import KeyMotion, keyword_motion
-from .movement import check_fraction, check_window, movement_speed, trim_span
+from .movement import POSITION_TRIM, check_fraction, check_window, movement_speed, trim_span
 from .sarm import PAPER_CONSTANT, PAPER_SELF_TRANSITION, SARM
 
 __all__ = ["METHODS", "KeyMotionLearner", "Occurrence"]
@@ -31,25 +31,49 @@ __all__ = ["METHODS", "KeyMotionLearner", "Occurrence"]
 #: ``"paper"`` is the paper's pipeline exactly as SPEC specifies (the class defaults).
 #: ``"keymotion"`` is what the benchmarks favour on realistic motion
 #: (docs/demo.md, docs/benchmarks.md): transitions learned by EM instead of the
-#: fixed sticky ``Z``, 50 EM iterations with 3 restarts, and the MDL chunker
-#: (description-length gain criterion, one-edit tolerant recognition) instead of
-#: Umemura's thresholds.
+#: fixed sticky ``Z``, shrunk towards the paper's sticky ``Z`` by a Dirichlet prior
+#: worth half the data (``transition_weight=0.5``: fewer flickering states; on
+#: physio-pted motif F1 0.27 -> 0.32, higher on all 5 seeds), 50 EM iterations
+#: with 3 restarts, and the MDL chunker (description-length gain criterion,
+#: one-edit tolerant recognition) instead of Umemura's thresholds.
+#: ``"keymotion-positions"`` is ``"keymotion"`` for positions (markers, keypoints,
+#: the simulated tutor's hand, ``keymotion demo``): occurrences trimmed to the
+#: movement (:data:`keymotion.movement.POSITION_TRIM`), repeats without a rest
+#: joined, and no prior on ``Z`` (on the tutor's hand positions the prior lowered
+#: motif F1 over 40 seeds, 0.76 -> 0.71 on the paper's vocabulary).
 METHODS: Mapping[str, Mapping[str, Any]] = {
     "paper": {
         "n_states": 10,
         "n_iter": 5,
         "n_init": 1,
         "fit_transitions": False,
+        "transition_weight": 0.0,
         "extractor": "umemura",
         "chunker": None,
+        "trim": None,
+        "join_repeats": False,
     },
     "keymotion": {
         "n_states": 10,
         "n_iter": 50,
         "n_init": 3,
         "fit_transitions": True,
+        "transition_weight": 0.5,
         "extractor": "mdl",
         "chunker": {"criterion": "gain"},
+        "trim": None,
+        "join_repeats": False,
+    },
+    "keymotion-positions": {
+        "n_states": 10,
+        "n_iter": 50,
+        "n_init": 3,
+        "fit_transitions": True,
+        "transition_weight": 0.0,
+        "extractor": "mdl",
+        "chunker": {"criterion": "gain"},
+        "trim": POSITION_TRIM,
+        "join_repeats": True,
     },
 }
 
@@ -78,7 +102,8 @@ class KeyMotionLearner:
     Parameters
     ----------
     n_states, n_iter, order, constant, self_transition, fit_transitions,
-    transition_prior, fit_pi, reg_covar, n_init, tol : see :class:`keymotion.SARM`.
+    transition_prior, transition_weight, fit_pi, reg_covar, n_init, tol : see
+        :class:`keymotion.SARM`.
     extractor : {"umemura", "mdl"}, default "umemura"
         The keyword extractor: ``"umemura"`` is the paper's (SPEC §4,
         :func:`keymotion.keywords.extract_keywords`); ``"mdl"`` is the
@@ -159,6 +184,7 @@ class KeyMotionLearner:
         self_transition: float = PAPER_SELF_TRANSITION,
         fit_transitions: bool = False,
         transition_prior: float = 0.0,
+        transition_weight: float = 0.0,
         fit_pi: bool = False,
         reg_covar: float = 1e-6,
         n_init: int = 1,
@@ -186,6 +212,7 @@ class KeyMotionLearner:
         self.self_transition = self_transition
         self.fit_transitions = fit_transitions
         self.transition_prior = transition_prior
+        self.transition_weight = transition_weight
         self.fit_pi = fit_pi
         self.reg_covar = reg_covar
         self.n_init = n_init
@@ -212,11 +239,14 @@ class KeyMotionLearner:
 
         Parameters
         ----------
-        method : {"keymotion", "paper"}
+        method : {"keymotion", "keymotion-positions", "paper"}
             ``"paper"`` reproduces the paper's pipeline (SPEC); ``"keymotion"``
-            is the improved default of the command line.
+            is the improved default of the command line; ``"keymotion-positions"``
+            is that method for position data (markers, keypoints).
         **overrides
             Any constructor argument, e.g. ``random_state=0`` or ``n_states=8``.
+            A ``transition_prior`` (pseudo-counts) replaces the method's
+            ``transition_weight`` unless that is given too.
 
         Examples
         --------
@@ -226,11 +256,14 @@ class KeyMotionLearner:
         if method not in METHODS:
             raise InvalidInputError(
                 f"method must be one of {sorted(METHODS)}, got {method!r}; 'paper' is the "
-                "paper's pipeline, 'keymotion' the improved one."
+                "paper's pipeline, 'keymotion' the improved one ('keymotion-positions' for "
+                "marker or keypoint positions)."
             )
         settings: dict[str, Any] = {
             k: (dict(v) if isinstance(v, Mapping) else v) for k, v in METHODS[method].items()
         }
+        if overrides.get("transition_prior") and "transition_weight" not in overrides:
+            settings["transition_weight"] = 0.0  # a prior given in pseudo-counts replaces it
         settings.update(overrides)
         return cls(**settings)
 
@@ -245,6 +278,7 @@ class KeyMotionLearner:
             self_transition=self.self_transition,
             fit_transitions=self.fit_transitions,
             transition_prior=self.transition_prior,
+            transition_weight=self.transition_weight,
             fit_pi=self.fit_pi,
             reg_covar=self.reg_covar,
             n_init=self.n_init,

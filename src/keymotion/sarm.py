@@ -423,6 +423,15 @@ class SARM:
         values approach the paper's fixed ``Z``. With ``self_transition`` from
         :func:`self_transition_for` this sets the stickiness from a target mean
         state duration, as keypoint-MoSeq's ``kappa`` does.
+    transition_weight : float, default 0.0
+        The same Dirichlet prior with its strength given as a share of the
+        data instead of in pseudo-counts: every row gets
+        ``s = transition_weight * n / M`` pseudo-transitions, with ``n`` the
+        number of transitions in the training sessions (``T - order - 1``
+        per session of ``T`` frames: the chain starts at frame ``order``)
+        and ``M = n_states``. So ``1`` lets the prior weigh as
+        much as an average state's own transitions, whatever the length of
+        the recordings. Cannot be combined with ``transition_prior``.
     fit_pi : bool, default False
         Re-estimate ``pi``. The paper keeps it uniform.
     reg_covar : float, default 1e-6
@@ -484,6 +493,7 @@ class SARM:
         self_transition: float = PAPER_SELF_TRANSITION,
         fit_transitions: bool = False,
         transition_prior: float = 0.0,
+        transition_weight: float = 0.0,
         fit_pi: bool = False,
         reg_covar: float = 1e-6,
         n_init: int = 1,
@@ -499,6 +509,7 @@ class SARM:
         self.self_transition = self_transition
         self.fit_transitions = fit_transitions
         self.transition_prior = transition_prior
+        self.transition_weight = transition_weight
         self.fit_pi = fit_pi
         self.reg_covar = reg_covar
         self.n_init = n_init
@@ -636,10 +647,11 @@ class SARM:
         Z, pi = params.Z, params.pi
         if self.fit_transitions:
             counts = xi.sum(axis=0)
-            if self.transition_prior > 0:
+            strength = self._prior_strength(counts)
+            if strength > 0:
                 # Dirichlet MAP: add the prior's pseudo-counts, centred on the sticky Z0.
                 Z0 = sticky_transitions(params.n_states, self.self_transition)
-                counts = counts + self.transition_prior * Z0
+                counts = counts + strength * Z0
             rows = counts.sum(axis=1)
             # Corrected Eq. 10: normalise by sum_t W_{t-1}^i, i.e. by the row total.
             Z = np.where(
@@ -649,6 +661,13 @@ class SARM:
             pi = w_first.mean(axis=0)
             pi = pi / pi.sum()
         return dataclasses.replace(params, A=A, Q=Q, Z=Z, pi=pi)
+
+    def _prior_strength(self, counts: FloatArray) -> float:
+        """Pseudo-transitions per row of the Dirichlet prior on ``Z``."""
+        if self.transition_weight > 0:
+            # The expected counts sum to the number of transitions, T - order - 1 per session.
+            return float(self.transition_weight * counts.sum() / len(counts))
+        return float(self.transition_prior)
 
     def _initial_params(self, D: int) -> SarmParams:
         M = self.n_states
@@ -918,6 +937,18 @@ class SARM:
             or not (math.isfinite(tp) and tp >= 0)
         ):
             bad("transition_prior", tp, "a finite number >= 0 (pseudo-counts per row)")
+        tw = self.transition_weight
+        if (
+            isinstance(tw, bool)
+            or not isinstance(tw, int | float)
+            or not (math.isfinite(tw) and tw >= 0)
+        ):
+            bad("transition_weight", tw, "a finite number >= 0 (a share of the data)")
+        if tp > 0 and tw > 0:
+            raise InvalidInputError(
+                f"transition_prior={tp!r} and transition_weight={tw!r} both set the strength "
+                "of the prior on Z; give one of them (the other 0)."
+            )
         if not (isinstance(self.reg_covar, int | float) and self.reg_covar >= 0):
             bad("reg_covar", self.reg_covar, "a number >= 0")
         if self.tol is not None and not (isinstance(self.tol, int | float) and self.tol >= 0):
