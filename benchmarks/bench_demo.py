@@ -1,6 +1,6 @@
 """The paper's experiment with the simulated tutor, over seeds and settings.
 
-    python benchmarks/bench_demo.py                       # 10 seeds, all settings
+    python benchmarks/bench_demo.py --seeds 20            # the committed tables (default 10 seeds)
     python benchmarks/bench_demo.py --seeds 3 --only paper
     python benchmarks/bench_demo.py --vocabulary alternative
 
