@@ -3,6 +3,7 @@
     python benchmarks/bench_demo.py --seeds 20            # the committed tables (default 10 seeds)
     python benchmarks/bench_demo.py --seeds 3 --only paper
     python benchmarks/bench_demo.py --vocabulary alternative
+    python benchmarks/bench_demo.py --first-seed 100 --seeds 40 --out /tmp/fresh  # unseen seeds
 
 For every setting and seed: record 21 sessions from the simulated tutor, learn,
 demonstrate every keyword 5 times, filter (SPEC R3), and score against the
@@ -135,12 +136,13 @@ HEADER = (
 
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--seeds", type=int, default=10)
+    parser.add_argument("--seeds", type=int, default=10, help="number of seeds")
+    parser.add_argument("--first-seed", type=int, default=0, help="seeds first .. first + N - 1")
     parser.add_argument("--only", nargs="*", help="setting names (default: all)")
     parser.add_argument("--vocabulary", choices=list(VOCABULARIES), default="paper")
     parser.add_argument("--out", type=Path, default=Path("docs"))
     args = parser.parse_args(argv)
-    seeds = list(range(args.seeds))
+    seeds = list(range(args.first_seed, args.first_seed + args.seeds))
     names = args.only or list(SETTINGS)
     results = []
     print(HEADER)

@@ -7,6 +7,7 @@ readers are tested on files shaped like the ones users have.
 
 from __future__ import annotations
 
+import json
 import pickle
 from pathlib import Path
 from types import SimpleNamespace
@@ -202,3 +203,47 @@ def writers():
         dlc_h5_fixed=write_dlc_h5_fixed,
         sleap=write_sleap,
     )
+
+
+def _forge_model(folder, edit):
+    """Edit a saved model's arrays in place and re-sign model.json: a deliberate forgery.
+
+    ``edit(arrays)`` changes the dict of model.npz's arrays; the checksum in
+    model.json is then recomputed, so only the loader's own checks can refuse it.
+    """
+    from keymotion.io import _sha256
+
+    folder = Path(folder)
+    npz = folder / "model.npz"
+    with np.load(npz) as z:
+        arrays = {k: z[k] for k in z.files}
+    edit(arrays)
+    np.savez(npz, **arrays)
+    meta = json.loads((folder / "model.json").read_text())
+    meta["sha256"] = _sha256(npz)
+    (folder / "model.json").write_text(json.dumps(meta))
+
+
+@pytest.fixture(scope="session")
+def forge_model():
+    """``forge_model(folder, edit)``: change model.npz's arrays and fix the checksum."""
+    return _forge_model
+
+
+def _assert_recognizes_training(learner, sessions):
+    """Recognising each training session finds exactly its training occurrences."""
+    for k, X in enumerate(sessions):
+        found = [(o.start, o.stop, o.keyword) for o in learner.recognize(X)]
+        expected = sorted(
+            (o.start, o.stop, o.keyword)
+            for occ in learner.occurrences_.values()
+            for o in occ
+            if o.session == k
+        )
+        assert found == expected
+
+
+@pytest.fixture(scope="session")
+def assert_recognizes_training():
+    """``assert_recognizes_training(learner, sessions)``, shared by the pipeline and trim tests."""
+    return _assert_recognizes_training

@@ -115,16 +115,6 @@ def _rewrite_json(folder, change):
     path.write_text(json.dumps(meta))
 
 
-def _resave_npz(folder, **arrays):
-    """Replace arrays in model.npz and fix the checksum: a deliberate forgery."""
-    npz = folder / "model.npz"
-    with np.load(npz) as z:
-        data = {k: z[k] for k in z.files}
-    data.update(arrays)
-    np.savez(npz, **data)
-    _rewrite_json(folder, lambda m: m.update(sha256=_sha256(npz)))
-
-
 def test_other_format_version_is_refused(folder):
     _rewrite_json(folder, lambda m: m.update(version=MODEL_VERSION + 1))
     with pytest.raises(ModelFileError, match=r"model format version 2 .* reads version 1"):
@@ -164,8 +154,8 @@ def test_truncated_npz_with_matching_checksum_is_refused(folder):
         load_model(folder)
 
 
-def test_pickled_object_arrays_are_never_loaded(folder):
-    _resave_npz(folder, Z=np.array([object()], dtype=object))
+def test_pickled_object_arrays_are_never_loaded(folder, forge_model):
+    forge_model(folder, lambda a: a.update(Z=np.array([object()], dtype=object)))
     with pytest.raises(ModelFileError, match=r"cannot be read as plain numeric arrays"):
         load_model(folder)
 
@@ -179,18 +169,14 @@ def test_pickled_object_arrays_are_never_loaded(folder):
         ({"kw_start": np.zeros((1, 1, 1))}, r"key motion arrays do not fit"),
     ],
 )
-def test_forged_arrays_are_refused(folder, arrays, match):
-    _resave_npz(folder, **arrays)
+def test_forged_arrays_are_refused(folder, arrays, match, forge_model):
+    forge_model(folder, lambda a: a.update(arrays))
     with pytest.raises(ModelFileError, match=match):
         load_model(folder)
 
 
-def test_missing_array_is_refused(folder):
-    npz = folder / "model.npz"
-    with np.load(npz) as z:
-        data = {k: z[k] for k in z.files if k != "wl_df1"}
-    np.savez(npz, **data)
-    _rewrite_json(folder, lambda m: m.update(sha256=_sha256(npz)))
+def test_missing_array_is_refused(folder, forge_model):
+    forge_model(folder, lambda a: a.pop("wl_df1"))
     with pytest.raises(ModelFileError, match=r"lacks the array\(s\) wl_df1"):
         load_model(folder)
 
@@ -310,17 +296,13 @@ def test_mdl_learner_round_trips(tmp_path, motif):
         np.testing.assert_array_equal(a.motion(kw).trajectory, b.motion(kw).trajectory)
 
 
-def test_mdl_model_whose_documents_were_edited_is_refused(tmp_path, motif):
+def test_mdl_model_whose_documents_were_edited_is_refused(tmp_path, motif, forge_model):
     a = KeyMotionLearner(**FAST, extractor="mdl").fit(motif)
     save_learner(a, tmp_path / "m")
-    npz = tmp_path / "m" / "model.npz"
-    with np.load(npz, allow_pickle=False) as f:
-        arrays = dict(f)
-    # Relabel the letters (still valid documents): the stored keywords no longer follow.
-    arrays["doc_letters"] = (arrays["doc_letters"] + 1) % FAST["n_states"]
-    np.savez(npz, **arrays)
-    meta = json.loads((tmp_path / "m" / "model.json").read_text())
-    meta["sha256"] = _sha256(npz)
-    (tmp_path / "m" / "model.json").write_text(json.dumps(meta))
+
+    def relabel(arrays):  # still valid documents: the stored keywords no longer follow
+        arrays["doc_letters"] = (arrays["doc_letters"] + 1) % FAST["n_states"]
+
+    forge_model(tmp_path / "m", relabel)
     with pytest.raises(ModelFileError, match="does not reproduce the stored keywords"):
         load_model(tmp_path / "m")

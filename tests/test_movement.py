@@ -111,7 +111,7 @@ def trimmed():
     return data, whole, cut
 
 
-def test_learner_trims_occurrences_and_nothing_else(trimmed):
+def test_learner_trims_occurrences_and_nothing_else(trimmed, assert_recognizes_training):
     data, whole, cut = trimmed
     assert cut.keywords_ == whole.keywords_ and cut.keywords_
     n_shorter = 0
@@ -129,19 +129,7 @@ def test_learner_trims_occurrences_and_nothing_else(trimmed):
             n_shorter += o.n_frames < w.n_frames
     assert n_shorter > 0, "some occurrence here begins or ends with a rest letter"
     # recognition trims the same way: a training session gives its training occurrences.
-    assert_recognition_gives_training_occurrences(cut, data.sessions)
-
-
-def assert_recognition_gives_training_occurrences(learner, sessions):
-    for k, X in enumerate(sessions):
-        found = [(o.start, o.stop, o.keyword) for o in learner.recognize(X)]
-        expected = sorted(
-            (o.start, o.stop, o.keyword)
-            for occ in learner.occurrences_.values()
-            for o in occ
-            if o.session == k
-        )
-        assert found == expected
+    assert_recognizes_training(cut, data.sessions)
 
 
 def _run_end(learner, session, frame):
@@ -156,24 +144,19 @@ def _run_start(learner, session, frame):
     return doc.starts[i]
 
 
-def test_trimmed_model_round_trips_and_forged_spans_are_refused(tmp_path, trimmed):
-    import json
-
-    from keymotion.io import ModelFileError, _sha256
+def test_trimmed_model_round_trips_and_forged_spans_are_refused(tmp_path, trimmed, forge_model):
+    from keymotion.io import ModelFileError
 
     _, _, cut = trimmed
     save_learner(cut, tmp_path / "m")
     back = load_model(tmp_path / "m").learner
     assert (back.trim, back.trim_window) == (0.05, 5)
     assert back.occurrences_ == cut.occurrences_
-    npz = tmp_path / "m" / "model.npz"
-    with np.load(npz, allow_pickle=False) as f:
-        arrays = dict(f)
-    arrays["occ_spans"][0, 2] += 10_000  # an occurrence outside its letters
-    np.savez(npz, **arrays)
-    meta = json.loads((tmp_path / "m" / "model.json").read_text())
-    meta["sha256"] = _sha256(npz)
-    (tmp_path / "m" / "model.json").write_text(json.dumps(meta))
+
+    def outside(arrays):  # an occurrence outside its letters
+        arrays["occ_spans"][0, 2] += 10_000
+
+    forge_model(tmp_path / "m", outside)
     with pytest.raises(ModelFileError, match="does not match its letters"):
         load_model(tmp_path / "m")
 
@@ -200,10 +183,10 @@ def test_join_repeats_joins_touching_occurrences_of_one_keyword_only():
     ]
 
 
-def test_joined_occurrences_are_runs_of_trimmed_ones_and_round_trip(tmp_path):
-    import json
-
-    from keymotion.io import ModelFileError, _sha256
+def test_joined_occurrences_are_runs_of_trimmed_ones_and_round_trip(
+    tmp_path, forge_model, assert_recognizes_training
+):
+    from keymotion.io import ModelFileError
     from keymotion.tutor import SimulatedTutor, alternative_vocabulary
 
     # waves: the person's side-to-side cycles follow each other without a rest
@@ -228,17 +211,14 @@ def test_joined_occurrences_are_runs_of_trimmed_ones_and_round_trip(tmp_path):
             n_joined += last is not first
         assert next(parts, None) is None
     assert n_joined > 0, "some repetitions here follow each other without a rest"
-    assert_recognition_gives_training_occurrences(joined, sessions)
+    assert_recognizes_training(joined, sessions)
     save_learner(joined, tmp_path / "j")
     assert load_model(tmp_path / "j").learner.occurrences_ == joined.occurrences_
-    npz = tmp_path / "j" / "model.npz"
-    with np.load(npz, allow_pickle=False) as f:
-        arrays = dict(f)
-    arrays["occ_spans"][0, 1] = arrays["occ_spans"][0, 2]  # an empty occurrence
-    np.savez(npz, **arrays)
-    meta = json.loads((tmp_path / "j" / "model.json").read_text())
-    meta["sha256"] = _sha256(npz)
-    (tmp_path / "j" / "model.json").write_text(json.dumps(meta))
+
+    def empty(arrays):  # an empty occurrence
+        arrays["occ_spans"][0, 1] = arrays["occ_spans"][0, 2]
+
+    forge_model(tmp_path / "j", empty)
     with pytest.raises(ModelFileError, match="does not match its letters"):
         load_model(tmp_path / "j")
     with pytest.raises(InvalidInputError, match="join_repeats=True needs trim"):

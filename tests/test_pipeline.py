@@ -45,17 +45,11 @@ def compress_letters(states):
     return tuple(int(s) for i, s in enumerate(states) if i == 0 or s != states[i - 1])
 
 
-def test_recognising_a_training_session_finds_its_training_occurrences(fitted):
+def test_recognising_a_training_session_finds_its_training_occurrences(
+    fitted, assert_recognizes_training
+):
     data, learner = fitted
-    for k in range(len(data.sessions)):
-        found = [(o.start, o.stop, o.keyword) for o in learner.recognize(data.sessions[k])]
-        expected = sorted(
-            (o.start, o.stop, o.keyword)
-            for occ in learner.occurrences_.values()
-            for o in occ
-            if o.session == k
-        )
-        assert found == expected
+    assert_recognizes_training(learner, data.sessions)
 
 
 def test_same_seed_same_keywords():

@@ -300,7 +300,6 @@ def _resolve(flags: dict[str, Any], config: Path | None) -> dict[str, Any]:
     method = flags.get("method") or from_file.get("method") or settings["method"]
     settings.update(_preset(method))
     settings["method"] = method
-    settings.update(from_file)
     given = {**from_file, **{k: v for k, v in flags.items() if v is not None}}
     settings.update(given)
     if given.get("transition-prior") and "transition-weight" not in given:

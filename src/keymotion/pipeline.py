@@ -40,7 +40,7 @@ __all__ = ["METHODS", "KeyMotionLearner", "Occurrence"]
 #: the simulated tutor's hand, ``keymotion demo``): occurrences trimmed to the
 #: movement (:data:`keymotion.movement.POSITION_TRIM`), repeats without a rest
 #: joined, and no prior on ``Z`` (on the tutor's hand positions the prior lowered
-#: motif F1 over 40 seeds, 0.76 -> 0.71 on the paper's vocabulary).
+#: motif F1 over 40 unseen seeds, 0.76 -> 0.71 on the paper's vocabulary; docs/demo.md).
 METHODS: Mapping[str, Mapping[str, Any]] = {
     "paper": {
         "n_states": 10,

@@ -930,20 +930,13 @@ class SARM:
             bad("constant", self.constant, "a finite non-zero number or None")
         if not 0.0 < self.self_transition <= 1.0:
             bad("self_transition", self.self_transition, "in (0, 1]")
-        tp = self.transition_prior
-        if (
-            isinstance(tp, bool)
-            or not isinstance(tp, int | float)
-            or not (math.isfinite(tp) and tp >= 0)
-        ):
-            bad("transition_prior", tp, "a finite number >= 0 (pseudo-counts per row)")
-        tw = self.transition_weight
-        if (
-            isinstance(tw, bool)
-            or not isinstance(tw, int | float)
-            or not (math.isfinite(tw) and tw >= 0)
-        ):
-            bad("transition_weight", tw, "a finite number >= 0 (a share of the data)")
+        for name, unit in (("transition_prior", "pseudo-counts per row"),
+                           ("transition_weight", "a share of the data")):  # fmt: skip
+            v = getattr(self, name)
+            number = isinstance(v, int | float) and not isinstance(v, bool)
+            if not (number and math.isfinite(v) and v >= 0):
+                bad(name, v, f"a finite number >= 0 ({unit})")
+        tp, tw = self.transition_prior, self.transition_weight
         if tp > 0 and tw > 0:
             raise InvalidInputError(
                 f"transition_prior={tp!r} and transition_weight={tw!r} both set the strength "
