@@ -4,6 +4,7 @@
     python benchmarks/bench_demo.py --seeds 3 --only paper
     python benchmarks/bench_demo.py --vocabulary alternative
     python benchmarks/bench_demo.py --first-seed 100 --seeds 40 --out /tmp/fresh  # unseen seeds
+    python benchmarks/bench_demo.py --seeds 20 --merge --only "SETTING"  # rerun one row
 
 For every setting and seed: record 21 sessions from the simulated tutor, learn,
 demonstrate every keyword 5 times, filter (SPEC R3), and score against the
@@ -85,6 +86,9 @@ SETTINGS: dict[str, dict] = {
     "keymotion, sticky prior on Z (transition_weight 0.5, as METHODS keymotion)": dict(
         **{**DEMO, "transition_weight": 0.5}, **CONTINGENCY
     ),
+    "keymotion, random init (SPEC 2.7) + contingency": dict(
+        **{**DEMO, "init": "random"}, **CONTINGENCY
+    ),
 }
 
 
@@ -141,6 +145,11 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--only", nargs="*", help="setting names (default: all)")
     parser.add_argument("--vocabulary", choices=list(VOCABULARIES), default="paper")
     parser.add_argument("--out", type=Path, default=Path("docs"))
+    parser.add_argument(
+        "--merge",
+        action="store_true",
+        help="replace only the settings run in --out's existing JSON, keep the others",
+    )
     args = parser.parse_args(argv)
     seeds = list(range(args.first_seed, args.first_seed + args.seeds))
     names = args.only or list(SETTINGS)
@@ -152,6 +161,14 @@ def main(argv: list[str] | None = None) -> int:
         print(summarise(result), flush=True)
     args.out.mkdir(parents=True, exist_ok=True)
     stem = f"demo_{args.vocabulary}"
+    if args.merge and (args.out / f"{stem}.json").exists():
+        new = {r["setting"]: r for r in results}
+        old = json.loads((args.out / f"{stem}.json").read_text())
+        if any([x["seed"] for x in r["runs"]] != seeds for r in old):
+            parser.error(f"--merge: {stem}.json holds runs over other seeds than {seeds}")
+        kept = [new.pop(r["setting"], r) for r in old]
+        results = [r for r in kept + list(new.values()) if r["setting"] in SETTINGS]
+        results.sort(key=lambda r: list(SETTINGS).index(r["setting"]))
     (args.out / f"{stem}.json").write_text(json.dumps(results, indent=1) + "\n")
     table = "\n".join([HEADER] + [summarise(r) for r in results])
     (args.out / f"{stem}.md").write_text(table + "\n")

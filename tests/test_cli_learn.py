@@ -681,7 +681,9 @@ def test_method_presets_and_transition_weight_reach_the_model(tmp_path, capsys, 
     args = ["--states", "4", "--iters", "3", "--n-init", "1", "--quiet", "--no-report"]
     stored = {}
     for name, extra in (("default", []), ("positions", ["--method", "keymotion-positions"]),
-                        ("weight", ["--transition-weight", "2"])):  # fmt: skip
+                        ("weight", ["--transition-weight", "2"]),
+                        ("random", ["--init", "random"]), ("window", ["--init-window", "7"]),
+                        ("paper", ["--method", "paper"])):  # fmt: skip
         code, _, err = run(capsys, "learn", *files, "--out", tmp_path / name, *args, *extra)
         assert code == 0, err
         stored[name] = load_model(tmp_path / name).learner
@@ -692,6 +694,18 @@ def test_method_presets_and_transition_weight_reach_the_model(tmp_path, capsys, 
         "keymotion", n_states=4, n_iter=3, n_init=1, random_state=0, transition_weight=2.0
     ).fit(motif[:4])
     np.testing.assert_allclose(stored["weight"].model_.params_.Z, ref.model_.params_.Z)
+    assert [stored[k].init for k in ("default", "positions", "random", "paper")] == [
+        "windows", "windows", "random", "random"
+    ]  # fmt: skip
+    assert stored["default"].init_window is None and stored["window"].init_window == 7
+    for name, kwargs in (("random", {"init": "random"}), ("window", {"init_window": 7})):
+        ref = KeyMotionLearner.from_method(
+            "keymotion", n_states=4, n_iter=3, n_init=1, random_state=0, **kwargs
+        ).fit(motif[:4])
+        np.testing.assert_allclose(stored[name].model_.params_.A, ref.model_.params_.A)
+    assert not np.allclose(stored["random"].model_.params_.A, stored["default"].model_.params_.A)
+    code, _, err = run(capsys, "learn", *files, "--out", tmp_path / "x", *args, "--init", "pca")
+    assert code == 2 and "'pca'" in err
     code, _, err = run(capsys, "learn", *files, "--out", tmp_path / "x", *args,
                        "--transition-weight", "1", "--transition-prior", "10")  # fmt: skip
     assert code == 2 and "give one of them" in err

@@ -162,6 +162,7 @@ def test_named_methods():
     km.chunker["criterion"] = "topical"  # a copy: the table itself is not changed
     assert METHODS["keymotion"]["chunker"] == {"criterion": "gain"}
     assert km.transition_weight == 0.5 and km.trim is None and not km.join_repeats
+    assert (km.init, km.sarm.init, paper.sarm.init) == ("windows", "windows", "random")
     # for positions: the same method, trimmed and joined, with no prior on Z
     pos = dict(METHODS["keymotion-positions"])
     assert (pos.pop("trim"), pos.pop("join_repeats"), pos.pop("transition_weight")) == (

@@ -24,6 +24,7 @@ from keymotion.sarm import (
     self_transition_for,
     smooth_eq7,
     sticky_transitions,
+    window_features,
 )
 
 
@@ -436,6 +437,9 @@ def test_mismatched_channels_and_unfitted_use(fitted):
         ({"constant": 0}, "constant must be a finite non-zero"),
         ({"self_transition": 1.5}, "self_transition must be in"),
         ({"reg_covar": -1}, "reg_covar"),
+        ({"init": "kmeans"}, "init must be one of 'random', 'windows', got 'kmeans'"),
+        ({"init": "windows", "init_window": 0}, "init_window must be None or an integer >= 1"),
+        ({"init": "windows", "init_window": 2.5}, "init_window must be None or an integer"),
     ],
 )
 def test_bad_hyperparameters(kwargs, match):
@@ -518,3 +522,90 @@ def test_transition_weight_is_the_prior_in_shares_of_the_data(order):
         fit(transition_weight=-0.1)
     with pytest.raises(InvalidInputError, match="give one of them"):
         fit(transition_weight=0.5, transition_prior=10.0)
+
+
+# --------------------------------------------------------------------------- initialisation
+
+
+def test_window_features_are_standardised_local_mean_and_spread():
+    rng = np.random.default_rng(0)
+    sessions = [rng.normal(size=(30, 2)).cumsum(axis=0), rng.normal(size=(17, 2))]
+    window, order = 5, 1
+    rows = []
+    for X in sessions:
+        T = len(X)
+        for t in range(order, T):
+            # A centred window of 5 frames; past the ends the end frames repeat.
+            idx = np.clip(np.arange(t - 2, t + 3), 0, T - 1)
+            rows.append(np.r_[X[idx].mean(axis=0), X[idx].std(axis=0)])
+    expected = np.array(rows)
+    expected = (expected - expected.mean(axis=0)) / expected.std(axis=0)
+    np.testing.assert_allclose(window_features(sessions, window, order), expected, atol=1e-9)
+
+
+def test_window_features_only_centre_a_constant_column():
+    X = np.c_[np.arange(20.0), np.full(20, 3.0)]
+    F = window_features([X], 3)
+    np.testing.assert_array_equal(F[:, 1], 0.0)
+    np.testing.assert_array_equal(F[:, 3], 0.0)
+
+
+def piecewise_regimes(seed):
+    """Three regimes that differ in posture and in rhythm: still, oscillating, trembling."""
+    rng = np.random.default_rng(seed)
+    sessions, truth = [], []
+    for _ in range(3):
+        parts, labels = [], []
+        for j in rng.permutation(3):
+            n = int(rng.integers(80, 120))
+            t = np.arange(n)
+            if j == 0:
+                x = rng.normal(scale=0.2, size=(n, 2))
+            elif j == 1:
+                x = 5.0 + 3.0 * np.c_[np.sin(t / 3), np.cos(t / 3)]
+                x += rng.normal(scale=0.2, size=(n, 2))
+            else:
+                x = np.array([-5.0, 5.0]) + rng.normal(scale=1.0, size=(n, 2))
+            parts.append(x)
+            labels.append(np.full(n, j))
+        sessions.append(np.vstack(parts))
+        truth.append(np.concatenate(labels))
+    return sessions, truth
+
+
+@pytest.mark.parametrize("seed", [0, 1, 2])
+def test_windows_init_starts_from_the_regimes_random_init_does_not(seed):
+    sessions, truth = piecewise_regimes(seed)
+    # n_iter=0: the states are those of the initial M-step alone.
+    windows = SARM(n_states=3, n_iter=0, init="windows", init_window=15, random_state=seed)
+    random = SARM(n_states=3, n_iter=0, random_state=seed)
+    assert hungarian_accuracy(windows.fit(sessions).decode(sessions), truth) > 0.9
+    assert hungarian_accuracy(random.fit(sessions).decode(sessions), truth) < 0.7
+    # After EM both may find the regimes, but never a worse optimum from windows here.
+    em_w = SARM(n_states=3, n_iter=20, init="windows", init_window=15, random_state=seed)
+    em_r = SARM(n_states=3, n_iter=20, random_state=seed)
+    assert em_w.fit(sessions).loglik_history_[-1] >= em_r.fit(sessions).loglik_history_[-1] - 1e-6
+
+
+def test_windows_init_default_window_is_the_mean_state_duration():
+    data = make_switching_ar(n_sessions=2, n_frames=300, random_state=3)
+    for st_, frames in ((0.964, 28), (0.9, 10)):
+        auto = SARM(n_states=3, n_iter=3, init="windows", self_transition=st_, random_state=5)
+        given = SARM(
+            n_states=3, n_iter=3, init="windows", init_window=frames, self_transition=st_,
+            random_state=5,
+        )  # fmt: skip
+        np.testing.assert_array_equal(
+            auto.fit(data.sessions).params_.A, given.fit(data.sessions).params_.A
+        )
+    other = SARM(n_states=3, n_iter=3, init="windows", init_window=5, random_state=5)
+    assert not np.array_equal(other.fit(data.sessions).params_.A, auto.params_.A)
+
+
+def test_windows_init_is_seeded_and_restarts_differ():
+    data = make_switching_ar(n_sessions=3, n_frames=300, n_regimes=3, random_state=1)
+    a = SARM(n_states=4, n_iter=5, n_init=3, init="windows", random_state=2).fit(data.sessions)
+    b = SARM(n_states=4, n_iter=5, n_init=3, init="windows", random_state=2).fit(data.sessions)
+    np.testing.assert_array_equal(a.params_.A, b.params_.A)
+    np.testing.assert_array_equal(a.restart_logliks_, b.restart_logliks_)
+    assert len(set(a.restart_logliks_.round(6))) > 1  # each restart its own k-means seed

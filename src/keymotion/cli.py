@@ -28,6 +28,7 @@ from .datasets import make_motif_sessions
 from .errors import InvalidInputError, KeymotionError, MissingDependencyError
 from .io import letters_key
 from .pipeline import METHODS, KeyMotionLearner
+from .sarm import INITS
 
 app = typer.Typer(
     name="keymotion",
@@ -35,6 +36,13 @@ app = typer.Typer(
     add_completion=False,
     no_args_is_help=True,
 )
+
+
+class Init(enum.StrEnum):
+    """How EM starts (``SARM(init=...)``)."""
+
+    random = "random"
+    windows = "windows"
 
 
 class Decode(enum.StrEnum):
@@ -88,6 +96,8 @@ _LEARN_SETTINGS: dict[str, tuple[Any, str]] = {
     "fit-transitions": (False, "bool"),
     "fit-pi": (False, "bool"),
     "reg-covar": (1e-6, "float"),
+    "init": ("random", "init"),
+    "init-window": (None, "int"),
     "tol": (None, "float"),
     "decode": ("map", "decode"),
     "min-duration": (1, "int"),
@@ -167,10 +177,11 @@ def _coerce(key: str, value: Any, kind: str, where: str) -> Any:
         if not isinstance(value, str):
             raise bad("a string")
         return value
-    if kind in ("method", "extractor", "criterion", "selection"):
+    if kind in ("method", "extractor", "criterion", "selection", "init"):
         choices = {
             "method": _METHOD_NAMES,
             "extractor": ("umemura", "mdl"),
+            "init": INITS,
             "criterion": ("gain", "topical"),
             "selection": ("heldout", "bic"),
         }[kind]
@@ -269,6 +280,7 @@ _PRESET_KEYS = {
     "n_init": "n-init",
     "fit_transitions": "fit-transitions",
     "transition_weight": "transition-weight",
+    "init": "init",
     "extractor": "extractor",
     "trim": "trim",
     "join_repeats": "join-repeats",
@@ -456,6 +468,18 @@ def learn(
     reg_covar: float | None = typer.Option(
         None, "--reg-covar", help="Added to each noise covariance's diagonal. (default: 1e-6)"
     ),
+    init: Init | None = typer.Option(
+        None,
+        help="How EM starts: 'random' responsibilities (the paper's, SPEC 2.7) or k-means of "
+        "the frames' local mean and spread over --init-window frames. "
+        "(default: windows; random with --method paper)",
+    ),
+    init_window: int | None = typer.Option(
+        None,
+        "--init-window",
+        help="Window of --init windows in frames. (default: the mean state duration "
+        "1 / (1 - self-transition), 28 frames for 0.964)",
+    ),
     tol: float | None = typer.Option(
         None, help="Stop EM when the gain per frame is below this. (default: run all --iters)"
     ),
@@ -571,6 +595,8 @@ def learn(
         "fit-transitions": fit_transitions,
         "fit-pi": fit_pi,
         "reg-covar": reg_covar,
+        "init": None if init is None else init.value,
+        "init-window": init_window,
         "tol": tol,
         "decode": None if decode is None else decode.value,
         "min-duration": min_duration,
@@ -680,6 +706,8 @@ def _sarm_settings(s: dict[str, Any]) -> dict[str, Any]:
         "transition_weight": s["transition-weight"],
         "fit_pi": s["fit-pi"],
         "reg_covar": s["reg-covar"],
+        "init": s["init"],
+        "init_window": s["init-window"],
         "n_init": s["n-init"],
         "tol": s["tol"],
     }

@@ -34,8 +34,10 @@ __all__ = ["METHODS", "KeyMotionLearner", "Occurrence"]
 #: fixed sticky ``Z``, shrunk towards the paper's sticky ``Z`` by a Dirichlet prior
 #: worth half the data (``transition_weight=0.5``: fewer flickering states; on
 #: physio-pted motif F1 0.27 -> 0.32, higher on all 5 seeds), 50 EM iterations
-#: with 3 restarts, and the MDL chunker (description-length gain criterion,
-#: one-edit tolerant recognition) instead of Umemura's thresholds.
+#: with 3 restarts started from k-means of windowed frame statistics
+#: (``init="windows"``: mocap6 Hamming 0.387 -> 0.33, tutor F1 higher on 40
+#: unseen seeds; docs/demo.md), and the MDL chunker (description-length gain
+#: criterion, one-edit tolerant recognition) instead of Umemura's thresholds.
 #: ``"keymotion-positions"`` is ``"keymotion"`` for positions (markers, keypoints,
 #: the simulated tutor's hand, ``keymotion demo``): occurrences trimmed to the
 #: movement (:data:`keymotion.movement.POSITION_TRIM`), repeats without a rest
@@ -46,6 +48,7 @@ METHODS: Mapping[str, Mapping[str, Any]] = {
         "n_states": 10,
         "n_iter": 5,
         "n_init": 1,
+        "init": "random",
         "fit_transitions": False,
         "transition_weight": 0.0,
         "extractor": "umemura",
@@ -57,6 +60,7 @@ METHODS: Mapping[str, Mapping[str, Any]] = {
         "n_states": 10,
         "n_iter": 50,
         "n_init": 3,
+        "init": "windows",
         "fit_transitions": True,
         "transition_weight": 0.5,
         "extractor": "mdl",
@@ -68,6 +72,7 @@ METHODS: Mapping[str, Mapping[str, Any]] = {
         "n_states": 10,
         "n_iter": 50,
         "n_init": 3,
+        "init": "windows",
         "fit_transitions": True,
         "transition_weight": 0.0,
         "extractor": "mdl",
@@ -101,8 +106,8 @@ class KeyMotionLearner:
 
     Parameters
     ----------
-    n_states, n_iter, order, constant, self_transition, fit_transitions,
-    transition_prior, transition_weight, fit_pi, reg_covar, n_init, tol : see
+    n_states, n_iter, order, constant, self_transition, fit_transitions, transition_prior, \
+    transition_weight, fit_pi, reg_covar, init, init_window, n_init, tol : see
         :class:`keymotion.SARM`.
     extractor : {"umemura", "mdl"}, default "umemura"
         The keyword extractor: ``"umemura"`` is the paper's (SPEC §4,
@@ -187,6 +192,8 @@ class KeyMotionLearner:
         transition_weight: float = 0.0,
         fit_pi: bool = False,
         reg_covar: float = 1e-6,
+        init: Literal["random", "windows"] = "random",
+        init_window: int | None = None,
         n_init: int = 1,
         tol: float | None = None,
         extractor: Literal["umemura", "mdl"] = "umemura",
@@ -215,6 +222,8 @@ class KeyMotionLearner:
         self.transition_weight = transition_weight
         self.fit_pi = fit_pi
         self.reg_covar = reg_covar
+        self.init = init
+        self.init_window = init_window
         self.n_init = n_init
         self.tol = tol
         self.extractor = extractor
@@ -281,6 +290,8 @@ class KeyMotionLearner:
             transition_weight=self.transition_weight,
             fit_pi=self.fit_pi,
             reg_covar=self.reg_covar,
+            init=self.init,
+            init_window=self.init_window,
             n_init=self.n_init,
             tol=self.tol,
             random_state=self.random_state,

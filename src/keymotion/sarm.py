@@ -37,6 +37,8 @@ from typing import Literal, overload
 
 import numpy as np
 from scipy import linalg
+from scipy.cluster.vq import kmeans2
+from scipy.ndimage import uniform_filter1d
 
 from . import _kernels
 from ._types import FloatArray, IntArray
@@ -53,6 +55,7 @@ __all__ = [
     "smooth_eq7",
     "self_transition_for",
     "sticky_transitions",
+    "window_features",
 ]
 
 #: The paper's fixed self-transition probability (§3.1).
@@ -436,8 +439,25 @@ class SARM:
         Re-estimate ``pi``. The paper keeps it uniform.
     reg_covar : float, default 1e-6
         Added to the diagonal of each ``Q_j`` (squared data units, e.g. mm^2).
+    init : {"random", "windows"}, default "random"
+        How EM starts. ``"random"`` is SPEC 2.7 (the paper's): random
+        responsibilities, then one M-step, so every state starts close to the
+        one AR fit of all the data and EM must break the symmetry itself.
+        ``"windows"`` clusters the frames first: each channel's mean and
+        standard deviation over a centred window of ``init_window`` frames,
+        standardised, grouped into ``M`` clusters by k-means++; every frame
+        gives weight 0.9 to its cluster's state (the rest evenly), then the
+        M-step. States start as distinct regimes of the data (a posture, a
+        rhythm), which reaches higher likelihoods and states closer to the
+        annotated behaviours (docs/benchmarks.md). Each restart draws its
+        own k-means seed from ``random_state``.
+    init_window : int or None, default None
+        Window length in frames for ``init="windows"``. None uses the mean
+        state duration of the sticky ``Z``, ``1 / (1 - self_transition)``
+        (28 frames for the paper's 0.964: 1.1 s at 25 Hz), so the window
+        follows the duration a state is expected to last.
     n_init : int, default 1
-        Random restarts; the run with the highest final log-likelihood is kept.
+        Restarts; the run with the highest final log-likelihood is kept.
     tol : float or None, default None
         Stop when the log-likelihood gain per modelled frame falls below
         ``tol``. None runs exactly ``n_iter`` iterations, as the paper does.
@@ -496,6 +516,8 @@ class SARM:
         transition_weight: float = 0.0,
         fit_pi: bool = False,
         reg_covar: float = 1e-6,
+        init: Literal["random", "windows"] = "random",
+        init_window: int | None = None,
         n_init: int = 1,
         tol: float | None = None,
         sort_states: bool = False,
@@ -512,6 +534,8 @@ class SARM:
         self.transition_weight = transition_weight
         self.fit_pi = fit_pi
         self.reg_covar = reg_covar
+        self.init = init
+        self.init_window = init_window
         self.n_init = n_init
         self.tol = tol
         self.random_state = random_state
@@ -592,8 +616,8 @@ class SARM:
     def _fit_once(self, data: _Data, rng: np.random.Generator) -> _Run:
         M = self.n_states
         n_modelled = self._n_modelled(data)
-        # SPEC 2.7: random responsibilities, then one M-step.
-        W0 = rng.dirichlet(np.ones(M), size=n_modelled)
+        # SPEC 2.7 (init="random"): random responsibilities, then one M-step.
+        W0 = self._initial_weights(data, rng)
         stats, wsum = _kernels.stats_given_weights(
             data.X, data.offsets, self.order, self._const, W0, M
         )
@@ -619,6 +643,28 @@ class SARM:
         run.params = params
         run.weights = wsum.sum(axis=0)
         return run
+
+    def _initial_weights(self, data: _Data, rng: np.random.Generator) -> FloatArray:
+        """Responsibilities of the initial M-step, shape (modelled frames, M)."""
+        M = self.n_states
+        if self.init == "random":
+            return rng.dirichlet(np.ones(M), size=self._n_modelled(data))
+        features = window_features(
+            [data.X[a:b] for a, b in zip(data.offsets[:-1], data.offsets[1:], strict=True)],
+            self._window(),
+            self.order,
+        )
+        labels = _kmeans_labels(features, M, rng)
+        W = np.full((len(labels), M), INIT_SPREAD / M)
+        W[np.arange(len(labels)), labels] += 1.0 - INIT_SPREAD
+        return W
+
+    def _window(self) -> int:
+        if self.init_window is not None:
+            return int(self.init_window)
+        if self.self_transition >= 1.0:
+            return 1
+        return max(1, round(1.0 / (1.0 - self.self_transition)))
 
     def _e_step(self, data: _Data, params: SarmParams, want_stats: bool = True):
         B, Linv, lognorm = _whitening(params)
@@ -944,8 +990,60 @@ class SARM:
             )
         if not (isinstance(self.reg_covar, int | float) and self.reg_covar >= 0):
             bad("reg_covar", self.reg_covar, "a number >= 0")
+        if self.init not in INITS:
+            bad("init", self.init, f"one of {', '.join(map(repr, INITS))}")
+        w = self.init_window
+        if w is not None and (isinstance(w, bool) or not isinstance(w, int | np.integer) or w < 1):
+            bad("init_window", w, "None or an integer >= 1 (frames)")
         if self.tol is not None and not (isinstance(self.tol, int | float) and self.tol >= 0):
             bad("tol", self.tol, "None or a number >= 0")
+
+
+# --------------------------------------------------------------------------- initialisation
+
+#: ``SARM(init=...)`` choices.
+INITS = ("random", "windows")
+#: Share of a frame's initial weight spread evenly over all states (``init="windows"``).
+INIT_SPREAD = 0.1
+
+
+def window_features(sessions: Sequence[FloatArray], window: int, order: int = 0) -> FloatArray:
+    """Local mean and standard deviation of every channel, standardised.
+
+    Parameters
+    ----------
+    sessions : list of ndarray, each shape (T_i, D)
+    window : int
+        Frames of the centred moving window (edges repeat the end frames).
+    order : int, default 0
+        Frames dropped at the start of every session (the AR order), so rows
+        line up with the modelled frames.
+
+    Returns
+    -------
+    ndarray, shape (sum_i (T_i - order), 2 D)
+        Every column scaled to zero mean and unit variance over all rows
+        (a constant column is only centred).
+    """
+    rows = []
+    for X in sessions:
+        mean = uniform_filter1d(X, window, axis=0, mode="nearest")
+        square = uniform_filter1d(X * X, window, axis=0, mode="nearest")
+        spread = np.sqrt(np.maximum(square - mean * mean, 0.0))
+        rows.append(np.hstack([mean, spread])[order:])
+    F = np.vstack(rows)
+    F -= F.mean(axis=0)
+    scale = F.std(axis=0)
+    return F / np.where(scale > 0, scale, 1.0)
+
+
+def _kmeans_labels(F: FloatArray, k: int, rng: np.random.Generator) -> IntArray:
+    """k-means++ cluster of every row (scipy's ``kmeans2``)."""
+    with warnings.catch_warnings():
+        # An empty cluster only means its state starts from the even share.
+        warnings.filterwarnings("ignore", "One of the clusters is empty", UserWarning)
+        _, labels = kmeans2(F, k, minit="++", seed=rng)
+    return np.asarray(labels, dtype=np.int64)
 
 
 # --------------------------------------------------------------------------- internals
