@@ -26,7 +26,7 @@ from pathlib import Path
 import numpy as np
 
 from keymotion.datasets import make_switching_ar
-from keymotion.sarm import SARM
+from keymotion.sarm import INITS, SARM
 
 
 def peak_rss_mb() -> float:
@@ -65,6 +65,16 @@ def first_fit_seconds(cache_dir: str) -> float:
         [sys.executable, "-c", _FIRST_FIT], capture_output=True, text=True, check=True, env=env
     )
     return float(out.stdout.strip().splitlines()[-1])
+
+
+def start_seconds(sessions, n_states: int, repeat: int, init: str) -> float:
+    """Seconds of one EM start: the initial responsibilities and the first M-step."""
+    best = np.inf
+    for _ in range(repeat):
+        t0 = time.perf_counter()
+        SARM(n_states=n_states, n_iter=0, init=init, random_state=0).fit(sessions)
+        best = min(best, time.perf_counter() - t0)
+    return best
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -110,6 +120,7 @@ def main(argv: list[str] | None = None) -> int:
                 )
             )
     ref = rows[0][2]
+    starts = {init: start_seconds(sessions, args.states, args.repeat, init) for init in INITS}
     with tempfile.TemporaryDirectory() as cache:
         cold = [first_fit_seconds(cache) for _ in range(2)]  # empty cache, then filled
     print(
@@ -120,6 +131,11 @@ def main(argv: list[str] | None = None) -> int:
     print("|---|---|---|---|---|")
     for name, dtype, t, rss in rows:
         print(f"| {name} | {dtype} | {t:.3f} | {t / ref:.1f}x | {rss:.0f} |")
+    print(
+        "\nOne EM start (initial responsibilities, first M-step, the final E-step): "
+        + ", ".join(f"init={k!r} {v:.2f} s" for k, v in starts.items())
+        + " (once per restart)."
+    )
     print(
         f"\nImport + first small fit in a new process: {cold[0]:.1f} s with an empty numba "
         f"cache (compiles), {cold[1]:.1f} s in the next process (loads the cache)."

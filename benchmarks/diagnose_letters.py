@@ -40,6 +40,12 @@ SETTINGS: dict[str, dict] = {
     "5 states, 30 it., 3 restarts": dict(n_states=5, n_iter=30, n_init=3),
     "learned Z, 50 it.": dict(n_states=10, n_iter=50, fit_transitions=True),
     "Viterbi, min. run 3, 30 it.": dict(n_states=10, n_iter=30, decode="viterbi", min_duration=3),
+    "learned Z, 50 it., 3 random starts": dict(
+        n_states=10, n_iter=50, n_init=3, fit_transitions=True
+    ),
+    "learned Z, 50 it., 3 windowed starts (keymotion-positions)": dict(
+        n_states=10, n_iter=50, n_init=3, fit_transitions=True, init="windows"
+    ),
 }
 
 
@@ -138,12 +144,14 @@ def main() -> None:
     ap.add_argument("--seeds", type=int, default=5)
     ap.add_argument("--vocabulary", choices=["paper", "alternative", "both"], default="both")
     ap.add_argument("--figure", type=Path, default=None)
+    ap.add_argument("--only", nargs="*", help="setting names (default: all)")
     args = ap.parse_args()
     vocabs = ["paper", "alternative"] if args.vocabulary == "both" else [args.vocabulary]
     print("| vocabulary | setting | motion | modal share | spellings / rep. | edit to modal |")
     print("|---|---|---|---|---|---|")
     for vocab in vocabs:
-        for i, (name, setting) in enumerate(SETTINGS.items()):
+        names = args.only or list(SETTINGS)
+        for i, (name, setting) in enumerate((n, SETTINGS[n]) for n in names):
             per_motion: dict[str, list] = {}
             for seed in range(args.seeds):
                 for motion, (share, spell, edit, words) in run(setting, seed, vocab).items():

@@ -609,3 +609,16 @@ def test_windows_init_is_seeded_and_restarts_differ():
     np.testing.assert_array_equal(a.params_.A, b.params_.A)
     np.testing.assert_array_equal(a.restart_logliks_, b.restart_logliks_)
     assert len(set(a.restart_logliks_.round(6))) > 1  # each restart its own k-means seed
+
+
+def test_windows_init_on_long_recordings_fits_centroids_on_a_sample(monkeypatch):
+    import keymotion.sarm as sarm_module
+
+    sessions, truth = piecewise_regimes(0)
+    monkeypatch.setattr(sarm_module, "INIT_SAMPLE", 300)  # of 811 modelled frames
+    fit = lambda: SARM(  # noqa: E731
+        n_states=3, n_iter=0, init="windows", init_window=15, random_state=0
+    ).fit(sessions)
+    a, b = fit(), fit()
+    np.testing.assert_array_equal(a.params_.A, b.params_.A)
+    assert hungarian_accuracy(a.decode(sessions), truth) > 0.9

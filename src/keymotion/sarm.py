@@ -37,7 +37,7 @@ from typing import Literal, overload
 
 import numpy as np
 from scipy import linalg
-from scipy.cluster.vq import kmeans2
+from scipy.cluster.vq import kmeans2, vq
 from scipy.ndimage import uniform_filter1d
 
 from . import _kernels
@@ -1005,6 +1005,8 @@ class SARM:
 INITS = ("random", "windows")
 #: Share of a frame's initial weight spread evenly over all states (``init="windows"``).
 INIT_SPREAD = 0.1
+#: Rows that ``init="windows"``'s k-means fits its centroids on, at most.
+INIT_SAMPLE = 50_000
 
 
 def window_features(sessions: Sequence[FloatArray], window: int, order: int = 0) -> FloatArray:
@@ -1038,11 +1040,21 @@ def window_features(sessions: Sequence[FloatArray], window: int, order: int = 0)
 
 
 def _kmeans_labels(F: FloatArray, k: int, rng: np.random.Generator) -> IntArray:
-    """k-means++ cluster of every row (scipy's ``kmeans2``)."""
+    """k-means++ cluster of every row (scipy's ``kmeans2``).
+
+    Beyond :data:`INIT_SAMPLE` rows the centroids are fitted on that many rows
+    drawn at random and every row goes to its nearest centroid, so the start
+    costs about as much as one EM iteration on long recordings.
+    """
+    sample = F
+    if len(F) > INIT_SAMPLE:
+        sample = F[np.sort(rng.choice(len(F), INIT_SAMPLE, replace=False))]
     with warnings.catch_warnings():
         # An empty cluster only means its state starts from the even share.
         warnings.filterwarnings("ignore", "One of the clusters is empty", UserWarning)
-        _, labels = kmeans2(F, k, minit="++", seed=rng)
+        centroids, labels = kmeans2(sample, k, minit="++", seed=rng)
+    if sample is not F:
+        labels, _ = vq(F, centroids, check_finite=False)
     return np.asarray(labels, dtype=np.int64)
 
 
