@@ -449,8 +449,8 @@ class SARM:
         gives weight 0.9 to its cluster's state (the rest evenly), then the
         M-step. States start as distinct regimes of the data (a posture, a
         rhythm), which reaches higher likelihoods and states closer to the
-        annotated behaviours (docs/benchmarks.md). Each restart draws its
-        own k-means seed from ``random_state``.
+        annotated behaviours (docs/demo.md, "Where EM starts"). Each restart
+        draws its own k-means seed from ``random_state``.
     init_window : int or None, default None
         Window length in frames for ``init="windows"``. None uses the mean
         state duration of the sticky ``Z``, ``1 / (1 - self_transition)``
@@ -1043,8 +1043,8 @@ def _kmeans_labels(F: FloatArray, k: int, rng: np.random.Generator) -> IntArray:
     """k-means++ cluster of every row (scipy's ``kmeans2``).
 
     Beyond :data:`INIT_SAMPLE` rows the centroids are fitted on that many rows
-    drawn at random and every row goes to its nearest centroid, so the start
-    costs about as much as one EM iteration on long recordings.
+    drawn at random and every row goes to its nearest centroid, so a start
+    takes about a second on 10^6 frames (benchmarks/README.md).
     """
     sample = F
     if len(F) > INIT_SAMPLE:
