@@ -706,6 +706,10 @@ def test_method_presets_and_transition_weight_reach_the_model(tmp_path, capsys, 
     assert not np.allclose(stored["random"].model_.params_.A, stored["default"].model_.params_.A)
     code, _, err = run(capsys, "learn", *files, "--out", tmp_path / "x", *args, "--init", "pca")
     assert code == 2 and "'pca'" in err
+    from keymotion.cli import Init
+    from keymotion.sarm import INITS
+
+    assert tuple(Init) == INITS  # the command line offers exactly the library's choices
     code, _, err = run(capsys, "learn", *files, "--out", tmp_path / "x", *args,
                        "--transition-weight", "1", "--transition-prior", "10")  # fmt: skip
     assert code == 2 and "give one of them" in err
