@@ -18,6 +18,10 @@ Corpora (seeded), documents of 300 words written without breaks:
     repetitions (a token is right if the chunker's token covers exactly the
     edited repetition).
 
+``MDL + phrases`` adds the second search over the words (``phrases=True``); on
+these one-level languages it should find no phrase and change nothing, so its
+row shows what the second search costs.
+
 Umemura's extractor runs with the paper's settings; it is not meant to
 segment a corpus into its words (its word list holds every n-gram repeated in
 more than ``MA`` documents), so its token F mostly shows how different the two
@@ -85,6 +89,16 @@ def main() -> None:
         ok = set(mdl.keywords) == set(words)
         f = token_f(mdl.segmentations, lengths)
         print(f"| {name} | {n:,} | {len(docs)} | MDL | {t_mdl:.2f} | {n_multi} | {ok} | {f:.3f} |")
+        t = time.perf_counter()
+        phrases = extract_keywords_mdl(docs, criterion="gain", phrases=True)
+        t_phr = time.perf_counter() - t
+        n_multi = sum(len(w) >= 2 for w in phrases.wordlist)
+        ok = set(phrases.keywords) == set(words)
+        f = token_f(phrases.segmentations, lengths)
+        print(
+            f"| {name} | {n:,} | {len(docs)} | MDL + phrases | {t_phr:.2f} | {n_multi} | {ok} "
+            f"| {f:.3f} |"
+        )
         t = time.perf_counter()
         ume = extract_keywords(docs)
         t_ume = time.perf_counter() - t

@@ -89,6 +89,9 @@ SETTINGS: dict[str, dict] = {
     "keymotion, random init (SPEC 2.7) + contingency": dict(
         **{**DEMO, "init": "random"}, **CONTINGENCY
     ),
+    "keymotion, phrases (second MDL search, as METHODS keymotion) + contingency": dict(
+        **{**DEMO, "chunker": {"criterion": "gain", "phrases": True}}, **CONTINGENCY
+    ),
 }
 
 

@@ -399,6 +399,7 @@ def test_deterministic_and_random_state_accepted():
         ({"max_length": "3"}, InvalidTypeError, "max_length.*'3'"),
         ({"criterion": "adapt"}, InvalidInputError, "'topical' or 'gain', got 'adapt'"),
         ({"tolerant": "yes"}, InvalidTypeError, "tolerant must be True or False, got 'yes'"),
+        ({"phrases": 1}, InvalidTypeError, "phrases must be True or False, got 1"),
         ({"random_state": "seed"}, InvalidTypeError, "random_state.*'seed'"),
         ({"random_state": -1}, InvalidInputError, "random_state.*-1"),
         ({"config": {"min_count": 2}}, InvalidTypeError, "config must be a ChunkerConfig"),
@@ -449,9 +450,14 @@ def test_degenerate_corpora():
     st.lists(st.lists(st.integers(0, 4), max_size=25), min_size=1, max_size=4),
     st.sampled_from(["topical", "gain"]),
     st.booleans(),
+    st.booleans(),
 )
-def test_segmentations_concatenate_back_and_the_code_only_shrinks(docs, criterion, tolerant):
-    result = extract_keywords_mdl(docs, criterion=criterion, tolerant=tolerant, min_count=1)
+def test_segmentations_concatenate_back_and_the_code_only_shrinks(
+    docs, criterion, tolerant, phrases
+):
+    result = extract_keywords_mdl(
+        docs, criterion=criterion, tolerant=tolerant, min_count=1, phrases=phrases
+    )
     for d, segs, reads in zip(docs, result.segmentations, result.readings, strict=True):
         assert [a for s in segs for a in s] == d
         assert len(reads) == len(segs)
@@ -488,3 +494,93 @@ def test_planted_language_generator():
         planted_words(rng, 1, [2])
     with pytest.raises(InvalidInputError, match="edit_rate"):
         planted_documents(rng, words, edit_rate=1.5)
+
+
+# --------------------------------------------------------------------------- (h) phrases
+
+
+def two_level_language(seed, edit_rate=0.0, extra=()):
+    """Four motions made of five shared three-letter strokes (and ``extra`` words)."""
+    rng = np.random.default_rng(seed)
+    s = planted_words(rng, 12, [3, 3, 3, 3, 3])
+    motions = [s[0] + s[1], s[0] + s[2] + s[1], s[3] + s[2], s[4] + s[3] + s[0]]
+    words = motions + [s[i] for i in extra]
+    docs, tokens, _ = planted_documents(
+        rng, words, n_documents=20, n_words=40, edit_rate=edit_rate, n_letters=12
+    )
+    return s, motions, docs, tokens
+
+
+@pytest.mark.parametrize("seed", [0, 1, 2, 3])
+def test_phrases_recover_motions_made_of_shared_strokes(seed):
+    # Words capped at 3 letters: the first search can only find the strokes, so whatever
+    # finds the motions is the second one.
+    strokes, motions, docs, tokens = two_level_language(seed)
+    words = extract_keywords_mdl(docs, criterion="gain", max_length=3)
+    assert token_f(words.segmentations, tokens) < 0.5  # strokes, not motions
+    result = extract_keywords_mdl(docs, criterion="gain", max_length=3, phrases=True)
+    assert set(result.keywords) == set(motions)  # no stroke: each lies inside motions only
+    assert token_f(result.segmentations, tokens) >= 0.95
+    assert result.phrase_level is not None
+    assert set(result.phrase_words) == set(words.lexicon)
+    for m in motions:
+        assert result.occurrences(m) and result.gains[m] > 0
+        assert all(tuple(docs[d][i : i + len(m)]) == m for d, i in result.occurrences(m))
+        assert result.wordlist[m].df1 == sum(any(t == m for t in toks) for toks in tokens)
+
+
+@pytest.mark.parametrize("seed", [0, 1])
+def test_phrases_tolerate_an_edited_stroke(seed):
+    strokes, motions, docs, tokens = two_level_language(seed, edit_rate=0.1)
+    result = extract_keywords_mdl(docs, criterion="gain", max_length=3, phrases=True)
+    assert set(motions) <= set(result.keywords)
+    assert token_f(result.segmentations, tokens) >= 0.95
+    # a motion with a letter dropped from its middle stroke is still read as the motion
+    # (unless that variant is frequent enough to be a phrase of its own)
+    variants = 0
+    for m in motions:
+        assert result.recognize(m) == [m]
+        edited = m[:4] + m[5:]
+        if edited in result.keyword_set:
+            variants += 1
+            continue
+        assert result.recognize(edited) == [m]
+        assert result.recognize(edited, tolerant=False) != [m]
+        spans = result.recognize_spans(list(m) + list(edited))
+        assert spans == [(m, 0, len(m)), (m, len(m), 2 * len(m) - 1)]
+    assert variants <= 1
+
+
+def test_a_stroke_mostly_done_alone_stays_a_keyword():
+    # stroke 3 is also a frequent word of its own (3 of 7 draws); stroke 0 only inside motions
+    strokes, motions, docs, tokens = two_level_language(1, extra=(3, 3, 3))
+    result = extract_keywords_mdl(docs, criterion="gain", max_length=3, phrases=True)
+    assert strokes[3] in result.keywords and strokes[0] not in result.keywords
+    assert set(motions) <= set(result.keywords)
+    found = result.recognize(list(strokes[3]) + list(motions[0]))
+    assert found == [strokes[3], motions[0]]
+
+
+def test_runs_of_one_unit_are_not_phrases():
+    from keymotion.chunking import _periodic
+
+    assert _periodic((1, 1)) and _periodic((1, 2, 1, 2)) and _periodic((1, 2, 3) * 3)
+    assert not _periodic((1, 2)) and not _periodic((1, 2, 1)) and not _periodic((1, 2, 2, 1))
+    # every document repeats one motion of two strokes: the repetition runs the second
+    # search finds are not keywords
+    rng = np.random.default_rng(4)
+    s = planted_words(rng, 10, [3, 3, 3, 3])
+    docs = [list(s[0] + s[1]) * 15 + list(s[2] + s[3]) * 15 for _ in range(6)]
+    result = extract_keywords_mdl(docs, criterion="gain", max_length=3, phrases=True)
+    assert result.keywords and all(len(k) <= 6 for k in result.keywords)
+
+
+def test_phrases_off_is_the_first_search():
+    _, _, docs, _ = two_level_language(2, edit_rate=0.1)
+    a = extract_keywords_mdl(docs, criterion="gain")
+    b = extract_keywords_mdl(docs, criterion="gain", phrases=False)
+    assert b.phrase_level is None and b.phrase_words == ()
+    assert a.keywords == b.keywords and a.segmentations == b.segmentations
+    c = extract_keywords_mdl(docs, config=ChunkerConfig(criterion="gain", phrases=True))
+    assert c.history == a.history and c.lexicon_bits == a.lexicon_bits  # the first search's
+    assert set(a.wordlist) <= set(c.wordlist)

@@ -646,7 +646,7 @@ def test_default_method_is_the_keymotion_preset_and_flags_override_it(tmp_path, 
     topical = ["--states", "6", "--iters", "10", "--quiet", "--no-report", "--criterion", "topical"]
     code, _, err = run(capsys, "learn", *files, "--out", tmp_path / "t", *topical)
     assert code == 0, err
-    assert load_model(tmp_path / "t").learner.chunker == {"criterion": "topical"}
+    assert load_model(tmp_path / "t").learner.chunker == {"criterion": "topical", "phrases": True}
     code, _, err = run(capsys, "learn", *files, "--out", tmp_path / "x", "--extractor", "bpe")
     assert code == 2 and "--extractor: extractor = 'bpe' should be 'umemura' or 'mdl'" in err
     code, _, err = run(capsys, "learn", *files, "--out", tmp_path / "x", "--method", "best")
@@ -683,7 +683,7 @@ def test_method_presets_and_transition_weight_reach_the_model(tmp_path, capsys, 
     for name, extra in (("default", []), ("positions", ["--method", "keymotion-positions"]),
                         ("weight", ["--transition-weight", "2"]),
                         ("random", ["--init", "random"]), ("window", ["--init-window", "7"]),
-                        ("paper", ["--method", "paper"])):  # fmt: skip
+                        ("words", ["--no-phrases"]), ("paper", ["--method", "paper"])):  # fmt: skip
         code, _, err = run(capsys, "learn", *files, "--out", tmp_path / name, *args, *extra)
         assert code == 0, err
         stored[name] = load_model(tmp_path / name).learner
@@ -698,6 +698,15 @@ def test_method_presets_and_transition_weight_reach_the_model(tmp_path, capsys, 
         "windows", "windows", "random", "random"
     ]  # fmt: skip
     assert stored["default"].init_window is None and stored["window"].init_window == 7
+    assert [stored[k].chunker for k in ("default", "positions", "words")] == [
+        {"criterion": "gain", "phrases": p} for p in (True, False, False)
+    ]  # fmt: skip
+    ref = KeyMotionLearner.from_method(
+        "keymotion", n_states=4, n_iter=3, n_init=1, random_state=0,
+        chunker={"criterion": "gain", "phrases": False},
+    ).fit(motif[:4])  # fmt: skip
+    assert stored["words"].keywords_ == ref.keywords_
+    assert stored["words"].occurrences_ == ref.occurrences_
     for name, kwargs in (("random", {"init": "random"}), ("window", {"init_window": 7})):
         ref = KeyMotionLearner.from_method(
             "keymotion", n_states=4, n_iter=3, n_init=1, random_state=0, **kwargs

@@ -280,12 +280,13 @@ def test_parse_letters_errors():
         parse_letters("1,-2")
 
 
-def test_mdl_learner_round_trips(tmp_path, motif):
-    a = KeyMotionLearner(**FAST, extractor="mdl", chunker={"criterion": "gain"}).fit(motif)
+@pytest.mark.parametrize("chunker", [{"criterion": "gain"}, {"criterion": "gain", "phrases": True}])
+def test_mdl_learner_round_trips(tmp_path, motif, chunker):
+    a = KeyMotionLearner(**FAST, extractor="mdl", chunker=chunker).fit(motif)
     assert a.keywords_, "the test data must give MDL keywords"
     save_learner(a, tmp_path / "m", data=motif)
     b = load_model(tmp_path / "m").learner
-    assert (b.extractor, b.chunker) == ("mdl", {"criterion": "gain"})
+    assert (b.extractor, b.chunker) == ("mdl", chunker)
     assert b.extraction_.config == a.extraction_.config
     assert a.keywords_ == b.keywords_ and a.occurrences_ == b.occurrences_
     assert a.extraction_.segmentations == b.extraction_.segmentations

@@ -160,16 +160,17 @@ def test_named_methods():
     km = KeyMotionLearner.from_method("keymotion", random_state=3, n_states=7)
     assert (km.extractor, km.fit_transitions, km.n_states, km.random_state) == ("mdl", True, 7, 3)
     km.chunker["criterion"] = "topical"  # a copy: the table itself is not changed
-    assert METHODS["keymotion"]["chunker"] == {"criterion": "gain"}
+    assert METHODS["keymotion"]["chunker"] == {"criterion": "gain", "phrases": True}
     assert km.transition_weight == 0.5 and km.trim is None and not km.join_repeats
     assert (km.init, km.sarm.init, paper.sarm.init) == ("windows", "windows", "random")
-    # for positions: the same method, trimmed and joined, with no prior on Z
+    # for positions: the same method, trimmed and joined, with no prior on Z and no phrases
     pos = dict(METHODS["keymotion-positions"])
     assert (pos.pop("trim"), pos.pop("join_repeats"), pos.pop("transition_weight")) == (
         0.05,
         True,
         0.0,
     )
+    assert pos.pop("chunker") == {"criterion": "gain", "phrases": False}
     assert pos == {k: v for k, v in METHODS["keymotion"].items() if k in pos}
     assert set(METHODS["keymotion-positions"]) == set(METHODS["keymotion"])
     with pytest.raises(InvalidInputError, match="method must be one of"):

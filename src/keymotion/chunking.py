@@ -139,6 +139,33 @@ no significance level to set. With one document it is 0 (no topics to find).
 ``criterion="gain"`` drops this condition (all multi-letter words of the
 lexicon are keywords), e.g. for documents without topics.
 
+Phrases (``phrases=True``)
+--------------------------
+Letters make words, and words make motions: on real data the lexicon's
+words are often strokes that several motions share (an up-down and a square
+both begin with the same rise), and a motion is then a phrase of words that
+no single word covers. With ``phrases=True`` the search runs a second time,
+over the word tokens of the first (each token replaced by the word it is
+read as, so an edited reading is its word), with the same settings: its
+multi-token words are *phrases*. The final segmentation
+(:attr:`ChunkExtraction.segmentations`) joins the tokens of every phrase
+token into one, and the keywords are chosen from the top of this hierarchy,
+so no stretch of letters counts for two keywords:
+
+1. a phrase is a keyword iff it is a keyword of the second search (its
+   criterion, over word tokens), is not one word repeated (a run of
+   repetitions is not a new motion), and occurs at least once exactly;
+2. a first-level keyword stays a keyword iff at most half of its tokens lie
+   inside phrase tokens (it is mostly a unit of its own) and one of the others
+   is clean.
+
+A phrase's entry in :attr:`ChunkExtraction.wordlist` has its document
+frequencies and, as ``score``, the sum of its words' scores;
+:attr:`ChunkExtraction.phrase_level` is the second search's result (over
+word symbols, :attr:`ChunkExtraction.phrase_words`). Recognition reads
+words (with edits), then phrases of the word symbols (with edits), and
+reports phrase keywords and the keyword words outside them.
+
 Noise inside repetitions
 ------------------------
 With the second phase a corrupted repetition is an edited token of its word
@@ -168,6 +195,7 @@ Examples
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import numbers
 import warnings
@@ -243,6 +271,10 @@ class ChunkerConfig:
         Whether :meth:`ChunkExtraction.recognize` reads a keyword with one
         letter inserted, dropped or substituted as the keyword (noisy-channel
         code, module docstring). ``segment`` never does.
+    phrases : bool, default False
+        Run the same search once more over the word tokens, so that a motion
+        made of several words (an exercise repetition of four strokes) is one
+        keyword: the second articulation (module docstring, "Phrases").
 
     Raises
     ------
@@ -256,6 +288,7 @@ class ChunkerConfig:
     max_length: int | None = None
     criterion: Criterion = "topical"
     tolerant: bool = True
+    phrases: bool = False
 
     def __post_init__(self) -> None:
         if not _is_int(self.min_count):
@@ -290,6 +323,11 @@ class ChunkerConfig:
                 f"ChunkerConfig.tolerant must be True or False, got {self.tolerant!r}."
             )
         object.__setattr__(self, "tolerant", bool(self.tolerant))
+        if not isinstance(self.phrases, bool | np.bool_):
+            raise InvalidTypeError(
+                f"ChunkerConfig.phrases must be True or False, got {self.phrases!r}."
+            )
+        object.__setattr__(self, "phrases", bool(self.phrases))
 
 
 # --------------------------------------------------------------------------- code lengths
@@ -1608,6 +1646,15 @@ class ChunkExtraction:
     edit_rate : float
         ``epsilon``, the KT estimate of the share of multi-letter tokens
         read with one edit in training (0 with ``tolerant=False``).
+    phrase_level : ChunkExtraction or None
+        With ``config.phrases``: the second search, over word symbols (its
+        letters are indices into :attr:`phrase_words`); ``None`` otherwise.
+        :attr:`segmentations`, :attr:`readings` and :attr:`keywords` are then
+        the joined ones (module docstring, "Phrases"), the other attributes
+        those of the first search.
+    phrase_words : tuple of tuple of int
+        The first-level word of every symbol of :attr:`phrase_level` (empty
+        without phrases).
     """
 
     config: ChunkerConfig
@@ -1624,6 +1671,8 @@ class ChunkExtraction:
     channel_bits: float
     edit_rate: float
     _model: _Model = field(repr=False)
+    phrase_level: ChunkExtraction | None = None
+    phrase_words: tuple[Letters, ...] = ()
     _occurrence_cache: dict[Letters, list[tuple[int, int]]] = field(
         default_factory=dict, init=False, repr=False
     )
@@ -1695,12 +1744,18 @@ class ChunkExtraction:
         """
         seq = _document_letters(letters, "letters")
         tol = self.config.tolerant if tolerant is None else bool(tolerant)
+        tokens = self._tokens(seq, tol)
         keys = self.keyword_set
-        if not tol or not keys or self._model.edit_rate <= 0.0:
+        if self.phrase_level is None:
+            return [(r, a, b) for r, a, b in tokens if r in keys]
+        return self._phrase_spans(tokens, tol, keys)
+
+    def _tokens(self, seq: Letters, tolerant: bool) -> list[tuple[Letters, int, int]]:
+        """First-level tokens of ``seq``: (word read, start, stop) letter spans."""
+        if not tolerant or not self._model.parent_ids.size or self._model.edit_rate <= 0.0:
             out, i = [], 0
             for g in self.segment(seq):
-                if g in keys:
-                    out.append((g, i, i + len(g)))
+                out.append((g, i, i + len(g)))
                 i += len(g)
             return out
         codes = self._model.codes(seq)
@@ -1708,14 +1763,29 @@ class ChunkExtraction:
             codes, np.zeros(1, np.int64), np.array([codes.size], np.int64),
             self._model.edit_rate, self._model.type_probs,
         )  # fmt: skip
-        kw_ids = set(self._model.keyword_ids.tolist())
         words = self._model.words
         alphabet = self._model.alphabet
         return [
-            (tuple(alphabet[list(words[w])].tolist()), p, p + n)
+            (tuple(alphabet[list(words[w])].tolist()) if w >= 0 else seq[p : p + n], p, p + n)
             for w, p, n in zip(tok.tolist(), pos.tolist(), lens.tolist(), strict=True)
-            if w in kw_ids
         ]
+
+    def _phrase_spans(
+        self, tokens: list[tuple[Letters, int, int]], tolerant: bool, keys: frozenset[Letters]
+    ) -> list[tuple[Letters, int, int]]:
+        """Phrase keywords over the word tokens, and keyword words outside them."""
+        assert self.phrase_level is not None
+        symbol = {w: i for i, w in enumerate(self.phrase_words)}
+        unknown = len(self.phrase_words)
+        symbols = [symbol.get(r, unknown) for r, _, _ in tokens]
+        out, inside = [], np.zeros(len(tokens), bool)
+        for p, a, b in self.phrase_level.recognize_spans(symbols, tolerant):
+            letters = _phrase_letters(p, self.phrase_words)
+            if letters in keys:
+                out.append((letters, tokens[a][1], tokens[b - 1][2]))
+                inside[a:b] = True
+        out += [t for t, done in zip(tokens, inside, strict=True) if not done and t[0] in keys]
+        return sorted(out, key=lambda t: t[1])
 
     def recognize(self, letters: DocumentLike, tolerant: bool | None = None) -> list[Letters]:
         """Keywords found in ``letters``, in order (SPEC R1).
@@ -1796,6 +1866,7 @@ def extract_keywords_mdl(
     max_length: int | None = None,
     criterion: Criterion = "topical",
     tolerant: bool = True,
+    phrases: bool = False,
     random_state: int | np.random.Generator | None = None,
     config: ChunkerConfig | None = None,
 ) -> ChunkExtraction:
@@ -1806,7 +1877,7 @@ def extract_keywords_mdl(
     documents : sequence of Document or of sequences of int
         Training documents, one per session; at least one. Empty documents
         are allowed and count towards ``DN``.
-    min_count, max_length, criterion, tolerant
+    min_count, max_length, criterion, tolerant, phrases
         Settings; see :class:`ChunkerConfig`.
     random_state : int, numpy Generator or None
         Accepted for the estimator contract; the MDL search is deterministic
@@ -1839,7 +1910,11 @@ def extract_keywords_mdl(
     """
     if config is None:
         cfg = ChunkerConfig(
-            min_count=min_count, max_length=max_length, criterion=criterion, tolerant=tolerant
+            min_count=min_count,
+            max_length=max_length,
+            criterion=criterion,
+            tolerant=tolerant,
+            phrases=phrases,
         )
     else:
         if not isinstance(config, ChunkerConfig):
@@ -1849,6 +1924,7 @@ def extract_keywords_mdl(
             "max_length": max_length,
             "criterion": criterion,
             "tolerant": tolerant,
+            "phrases": phrases,
         }
         default = ChunkerConfig()
         clash = [k for k, v in given.items() if v != getattr(default, k)]
@@ -1862,7 +1938,107 @@ def extract_keywords_mdl(
     corpus = _prepare(documents)
     search = _Search(corpus, cfg)
     search.run()
-    return _result(search)
+    result = _result(search)
+    return _with_phrases(result) if cfg.phrases else result
+
+
+def _phrase_letters(phrase: Sequence[int], words: Sequence[Letters]) -> Letters:
+    """The letters of a phrase of word symbols."""
+    return tuple(c for s in phrase for c in words[s])
+
+
+def _periodic(seq: Sequence[int]) -> bool:
+    """Whether ``seq`` is a shorter sequence repeated, ``u * k`` with ``k >= 2``."""
+    n = len(seq)
+    return any(n % p == 0 and tuple(seq[p:]) == tuple(seq[:-p]) for p in range(1, n // 2 + 1))
+
+
+def _count(seq: IntArray, gram: Letters) -> int:
+    """Occurrences of ``gram`` in ``seq`` at every start position (overlaps allowed)."""
+    n = len(gram)
+    if seq.size < n:
+        return 0
+    windows = np.lib.stride_tricks.sliding_window_view(seq, n)
+    return int(np.all(windows == np.asarray(gram, np.int64), axis=1).sum())
+
+
+def _with_phrases(base: ChunkExtraction) -> ChunkExtraction:
+    """The second articulation: phrases of words (module docstring, "Phrases")."""
+    words = base.lexicon
+    symbol = {w: i for i, w in enumerate(words)}
+    level = extract_keywords_mdl(
+        [[symbol[r] for r in reads] for reads in base.readings],
+        config=ChunkerConfig(
+            min_count=base.config.min_count,
+            criterion=base.config.criterion,
+            tolerant=base.config.tolerant,
+        ),
+    )
+    documents = [
+        np.array([c for seg in segs for c in seg], np.int64) for segs in base.segmentations
+    ]
+    phrases = {
+        _phrase_letters(p, words): p
+        for p in level.keywords
+        if not _periodic(p)  # a run of repetitions is not a new motion
+    }
+    counts = {g: [_count(doc, g) for doc in documents] for g in phrases}
+    phrases = {g: p for g, p in phrases.items() if any(counts[g])}  # spelt once as it is
+    segmentations, readings = [], []
+    inside: dict[Letters, int] = {}
+    for segs, reads, sym_segs, sym_reads in zip(
+        base.segmentations, base.readings, level.segmentations, level.readings, strict=True
+    ):
+        # Walk the second level's tokens over the first level's.
+        segs2: list[Letters] = []
+        reads2: list[Letters] = []
+        i = 0
+        for sym_seg, sym_read in zip(sym_segs, sym_reads, strict=True):
+            j = i + len(sym_seg)
+            letters = _phrase_letters(sym_read, words)
+            if letters in phrases:
+                segs2.append(tuple(c for seg in segs[i:j] for c in seg))
+                reads2.append(letters)
+                for r in reads[i:j]:
+                    inside[r] = inside.get(r, 0) + 1
+            else:
+                segs2 += segs[i:j]
+                reads2 += reads[i:j]
+            i = j
+        segmentations.append(segs2)
+        readings.append(reads2)
+    free = {w: 0 for w in base.keywords}
+    clean = {w: 0 for w in base.keywords}
+    exact = set()
+    for segs, reads in zip(segmentations, readings, strict=True):
+        for seg, r in zip(segs, reads, strict=True):
+            if r in free:
+                free[r] += 1
+                clean[r] += seg == r
+            if r in phrases and seg == r:
+                exact.add(r)
+    keywords = [w for w in base.keywords if free[w] >= inside.get(w, 0) and clean[w] > 0]
+    keywords += [g for g in phrases if g in exact]
+    entries = dict(base.wordlist)
+    gains, topicality = dict(base.gains), dict(base.topicality)
+    for g, p in phrases.items():
+        if g not in entries:
+            score = sum(base.wordlist[words[s]].score for s in p)
+            df = counts[g]
+            entries[g] = WordEntry(sum(c >= 1 for c in df), sum(c >= 2 for c in df), score)
+        gains.setdefault(g, level.gains[p])
+        topicality.setdefault(g, level.topicality[p])
+    return dataclasses.replace(
+        base,
+        wordlist=WordList(entries, base.n_documents),
+        segmentations=segmentations,
+        readings=readings,
+        keywords=_display_order(set(keywords)),
+        gains=MappingProxyType(gains),
+        topicality=MappingProxyType(topicality),
+        phrase_level=level,
+        phrase_words=words,
+    )
 
 
 def _result(search: _Search) -> ChunkExtraction:

@@ -81,6 +81,7 @@ _LEARN_SETTINGS: dict[str, tuple[Any, str]] = {
     "method": ("keymotion", "method"),
     "extractor": ("umemura", "extractor"),
     "criterion": ("gain", "criterion"),
+    "phrases": (False, "bool"),
     "states": (10, "states"),
     "state-candidates": ([2, 3, 4, 5, 6, 8, 10, 12, 15], "ints"),
     "selection": ("heldout", "selection"),
@@ -302,6 +303,7 @@ def _preset(method: str) -> dict[str, Any]:
     preset = _method_settings(method)
     out = {name: preset[key] for key, name in _PRESET_KEYS.items()}
     out["criterion"] = (preset["chunker"] or {}).get("criterion", "gain")
+    out["phrases"] = (preset["chunker"] or {}).get("phrases", False)
     return out
 
 
@@ -396,10 +398,10 @@ def learn(
     method: str | None = typer.Option(
         None,
         help="Settings preset: 'keymotion' (learned transitions shrunk towards the sticky "
-        "Z, 50 EM iterations, 3 restarts, MDL chunker), 'keymotion-positions' (the same "
-        "for marker or keypoint positions: no prior on Z, --trim 0.05, --join-repeats) or "
-        "'paper' (the paper's pipeline exactly, SPEC); the other options override it. "
-        "(default: keymotion)",
+        "Z, 50 EM iterations, 3 restarts, MDL chunker with phrases), 'keymotion-positions' "
+        "(the same for marker or keypoint positions: no prior on Z, no phrases, --trim 0.05, "
+        "--join-repeats) or 'paper' (the paper's pipeline exactly, SPEC); the other options "
+        "override it. (default: keymotion)",
     ),
     states: str | None = typer.Option(
         None,
@@ -523,6 +525,13 @@ def learn(
         help="MDL keywords: 'gain' (words worth the most bits) or 'topical' (words that "
         "concentrate in some recordings). (default: gain)",
     ),
+    phrases: bool | None = typer.Option(
+        None,
+        "--phrases/--no-phrases",
+        help="MDL: a second search over the words, so a motion made of several words "
+        "(strokes it shares with other motions) is one keyword. (default: yes with "
+        "--method keymotion; no with keymotion-positions)",
+    ),
     ub: float | None = typer.Option(None, help="Extractor UB. (default: 0.9)"),
     ma: int | None = typer.Option(None, help="Extractor MA (listed iff DF2 > MA). (default: 2)"),
     fmax: float | None = typer.Option(None, help="Extractor F_max. (default: 0.4)"),
@@ -579,6 +588,7 @@ def learn(
         "method": method,
         "extractor": extractor,
         "criterion": criterion,
+        "phrases": phrases,
         "states": _states(states),
         "state-candidates": None
         if state_candidates is None
@@ -660,7 +670,9 @@ def learn(
         trim=s["trim"],
         join_repeats=s["join-repeats"],
         extractor=s["extractor"],
-        chunker={"criterion": s["criterion"]} if s["extractor"] == "mdl" else None,
+        chunker={"criterion": s["criterion"], "phrases": s["phrases"]}
+        if s["extractor"] == "mdl"
+        else None,
         random_state=s["seed"],
         progress=not quiet,
     )

@@ -9,6 +9,7 @@ without a dictionary (§2.3; Umemura's extractor, or the MDL chunker of
 
 from __future__ import annotations
 
+import dataclasses
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from typing import Any, Literal
@@ -37,12 +38,15 @@ __all__ = ["METHODS", "KeyMotionLearner", "Occurrence"]
 #: with 3 restarts started from k-means of windowed frame statistics
 #: (``init="windows"``: mocap6 Hamming 0.387 -> 0.33, tutor F1 higher on 40
 #: unseen seeds; docs/demo.md), and the MDL chunker (description-length gain
-#: criterion, one-edit tolerant recognition) instead of Umemura's thresholds.
+#: criterion, one-edit tolerant recognition) instead of Umemura's thresholds, with
+#: its second search over the words (``phrases``: a motion made of several strokes is
+#: one keyword; physio-pted motif F1 0.30 -> 0.35, higher on all 5 seeds).
 #: ``"keymotion-positions"`` is ``"keymotion"`` for positions (markers, keypoints,
 #: the simulated tutor's hand, ``keymotion demo``): occurrences trimmed to the
 #: movement (:data:`keymotion.movement.POSITION_TRIM`), repeats without a rest
 #: joined, and no prior on ``Z`` (on the tutor's hand positions the prior lowered
-#: motif F1 over 40 unseen seeds, 0.76 -> 0.71 on the paper's vocabulary; docs/demo.md).
+#: motif F1 over 40 unseen seeds, 0.76 -> 0.71 on the paper's vocabulary; docs/demo.md)
+#: and no phrases (no gain on the tutor; docs/demo.md).
 METHODS: Mapping[str, Mapping[str, Any]] = {
     "paper": {
         "n_states": 10,
@@ -64,7 +68,7 @@ METHODS: Mapping[str, Mapping[str, Any]] = {
         "fit_transitions": True,
         "transition_weight": 0.5,
         "extractor": "mdl",
-        "chunker": {"criterion": "gain"},
+        "chunker": {"criterion": "gain", "phrases": True},
         "trim": None,
         "join_repeats": False,
     },
@@ -76,7 +80,7 @@ METHODS: Mapping[str, Mapping[str, Any]] = {
         "fit_transitions": True,
         "transition_weight": 0.0,
         "extractor": "mdl",
-        "chunker": {"criterion": "gain"},
+        "chunker": {"criterion": "gain", "phrases": False},
         "trim": POSITION_TRIM,
         "join_repeats": True,
     },
@@ -324,7 +328,7 @@ class KeyMotionLearner:
                 f"chunker must be None or a dict of ChunkerConfig settings, got "
                 f"{type(options).__name__}; e.g. chunker={{'criterion': 'gain'}}."
             )
-        known = ("min_count", "max_length", "criterion", "tolerant")
+        known = tuple(f.name for f in dataclasses.fields(ChunkerConfig))
         unknown = sorted(str(key) for key in options if key not in known)
         if unknown:
             raise InvalidInputError(
