@@ -25,8 +25,8 @@ def test_evaluate_is_a_command(tmp_path, capsys):
     out = capsys.readouterr().out
     assert code == 0
     assert (
-        "keymotion's method (learned Z with a sticky prior, 50 EM it., 3 restarts, MDL chunker)"
-        in out
+        "keymotion's method (learned Z with a sticky prior, windowed start, 50 EM it., "
+        "3 restarts, MDL chunker with phrases)" in out
     )
     assert (tmp_path / "evaluation.md").read_text().strip() in out
     assert main(["evaluate", "-d", "nosuch", "--quick"]) == 2

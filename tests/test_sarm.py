@@ -602,6 +602,34 @@ def test_windows_init_default_window_is_the_mean_state_duration():
     assert not np.array_equal(other.fit(data.sessions).params_.A, auto.params_.A)
 
 
+def test_windows_init_clusters_three_window_scales(monkeypatch):
+    import keymotion.sarm as sarm_module
+    from keymotion.sarm import init_windows
+
+    assert init_windows(28) == (14, 28, 56) and init_windows(3) == (2, 3, 6)
+    assert init_windows(1) == (1, 2)  # no window twice
+    seen, clustered = [], []
+    features, kmeans = sarm_module.window_features, sarm_module._kmeans_labels
+
+    def spy_features(sessions, window, order=0):
+        seen.append(window)
+        return features(sessions, window, order)
+
+    def spy_kmeans(F, k, rng):
+        clustered.append(F)
+        return kmeans(F, k, rng)
+
+    monkeypatch.setattr(sarm_module, "window_features", spy_features)
+    monkeypatch.setattr(sarm_module, "_kmeans_labels", spy_kmeans)
+    data = make_switching_ar(n_sessions=2, n_frames=300, random_state=3)
+    SARM(n_states=3, n_iter=1, init="windows", init_window=10).fit(data.sessions)
+    assert seen == [5, 10, 20]
+    D = data.sessions[0].shape[1]
+    expected = np.hstack([features(data.sessions, w, 1) for w in (5, 10, 20)])
+    assert clustered[0].shape == (2 * 299, 3 * 2 * D)
+    np.testing.assert_array_equal(clustered[0], expected)
+
+
 def test_windows_init_is_seeded_and_restarts_differ():
     data = make_switching_ar(n_sessions=3, n_frames=300, n_regimes=3, random_state=1)
     a = SARM(n_states=4, n_iter=5, n_init=3, init="windows", random_state=2).fit(data.sessions)

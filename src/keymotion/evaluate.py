@@ -231,7 +231,7 @@ def _fit_sarm(sessions: list[FloatArray], n_states: int, n_iter: int, seed: int)
 
 
 def _keymotion_method_segment(unit: SegmentUnit, seed: int) -> list[IntArray]:
-    """keymotion's method (``METHODS["keymotion"]``): sticky-prior Z, 50 EM it., 3 restarts."""
+    """keymotion's method (``METHODS["keymotion"]``): sticky-prior Z, windowed start, 3 restarts."""
     learner = KeyMotionLearner.from_method("keymotion", n_states=unit.n_states, random_state=seed)
     model = learner.sarm.fit(unit.sessions)
     return [model.decode(X) for X in unit.sessions]
@@ -343,7 +343,7 @@ METHODS: list[Method] = [
     ),
     Method(
         "keymotion-learned",
-        "keymotion's method (learned Z with a sticky prior, 50 EM it., 3 restarts)",
+        "keymotion's method (learned Z with a sticky prior, windowed start, 50 EM it., 3 restarts)",
         "segment",
         _GIVEN,
         _keymotion_method_segment,
@@ -397,7 +397,8 @@ METHODS: list[Method] = [
     ),
     Method(
         "keymotion-mdl",
-        "keymotion's method (learned Z with a sticky prior, 50 EM it., 3 restarts, MDL chunker)",
+        "keymotion's method (learned Z with a sticky prior, windowed start, 50 EM it., "
+        "3 restarts, MDL chunker with phrases)",
         "motif",
         "nothing (unsupervised)",
         lambda unit, seed: _keymotion_motifs(unit, seed, "keymotion"),
@@ -405,7 +406,8 @@ METHODS: list[Method] = [
     Method(
         "keymotion-trim",
         f"keymotion's method for positions (``keymotion-positions``, ``keymotion demo``): "
-        f"no prior on Z, occurrences trimmed to the movement (trim {POSITION_TRIM:g}), "
+        f"no prior on Z, no phrases, occurrences trimmed to the movement "
+        f"(trim {POSITION_TRIM:g}), "
         "repeats without a rest joined",
         "motif",
         "nothing (unsupervised)",

@@ -54,6 +54,7 @@ __all__ = [
     "m_step",
     "smooth_eq7",
     "self_transition_for",
+    "init_windows",
     "sticky_transitions",
     "window_features",
 ]
@@ -444,7 +445,8 @@ class SARM:
         responsibilities, then one M-step, so every state starts close to the
         one AR fit of all the data and EM must break the symmetry itself.
         ``"windows"`` clusters the frames first: each channel's mean and
-        standard deviation over a centred window of ``init_window`` frames,
+        standard deviation over centred windows of half, one and two times
+        ``init_window`` frames (:data:`INIT_SCALES`, :func:`init_windows`),
         standardised, grouped into ``M`` clusters by k-means++; every frame
         gives weight 0.9 to its cluster's state (the rest evenly), then the
         M-step. States start as distinct regimes of the data (a posture, a
@@ -452,7 +454,7 @@ class SARM:
         annotated behaviours (docs/demo.md, "Where EM starts"). Each restart
         draws its own k-means seed from ``random_state``.
     init_window : int or None, default None
-        Window length in frames for ``init="windows"``. None uses the mean
+        Middle window length in frames for ``init="windows"``. None uses the mean
         state duration of the sticky ``Z``, ``1 / (1 - self_transition)``
         (28 frames for the paper's 0.964: 1.1 s at 25 Hz), so the window
         follows the duration a state is expected to last.
@@ -649,10 +651,9 @@ class SARM:
         M = self.n_states
         if self.init == "random":
             return rng.dirichlet(np.ones(M), size=self._n_modelled(data))
-        features = window_features(
-            [data.X[a:b] for a, b in zip(data.offsets[:-1], data.offsets[1:], strict=True)],
-            self._window(),
-            self.order,
+        sessions = [data.X[a:b] for a, b in zip(data.offsets[:-1], data.offsets[1:], strict=True)]
+        features = np.hstack(
+            [window_features(sessions, w, self.order) for w in init_windows(self._window())]
         )
         labels = _kmeans_labels(features, M, rng)
         W = np.full((len(labels), M), INIT_SPREAD / M)
@@ -1007,6 +1008,9 @@ INITS = ("random", "windows")
 INIT_SPREAD = 0.1
 #: Rows that ``init="windows"``'s k-means fits its centroids on, at most.
 INIT_SAMPLE = 50_000
+#: Windows of ``init="windows"``, as multiples of ``init_window``: an octave each side,
+#: so regimes shorter and longer than the expected state duration are both seen.
+INIT_SCALES = (0.5, 1.0, 2.0)
 
 
 def window_features(sessions: Sequence[FloatArray], window: int, order: int = 0) -> FloatArray:
@@ -1037,6 +1041,19 @@ def window_features(sessions: Sequence[FloatArray], window: int, order: int = 0)
     F -= F.mean(axis=0)
     scale = F.std(axis=0)
     return F / np.where(scale > 0, scale, 1.0)
+
+
+def init_windows(window: int) -> tuple[int, ...]:
+    """The windows of ``init="windows"`` around a middle ``window`` (:data:`INIT_SCALES`).
+
+    Examples
+    --------
+    >>> init_windows(28)
+    (14, 28, 56)
+    >>> init_windows(1)
+    (1, 2)
+    """
+    return tuple(dict.fromkeys(max(1, round(window * s)) for s in INIT_SCALES))
 
 
 def _kmeans_labels(F: FloatArray, k: int, rng: np.random.Generator) -> IntArray:
