@@ -527,6 +527,10 @@ def test_phrases_recover_motions_made_of_shared_strokes(seed):
         assert result.occurrences(m) and result.gains[m] > 0
         assert all(tuple(docs[d][i : i + len(m)]) == m for d, i in result.occurrences(m))
         assert result.wordlist[m].df1 == sum(any(t == m for t in toks) for toks in tokens)
+        # letters never seen in training do not break a phrase (the first level may read
+        # one as an edit of the neighbouring stroke) nor join it to another phrase
+        ((kw, a, b),) = result.recognize_spans([99, *m, 98])
+        assert kw == m and a <= 1 and 1 + len(m) <= b <= 2 + len(m)
 
 
 @pytest.mark.parametrize("seed", [0, 1])

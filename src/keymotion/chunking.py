@@ -1776,14 +1776,19 @@ class ChunkExtraction:
         """Phrase keywords over the word tokens, and keyword words outside them."""
         assert self.phrase_level is not None
         symbol = {w: i for i, w in enumerate(self.phrase_words)}
-        unknown = len(self.phrase_words)
-        symbols = [symbol.get(r, unknown) for r, _, _ in tokens]
+        symbols = [symbol.get(r, -1) for r, _, _ in tokens]
         out, inside = [], np.zeros(len(tokens), bool)
-        for p, a, b in self.phrase_level.recognize_spans(symbols, tolerant):
-            letters = _phrase_letters(p, self.phrase_words)
-            if letters in keys:
-                out.append((letters, tokens[a][1], tokens[b - 1][2]))
-                inside[a:b] = True
+        # A word never seen in training is in no phrase: read the runs between such words.
+        cuts = [-1] + [i for i, c in enumerate(symbols) if c < 0] + [len(symbols)]
+        for lo, hi in zip(cuts[:-1], cuts[1:], strict=True):
+            if hi - lo < 3:
+                continue  # a phrase has at least two words
+            for p, a, b in self.phrase_level.recognize_spans(symbols[lo + 1 : hi], tolerant):
+                letters = _phrase_letters(p, self.phrase_words)
+                if letters in keys:
+                    a, b = a + lo + 1, b + lo + 1
+                    out.append((letters, tokens[a][1], tokens[b - 1][2]))
+                    inside[a:b] = True
         out += [t for t, done in zip(tokens, inside, strict=True) if not done and t[0] in keys]
         return sorted(out, key=lambda t: t[1])
 
