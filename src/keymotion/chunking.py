@@ -146,15 +146,16 @@ words are often strokes that several motions share (an up-down and a square
 both begin with the same rise), and a motion is then a phrase of words that
 no single word covers. With ``phrases=True`` the search runs a second time,
 over the word tokens of the first (each token replaced by the word it is
-read as, so an edited reading is its word), with the same settings: its
-multi-token words are *phrases*. The final segmentation
+read as, so an edited reading is its word), with the same settings but no
+``max_length`` (that caps the first level's words): its multi-token words are
+*phrases*. The final segmentation
 (:attr:`ChunkExtraction.segmentations`) joins the tokens of every phrase
 token into one, and the keywords are chosen from the top of this hierarchy,
 so no stretch of letters counts for two keywords:
 
 1. a phrase is a keyword iff it is a keyword of the second search (its
-   criterion, over word tokens), is not one word repeated (a run of
-   repetitions is not a new motion), and occurs at least once exactly;
+   criterion, over word tokens), is not a shorter unit repeated (``u u``: a
+   run of repetitions is not a new motion), and occurs at least once exactly;
 2. a first-level keyword stays a keyword iff at most half of its tokens lie
    inside phrase tokens (it is mostly a unit of its own) and one of the others
    is clean.

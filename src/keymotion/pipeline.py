@@ -40,7 +40,8 @@ __all__ = ["METHODS", "KeyMotionLearner", "Occurrence"]
 #: unseen seeds; docs/demo.md), and the MDL chunker (description-length gain
 #: criterion, one-edit tolerant recognition) instead of Umemura's thresholds, with
 #: its second search over the words (``phrases``: a motion made of several strokes is
-#: one keyword; physio-pted motif F1 0.30 -> 0.35, higher on all 5 seeds; docs/demo.md).
+#: one keyword; physio-pted motif F1 0.30 -> 0.35 with the one-window start, higher on
+#: all 5 seeds).
 #: ``"keymotion-positions"`` is ``"keymotion"`` for positions (markers, keypoints,
 #: the simulated tutor's hand, ``keymotion demo``): occurrences trimmed to the
 #: movement (:data:`keymotion.movement.POSITION_TRIM`), repeats without a rest

@@ -51,10 +51,10 @@ __all__ = [
     "forward_backward",
     "forward_filter",
     "frame_loglik",
+    "init_windows",
     "m_step",
     "smooth_eq7",
     "self_transition_for",
-    "init_windows",
     "sticky_transitions",
     "window_features",
 ]
