@@ -527,17 +527,20 @@ def test_transition_weight_is_the_prior_in_shares_of_the_data(order):
 # --------------------------------------------------------------------------- initialisation
 
 
-def test_window_features_are_standardised_local_mean_and_spread():
+def test_window_features_are_standardised_local_mean_spread_and_speed():
     rng = np.random.default_rng(0)
     sessions = [rng.normal(size=(30, 2)).cumsum(axis=0), rng.normal(size=(17, 2))]
     window, order = 5, 1
     rows = []
     for X in sessions:
         T = len(X)
+        change = [X[1] - X[0]] + [X[t] - X[t - 1] for t in range(1, T)]
+        change = np.array(change)
         for t in range(order, T):
             # A centred window of 5 frames; past the ends the end frames repeat.
             idx = np.clip(np.arange(t - 2, t + 3), 0, T - 1)
-            rows.append(np.r_[X[idx].mean(axis=0), X[idx].std(axis=0)])
+            speed = np.sqrt((change[idx] ** 2).mean(axis=0))
+            rows.append(np.r_[X[idx].mean(axis=0), X[idx].std(axis=0), speed])
     expected = np.array(rows)
     expected = (expected - expected.mean(axis=0)) / expected.std(axis=0)
     np.testing.assert_allclose(window_features(sessions, window, order), expected, atol=1e-9)
@@ -546,8 +549,59 @@ def test_window_features_are_standardised_local_mean_and_spread():
 def test_window_features_only_centre_a_constant_column():
     X = np.c_[np.arange(20.0), np.full(20, 3.0)]
     F = window_features([X], 3)
+    assert F.shape == (20, 6)
     np.testing.assert_array_equal(F[:, 1], 0.0)
     np.testing.assert_array_equal(F[:, 3], 0.0)
+    np.testing.assert_array_equal(F[:, 4:], 0.0)  # a steady pace, and no motion at all
+    # A one-frame session has no change: its speed is 0, not an error.
+    F = window_features([X, X[:1] + 1.0], 3)
+    assert F.shape == (21, 6) and np.isfinite(F).all()
+
+
+def paced_regimes(seed):
+    """Two regimes at the same posture and amplitude, one four times the other's pace."""
+    rng = np.random.default_rng(seed)
+    sessions, truth = [], []
+    for _ in range(3):
+        parts, labels = [], []
+        for j in rng.permutation(np.repeat([0, 1], 2)):
+            n = int(rng.integers(150, 200))
+            phase = rng.uniform(0, 2 * np.pi)
+            t = np.arange(n) * (0.4 if j == 0 else 1.6) + phase
+            parts.append(np.c_[np.sin(t), np.cos(t)] + rng.normal(scale=0.05, size=(n, 2)))
+            labels.append(np.full(n, j))
+        sessions.append(np.vstack(parts))
+        truth.append(np.concatenate(labels))
+    return sessions, truth
+
+
+@pytest.mark.parametrize("seed", [0, 1, 2])
+def test_windows_init_tells_regimes_apart_by_pace(seed):
+    from keymotion.sarm import _kmeans_labels, init_windows
+
+    sessions, truth = paced_regimes(seed)
+    labels = np.concatenate([y[1:] for y in truth])
+    D = sessions[0].shape[1]
+    F = np.hstack([window_features(sessions, w, order=1) for w in init_windows(32)])
+    speed = np.zeros(F.shape[1], dtype=bool)
+    for k in range(3):  # each window's block: D means, D spreads, D speeds
+        speed[k * 3 * D + 2 * D : (k + 1) * 3 * D] = True
+    gap = np.abs(F[labels == 0].mean(axis=0) - F[labels == 1].mean(axis=0))
+    # Every window spans whole turns of both circles: means and spreads agree,
+    # the speeds differ by several standard deviations.
+    assert gap[~speed].max() < 0.5 and gap[speed].min() > 1.5
+
+    def found(columns):
+        return sum(
+            hungarian_accuracy([_kmeans_labels(columns, 2, np.random.default_rng(r))], [labels])
+            > 0.95
+            for r in range(10)
+        )
+
+    # k-means++ from one seed may still split along the 12 uninformative columns
+    # (one reason the SARM restarts); without the speeds no start finds the paces.
+    assert found(F) >= 2
+    assert found(F[:, ~speed]) == 0
 
 
 def piecewise_regimes(seed):
@@ -626,7 +680,7 @@ def test_windows_init_clusters_three_window_scales(monkeypatch):
     assert seen == [5, 10, 20]
     D = data.sessions[0].shape[1]
     expected = np.hstack([features(data.sessions, w, 1) for w in (5, 10, 20)])
-    assert clustered[0].shape == (2 * 299, 3 * 2 * D)
+    assert clustered[0].shape == (2 * 299, 3 * 3 * D)
     np.testing.assert_array_equal(clustered[0], expected)
 
 
@@ -644,9 +698,12 @@ def test_windows_init_on_long_recordings_fits_centroids_on_a_sample(monkeypatch)
 
     sessions, truth = piecewise_regimes(0)
     monkeypatch.setattr(sarm_module, "INIT_SAMPLE", 300)  # of 811 modelled frames
-    fit = lambda: SARM(  # noqa: E731
-        n_states=3, n_iter=0, init="windows", init_window=15, random_state=0
+    fit = lambda seed, n_iter=0: SARM(  # noqa: E731
+        n_states=3, n_iter=n_iter, init="windows", init_window=15, random_state=seed
     ).fit(sessions)
-    a, b = fit(), fit()
-    np.testing.assert_array_equal(a.params_.A, b.params_.A)
-    assert hungarian_accuracy(a.decode(sessions), truth) > 0.9
+    np.testing.assert_array_equal(fit(0).params_.A, fit(0).params_.A)
+    # One k-means++ run on a third of the frames is a start, not a solution: most
+    # starts already find the regimes, and a few EM iterations from any of them do.
+    found = [hungarian_accuracy(fit(seed).decode(sessions), truth) > 0.9 for seed in range(10)]
+    assert sum(found) >= 6
+    assert all(hungarian_accuracy(fit(s, 10).decode(sessions), truth) > 0.95 for s in range(10))

@@ -473,7 +473,8 @@ def learn(
     init: Init | None = typer.Option(
         None,
         help="How EM starts: 'random' responsibilities (the paper's, SPEC 2.7) or k-means of "
-        "the frames' local mean and spread over --init-window frames. "
+        "the frames' local mean, spread and speed over windows of half, one and two times "
+        "--init-window frames. "
         "(default: windows; random with --method paper)",
     ),
     init_window: int | None = typer.Option(

@@ -444,14 +444,15 @@ class SARM:
         How EM starts. ``"random"`` is SPEC 2.7 (the paper's): random
         responsibilities, then one M-step, so every state starts close to the
         one AR fit of all the data and EM must break the symmetry itself.
-        ``"windows"`` clusters the frames first: each channel's mean and
-        standard deviation over centred windows of half, one and two times
-        ``init_window`` frames (:data:`INIT_SCALES`, :func:`init_windows`),
+        ``"windows"`` clusters the frames first: each channel's mean, standard
+        deviation and speed (root mean square of the frame-to-frame change)
+        over centred windows of half, one and two times ``init_window`` frames
+        (:data:`INIT_SCALES`, :func:`init_windows`, :func:`window_features`),
         standardised, grouped into ``M`` clusters by k-means++; every frame
         gives weight 0.9 to its cluster's state (the rest evenly), then the
         M-step. States start as distinct regimes of the data (a posture, a
-        rhythm), which reaches higher likelihoods and states closer to the
-        annotated behaviours (docs/demo.md, "Where EM starts"). Each restart
+        rhythm, a pace), which reaches higher likelihoods and states closer to
+        the annotated behaviours (docs/demo.md, "Where EM starts"). Each restart
         draws its own k-means seed from ``random_state``.
     init_window : int or None, default None
         Middle window length in frames for ``init="windows"``. None uses the mean
@@ -1014,7 +1015,12 @@ INIT_SCALES = (0.5, 1.0, 2.0)
 
 
 def window_features(sessions: Sequence[FloatArray], window: int, order: int = 0) -> FloatArray:
-    """Local mean and standard deviation of every channel, standardised.
+    """Local mean, standard deviation and speed of every channel, standardised.
+
+    The speed is the root mean square of the frame-to-frame change
+    ``x_t - x_{t-1}`` over the window (the first frame repeats the first
+    change): two regimes at the same posture and amplitude but a different pace
+    (a slow and a fast repetition, a still hold and a tremor) differ there.
 
     Parameters
     ----------
@@ -1027,16 +1033,20 @@ def window_features(sessions: Sequence[FloatArray], window: int, order: int = 0)
 
     Returns
     -------
-    ndarray, shape (sum_i (T_i - order), 2 D)
-        Every column scaled to zero mean and unit variance over all rows
-        (a constant column is only centred).
+    ndarray, shape (sum_i (T_i - order), 3 D)
+        Columns: the ``D`` means, the ``D`` standard deviations, the ``D``
+        speeds; every column scaled to zero mean and unit variance over all
+        rows (a constant column is only centred).
     """
     rows = []
     for X in sessions:
         mean = uniform_filter1d(X, window, axis=0, mode="nearest")
         square = uniform_filter1d(X * X, window, axis=0, mode="nearest")
         spread = np.sqrt(np.maximum(square - mean * mean, 0.0))
-        rows.append(np.hstack([mean, spread])[order:])
+        change = np.diff(X, axis=0)
+        change = np.vstack([change[:1], change]) if len(change) else np.zeros_like(X)
+        speed = np.sqrt(uniform_filter1d(change * change, window, axis=0, mode="nearest"))
+        rows.append(np.hstack([mean, spread, speed])[order:])
     F = np.vstack(rows)
     F -= F.mean(axis=0)
     scale = F.std(axis=0)
