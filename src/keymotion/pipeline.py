@@ -35,13 +35,13 @@ __all__ = ["METHODS", "KeyMotionLearner", "Occurrence"]
 #: fixed sticky ``Z``, shrunk towards the paper's sticky ``Z`` by a Dirichlet prior
 #: worth half the data (``transition_weight=0.5``: fewer flickering states; on
 #: physio-pted motif F1 0.27 -> 0.32, higher on all 5 seeds), 50 EM iterations
-#: with 3 restarts started from k-means of windowed frame statistics at three
-#: scales (``init="windows"``: mocap6 Hamming 0.387 -> 0.30, tutor F1 higher on 40
-#: unseen seeds; docs/demo.md), and the MDL chunker (description-length gain
-#: criterion, one-edit tolerant recognition) instead of Umemura's thresholds, with
-#: its second search over the words (``phrases``: a motion made of several strokes is
-#: one keyword; physio-pted motif F1 0.30 -> 0.35 with the one-window start, higher on
-#: all 5 seeds).
+#: with 3 restarts started from k-means of windowed frame statistics (mean,
+#: spread and speed at three scales; ``init="windows"``: mocap6 Hamming 0.387 ->
+#: 0.25, tutor F1 higher on 40 unseen seeds; docs/demo.md), and the MDL chunker
+#: (description-length gain criterion, one-edit tolerant recognition) instead of
+#: Umemura's thresholds, with its second search over the words (``phrases``: a
+#: motion made of several strokes is one keyword; physio-pted motif F1 0.30 -> 0.35
+#: with the one-window start, higher on all 5 seeds).
 #: ``"keymotion-positions"`` is ``"keymotion"`` for positions (markers, keypoints,
 #: the simulated tutor's hand, ``keymotion demo``): occurrences trimmed to the
 #: movement (:data:`keymotion.movement.POSITION_TRIM`), repeats without a rest
