@@ -37,7 +37,7 @@ __all__ = ["METHODS", "KeyMotionLearner", "Occurrence"]
 #: physio-pted motif F1 0.27 -> 0.32, higher on all 5 seeds), 50 EM iterations
 #: with 3 restarts started from k-means of windowed frame statistics (mean,
 #: spread and speed at three scales; ``init="windows"``: mocap6 Hamming 0.387 ->
-#: 0.25, tutor F1 higher on 40 unseen seeds; docs/demo.md), and the MDL chunker
+#: 0.254 over 5 seeds, tutor F1 higher on 40 unseen seeds; docs/demo.md), and the MDL chunker
 #: (description-length gain criterion, one-edit tolerant recognition) instead of
 #: Umemura's thresholds, with its second search over the words (``phrases``: a
 #: motion made of several strokes is one keyword; physio-pted motif F1 0.30 -> 0.35

@@ -1020,7 +1020,7 @@ def window_features(sessions: Sequence[FloatArray], window: int, order: int = 0)
     The speed is the root mean square of the frame-to-frame change
     ``x_t - x_{t-1}`` over the window (the first frame repeats the first
     change): two regimes at the same posture and amplitude but a different pace
-    (a slow and a fast repetition, a still hold and a tremor) differ there.
+    (a slow and a brisk repetition of one movement) differ there.
 
     Parameters
     ----------
