@@ -743,5 +743,42 @@ def test_learn_trim_flag_trims_occurrences_like_the_library(tmp_path, capsys, mo
     saved = load_model(tmp_path / "j").learner
     ref = KeyMotionLearner(**FAST, trim=0.05, join_repeats=True).fit(motif)
     assert saved.join_repeats and saved.occurrences_ == ref.occurrences_
-    code, _, err = run(capsys, "learn", *files, "--out", tmp_path / "u", *NO_REPORT, "--trim", 2)
-    assert code != 0 and "trim must be in (0, 1)" in err and "got 2.0" in err
+    for bad in ("2", "fast"):
+        code, _, err = run(capsys, "learn", *files, "--out", tmp_path / "u", *NO_REPORT,
+                           "--trim", bad)  # fmt: skip
+        assert code == 2 and "--trim must be a fraction" in err and f"got {bad!r}" in err
+
+
+def test_learn_trim_none_switches_the_positions_presets_trim_off(tmp_path, capsys, motif):
+    files = [np.save(tmp_path / f"s{i}.npy", X) or tmp_path / f"s{i}.npy" for i, X in
+             enumerate(motif)]  # fmt: skip
+    args = ["--states", "4", "--iters", "3", "--n-init", "1", "--seed", "0", "--quiet",
+            "--no-report"]  # fmt: skip
+    code, _, err = run(capsys, "learn", *files, "--out", tmp_path / "p", *args,
+                       "--method", "keymotion-positions", "--trim", "None")  # fmt: skip
+    assert code == 0, err
+    saved = load_model(tmp_path / "p").learner
+    assert (saved.trim, saved.join_repeats) == (None, False)  # joining needs trimmed spans
+    ref = KeyMotionLearner.from_method(
+        "keymotion-positions", n_states=4, n_iter=3, n_init=1, random_state=0,
+        trim=None, join_repeats=False,
+    ).fit(motif)  # fmt: skip
+    assert saved.occurrences_ == ref.occurrences_
+    trimmed = KeyMotionLearner.from_method(
+        "keymotion-positions", n_states=4, n_iter=3, n_init=1, random_state=0
+    ).fit(motif)
+    assert trimmed.occurrences_ != ref.occurrences_, "the preset's trim changed nothing here"
+    # Asked for together, joining without trimming is refused with the library's reason.
+    code, _, err = run(capsys, "learn", *files, "--out", tmp_path / "j", *args,
+                       "--method", "keymotion-positions", "--trim", "none",
+                       "--join-repeats")  # fmt: skip
+    assert code == 2 and "join_repeats=True needs trim" in err
+    # A config file says it the same way (TOML has no null).
+    cfg = tmp_path / "c.toml"
+    cfg.write_text('method = "keymotion-positions"\ntrim = "none"\n')
+    code, _, err = run(capsys, "learn", *files, "--out", tmp_path / "c", *args, "--config", cfg)
+    assert code == 0, err
+    assert load_model(tmp_path / "c").learner.occurrences_ == ref.occurrences_
+    cfg.write_text("trim = 1.5\n")
+    code, _, err = run(capsys, "learn", *files, "--out", tmp_path / "d", *args, "--config", cfg)
+    assert code == 2 and "trim must be a fraction" in err and "1.5" in err

@@ -103,7 +103,7 @@ _LEARN_SETTINGS: dict[str, tuple[Any, str]] = {
     "decode": ("map", "decode"),
     "min-duration": (1, "int"),
     "sort-states": (False, "bool"),
-    "trim": (None, "float"),
+    "trim": (None, "trim"),
     "join-repeats": (False, "bool"),
     "ub": (0.9, "float"),
     "ma": (2, "int"),
@@ -207,6 +207,8 @@ def _coerce(key: str, value: Any, kind: str, where: str) -> Any:
         if value not in ("map", "viterbi"):
             raise bad("'map' or 'viterbi'")
         return value
+    if kind == "trim":
+        return _trim(value, f"{where}: {key}")
     if kind == "constant":
         if value is False or (isinstance(value, str) and value.lower() == "none"):
             return None
@@ -318,7 +320,33 @@ def _resolve(flags: dict[str, Any], config: Path | None) -> dict[str, Any]:
     settings.update(given)
     if given.get("transition-prior") and "transition-weight" not in given:
         settings["transition-weight"] = 0.0  # a prior in pseudo-counts replaces the preset's
+    if "trim" in given:
+        settings["trim"] = _trim(given["trim"], "--trim")
+        if settings["trim"] is None and "join-repeats" not in given:
+            settings["join-repeats"] = False  # joining works on trimmed occurrences
     return settings
+
+
+def _trim(value: Any, where: str) -> float | None:
+    """``--trim`` (flag text or config value) -> a fraction in (0, 1), or None for 'none'."""
+    if (
+        value is None
+        or value is False
+        or (isinstance(value, str) and value.strip().lower() == "none")
+    ):
+        return None
+    number = value
+    if isinstance(value, str):
+        try:
+            number = float(value)
+        except ValueError:
+            number = None
+    if isinstance(number, bool) or not isinstance(number, int | float) or not 0 < number < 1:
+        raise InvalidInputError(
+            f"{where} must be a fraction of the peak speed in (0, 1), e.g. 0.05, or 'none' "
+            f"to keep whole letter runs; got {value!r}."
+        )
+    return float(number)
 
 
 def _constant(text: str | None) -> float | None | str:
@@ -500,12 +528,13 @@ def learn(
         "--sort-states/--no-sort-states",
         help="Number the states by how many frames they explain. (default: no)",
     ),
-    trim: float | None = typer.Option(
+    trim: str | None = typer.Option(
         None,
         "--trim",
         help="Trim keyword occurrences to the movement: drop leading and trailing frames "
         "slower than this fraction of the occurrence's peak speed, e.g. 0.05 for positions "
-        "(markers, keypoints). Leave unset for IMU or joint-angle data. (default: unset; "
+        "(markers, keypoints); 'none' keeps whole letter runs (and, unless given, turns "
+        "--join-repeats off). Leave unset for IMU or joint-angle data. (default: unset; "
         "0.05 with --method keymotion-positions)",
     ),
     join_repeats: bool | None = typer.Option(
