@@ -153,6 +153,38 @@ def test_learn_bvh_joint_positions(tmp_path, capsys, motif, writers):
     assert saved.channels == ("Hips_x", "Hips_y", "Hips_z") and saved.rate == pytest.approx(25.0)
 
 
+def test_learn_picks_the_positions_preset_for_point_formats(tmp_path, capsys, motif, writers):
+    bvh = [writers.bvh(tmp_path / f"s{i}.bvh", X) for i, X in enumerate(motif)]
+    npy = [np.save(tmp_path / f"s{i}.npy", X) or tmp_path / f"s{i}.npy" for i, X in
+           enumerate(motif)]  # fmt: skip
+    args = ["--states", "4", "--iters", "3", "--n-init", "1", "--seed", "0", "--quiet",
+            "--no-report"]  # fmt: skip
+    stored, notes = {}, {}
+    for name, files, extra in (("bvh", bvh, []), ("bvh-default", bvh, ["--method", "keymotion"]),
+                               ("npy", npy, [])):  # fmt: skip
+        code, _, err = run(capsys, "learn", *files, "--out", tmp_path / name, *args, *extra)
+        assert code == 0, err
+        stored[name], notes[name] = load_model(tmp_path / name).learner, err
+    # BVH joints are positions: the preset that trims occurrences to the movement, and says so.
+    assert "bvh files hold point positions" in notes["bvh"]
+    assert "--method keymotion-positions is used" in notes["bvh"]
+    ref = KeyMotionLearner.from_method(
+        "keymotion-positions", n_states=4, n_iter=3, n_init=1, random_state=0
+    ).fit(motif)
+    pos = stored["bvh"]
+    assert (pos.trim, pos.join_repeats, pos.transition_weight) == (0.05, True, 0.0)
+    assert pos.occurrences_ == ref.occurrences_
+    # Asked for by name, or files that do not say what they hold: the default preset.
+    for name in ("bvh-default", "npy"):
+        assert stored[name].trim is None and stored[name].transition_weight == 0.5
+        assert "point positions" not in notes[name]
+    cfg = tmp_path / "c.toml"
+    cfg.write_text('method = "keymotion"\n')
+    code, _, err = run(capsys, "learn", *bvh, "--out", tmp_path / "c", *args, "--config", cfg)
+    assert code == 0 and "point positions" not in err
+    assert load_model(tmp_path / "c").learner.trim is None
+
+
 @pytest.mark.parametrize("kind", ["dlc_csv", "dlc_h5", "sleap"])
 def test_learn_pose_estimation_output(tmp_path, capsys, motif, writers, kind):
     arrays = [X[:, [0, 2]] for X in motif]  # a 2-D view: x and height

@@ -388,6 +388,27 @@ def _read(files: Sequence[str], options: dict[str, Any], quiet: bool) -> list[An
     return recs
 
 
+def _positions_method(recs: Sequence[Any]) -> str | None:
+    """Why ``learn`` picks ``--method keymotion-positions``, or None to keep the default.
+
+    It does when every file is of a format with named points (C3D markers, BVH
+    joints, DeepLabCut or SLEAP keypoints): positions, for which occurrences are
+    trimmed to the movement (``METHODS["keymotion-positions"]``). CSV and NumPy
+    files do not say what they hold, so they keep ``keymotion``.
+    """
+    from .readers import available_formats
+
+    points = {spec.name for spec in available_formats() if spec.points}
+    formats = sorted({r.format for r in recs})
+    if not all(f in points for f in formats):
+        return None
+    return (
+        f"{' and '.join(formats)} files hold point positions, so --method keymotion-positions "
+        "is used (occurrences trimmed to the movement, repeats joined); pass --method "
+        "keymotion to use the default for other signals."
+    )
+
+
 def _check_not_constant(recs: Sequence[Any]) -> None:
     X = np.concatenate([r.X for r in recs])
     flat = np.flatnonzero(X.max(axis=0) == X.min(axis=0))
@@ -429,7 +450,8 @@ def learn(
         "Z, 50 EM iterations, 3 restarts, MDL chunker with phrases), 'keymotion-positions' "
         "(the same for marker or keypoint positions: no prior on Z, no phrases, --trim 0.05, "
         "--join-repeats) or 'paper' (the paper's pipeline exactly, SPEC); the other options "
-        "override it. (default: keymotion)",
+        "override it. (default: keymotion-positions for C3D, BVH, DeepLabCut and SLEAP "
+        "files, keymotion otherwise)",
     ),
     states: str | None = typer.Option(
         None,
@@ -674,6 +696,13 @@ def learn(
     reader = _reader_options(s)
     recs = _read(s["files"], reader, quiet)
     _check_not_constant(recs)
+    if flags["method"] is None and "method" not in (read_config(config) if config else {}):
+        positions = _positions_method(recs)
+        if positions is not None:
+            _note(positions)
+            s = _resolve({**flags, "method": "keymotion-positions"}, config)
+            if c != "unset":
+                s["constant"] = c
     for key in ("extractor", "criterion", "selection"):
         _coerce(key, s[key], _LEARN_SETTINGS[key][1], f"--{key}")
     if s["mean-duration"] is not None:
