@@ -42,6 +42,22 @@ def test_csv_without_time_column_has_no_rate_unless_given(tmp_path, writers, X):
     assert read_recording(path, rate=120.0).rate == 120.0
 
 
+def test_csv_time_column_counting_frames_gets_a_note(tmp_path, writers, X):
+    # A "t" column of 0, 1, 2, ... (e.g. mocap6's 10 Hz steps) reads as 1 Hz: say so.
+    path = writers.csv(tmp_path / "a.csv", X, rate=1.0)
+    rec = read_recording(path)
+    assert rec.rate == 1.0
+    assert any("counts 0, 1, 2" in n and "--rate" in n for n in rec.notes)
+    rec = read_recording(path, rate=10.0)
+    assert rec.rate == 10.0
+    # Real seconds, even at 1 Hz from a non-integer start, are left alone.
+    for rate in (25.0, 2.0):
+        assert not read_recording(writers.csv(tmp_path / "b.csv", X, rate=rate)).notes
+    path = tmp_path / "c.csv"
+    path.write_text("t,x\n0.5,1\n1.5,2\n2.5,4\n")
+    assert read_recording(path).rate == 1.0 and not read_recording(path).notes
+
+
 def test_csv_frame_and_index_columns_are_not_channels(tmp_path):
     path = tmp_path / "a.csv"
     path.write_text(",frame,x,label_hand\n0,0,1.5,a\n1,1,2.5,b\n2,2,4.0,c\n")

@@ -746,6 +746,11 @@ def read_csv(path: Path, options: ReadOptions) -> RawMotion:
     rate = None
     if time_col is not None:
         rate = _rate_from_times(path, header[time_col], [r[time_col] for r in body])
+        if rate == 1.0 and all(float(_to_float(r[time_col]) or 0).is_integer() for r in body):
+            notes.append(
+                f"column {header[time_col]!r} counts 0, 1, 2, ...: read as seconds, so the rate "
+                "is 1 Hz; if it counts frames, pass the rate (--rate)"
+            )
     if frame_col is not None and header[frame_col]:
         _check_frame_column(path, header[frame_col], [r[frame_col] for r in body])
     return RawMotion(np.column_stack(cols), tuple(channels), rate=rate, notes=tuple(notes))
