@@ -707,3 +707,21 @@ def test_windows_init_on_long_recordings_fits_centroids_on_a_sample(monkeypatch)
     found = [hungarian_accuracy(fit(seed).decode(sessions), truth) > 0.9 for seed in range(10)]
     assert sum(found) >= 6
     assert all(hungarian_accuracy(fit(s, 10).decode(sessions), truth) > 0.95 for s in range(10))
+
+
+def test_progress_bar_goes_to_stderr_on_a_terminal_and_is_silent_in_pipes(capsys, monkeypatch):
+    import rich.console
+
+    from keymotion.sarm import _NoBar, _progress_bar, _RichBar
+
+    X = np.random.default_rng(0).normal(size=(60, 2)).cumsum(axis=0)
+    # Piped (as under pytest): no bar, so logs get no blank lines.
+    assert isinstance(_progress_bar(True, 3), _NoBar)
+    SARM(n_states=2, n_iter=3, random_state=0, progress=True).fit([X])
+    assert capsys.readouterr() == ("", "")
+    monkeypatch.setattr(rich.console.Console, "is_terminal", property(lambda self: True))
+    assert isinstance(_progress_bar(True, 3), _RichBar)
+    assert isinstance(_progress_bar(False, 3), _NoBar)
+    SARM(n_states=2, n_iter=3, random_state=0, progress=True).fit([X])
+    out, _ = capsys.readouterr()
+    assert out == ""  # the bar is drawn on stderr; stdout stays clean for results

@@ -33,7 +33,7 @@ import math
 import warnings
 from collections.abc import Sequence
 from dataclasses import dataclass, field
-from typing import Literal, overload
+from typing import Any, Literal, overload
 
 import numpy as np
 from scipy import linalg
@@ -1235,10 +1235,12 @@ class _NoBar:
 
 
 class _RichBar:
-    def __init__(self, total: int) -> None:
+    """EM progress on standard error (stdout stays clean for piped results)."""
+
+    def __init__(self, total: int, console: Any) -> None:
         from rich.progress import Progress
 
-        self._progress = Progress(transient=True)
+        self._progress = Progress(transient=True, console=console)
         self._progress.start()
         self._task = self._progress.add_task("EM", total=total)
 
@@ -1250,4 +1252,10 @@ class _RichBar:
 
 
 def _progress_bar(enabled: bool, total: int):
-    return _RichBar(total) if enabled else _NoBar()
+    """A bar on a terminal or in a notebook; nothing in logs and pipes (no blank lines)."""
+    if not enabled:
+        return _NoBar()
+    from rich.console import Console
+
+    console = Console(stderr=True)
+    return _RichBar(total, console) if console.is_terminal or console.is_jupyter else _NoBar()
