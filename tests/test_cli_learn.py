@@ -237,6 +237,15 @@ def test_recognize_matches_the_library(tmp_path, capsys, model_dir, motif, write
     assert got == expected
     assert sum(map(len, expected)) > 0, "the new sessions must contain keywords"
     assert f"{sum(map(len, expected))} keyword occurrence(s) in {len(files)} file(s)" in text
+    # The table names the files (not paths cut to fit); the JSON keeps the paths.
+    rows = [line for line in text.splitlines() if ".csv" in line]
+    assert rows and all("new" in r and str(tmp_path) not in r for r in rows)
+    (tmp_path / "b").mkdir()
+    twin = writers.csv(tmp_path / "b" / "new0.csv", new[0], rate=25.0)
+    code, text, err = run(capsys, "recognize", model_dir, files[0], twin)
+    assert code == 0, err
+    assert "…" not in text  # same names: whole paths, folded over lines rather than cut
+    assert cli._file_labels([str(files[0]), str(twin)]) == [str(files[0]), str(twin)]
 
 
 def test_recognize_counts_rows_of_the_file_when_the_start_is_missing(

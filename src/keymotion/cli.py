@@ -988,14 +988,20 @@ def recognize(
     record = recognition_record(found, offsets, saved.rate)
     table = Table(title="Keywords found")
     for col in ("file", "keyword", "start", "stop", "seconds"):
-        table.add_column(col, justify="left" if col in ("file", "keyword") else "right")
+        left = col in ("file", "keyword")
+        table.add_column(col, justify="left" if left else "right", overflow="fold")
+    names = _file_labels([e["session"] for e in record["sessions"]])
     total = 0
-    for entry in record["sessions"]:
+    for entry, name in zip(record["sessions"], names, strict=True):
         for o in entry["occurrences"]:
             total += 1
             secs = f"{o['start_s']:.2f}-{o['stop_s']:.2f}" if "start_s" in o else "-"
             table.add_row(
-                entry["session"], str(o["keyword"]), str(o["start"]), str(o["stop"]), secs
+                name,
+                str(o["keyword"]),
+                str(o["start"]),
+                str(o["stop"]),
+                secs,
             )
     if total:
         console.print(table)
@@ -1003,6 +1009,18 @@ def recognize(
     if json_out is not None:
         write_json(json_out, record)
         console.print(f"Wrote {json_out}.")
+
+
+def _file_labels(paths: Sequence[str]) -> list[str]:
+    """Table labels of files: their names where those tell them apart, else the paths.
+
+    >>> _file_labels(["a/s1.csv", "a/s2.csv"])
+    ['s1.csv', 's2.csv']
+    >>> _file_labels(["a/s1.csv", "b/s1.csv"])
+    ['a/s1.csv', 'b/s1.csv']
+    """
+    names = [Path(p).name for p in paths]
+    return names if len(set(names)) == len(names) else list(paths)
 
 
 def _check_rate(rec: Any, model_rate: float | None) -> None:
