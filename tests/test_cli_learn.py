@@ -655,6 +655,14 @@ def test_states_auto_picks_the_selection_best_and_shows_the_curve(tmp_path, caps
     np.testing.assert_allclose(record["bic"], expected.bic)
     assert json.loads((out / "model.json").read_text())["learner"]["n_states"] == expected.best
     assert "held-out" in stdout and f"M = {expected.best}" in stdout
+    assert ("is the largest of --state-candidates" in err) == (expected.best == 5)
+    code, _, err = run(
+        capsys, "learn", *files, "--out", tmp_path / "edge", "--states", "auto",
+        "--state-candidates", "1,2", "--iters", "5", "--seed", "0", "--no-report",
+        "--method", "paper",
+    )  # fmt: skip
+    assert code == 0 and "M = 2 is the largest of --state-candidates" in err
+    assert "--state-candidates 2,3,4" in err
     assert run(capsys, "report", out)[0] == 0
     assert 'alt="number-of-states selection curve"' in (out / "report.html").read_text()
 

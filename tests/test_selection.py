@@ -20,6 +20,10 @@ def test_both_criteria_find_the_planted_number_of_regimes(planted):
     assert sel.best == 3
     assert sel.candidates[int(np.argmax(sel.heldout))] == 3
     assert "| 3 **<-** |" in sel.table()
+    assert not sel.at_largest
+    # Too few candidates: the pick is the largest tried, which the caller is told.
+    short = select_n_states(planted, candidates=[1, 2], n_iter=30, n_init=3, criterion="bic")
+    assert short.best == 2 and short.at_largest
 
 
 def test_n_parameters_counts_what_is_learned(planted):

@@ -804,6 +804,12 @@ def _select_states(s: dict[str, Any], sessions: list[Any], out_dir: Path, consol
         )
     console.print(sel.table())
     console.print(f"--states auto: M = {sel.best} ({sel.criterion}).")
+    if sel.at_largest:
+        larger = ",".join(str(sel.best + k * max(1, sel.best // 3)) for k in range(3))
+        _note(
+            f"M = {sel.best} is the largest of --state-candidates, so the {sel.criterion} "
+            f"curve may improve further; try larger ones (e.g. --state-candidates {larger})."
+        )
     out_dir.mkdir(parents=True, exist_ok=True)
     write_json(
         out_dir / "selection.json",

@@ -50,6 +50,11 @@ class StateSelection:
     criterion: str
     best: int
 
+    @property
+    def at_largest(self) -> bool:
+        """Whether the pick is the largest candidate of several: the curve may still improve."""
+        return len(self.candidates) > 1 and self.best == max(self.candidates)
+
     def table(self) -> str:
         """The curve as a Markdown table."""
         lines = ["| states | BIC | held-out log-lik / frame |", "|---|---|---|"]
