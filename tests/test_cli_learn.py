@@ -732,7 +732,9 @@ def test_method_presets_and_transition_weight_reach_the_model(tmp_path, capsys, 
     for name, extra in (("default", []), ("positions", ["--method", "keymotion-positions"]),
                         ("weight", ["--transition-weight", "2"]),
                         ("random", ["--init", "random"]), ("window", ["--init-window", "7"]),
-                        ("words", ["--no-phrases"]), ("paper", ["--method", "paper"])):  # fmt: skip
+                        ("words", ["--no-phrases"]), ("paper", ["--method", "paper"]),
+                        ("ll", ["--restart-criterion", "likelihood"]),
+                        ("umemura", ["--extractor", "umemura"])):  # fmt: skip
         code, _, err = run(capsys, "learn", *files, "--out", tmp_path / name, *args, *extra)
         assert code == 0, err
         stored[name] = load_model(tmp_path / name).learner
@@ -747,6 +749,18 @@ def test_method_presets_and_transition_weight_reach_the_model(tmp_path, capsys, 
         "windows", "windows", "random", "random"
     ]  # fmt: skip
     assert stored["default"].init_window is None and stored["window"].init_window == 7
+    assert [stored[k].restart_criterion for k in ("default", "positions", "paper", "ll",
+                                                   "umemura")] == [
+        "description_length", "description_length", "likelihood", "likelihood", "likelihood"
+    ]  # fmt: skip
+    ref = KeyMotionLearner.from_method(
+        "keymotion", n_states=4, n_iter=3, n_init=1, random_state=0,
+        restart_criterion="likelihood",
+    ).fit(motif[:4])  # fmt: skip
+    assert stored["ll"].keywords_ == ref.keywords_
+    code, _, err = run(capsys, "learn", *files, "--out", tmp_path / "x", *args,
+                       "--restart-criterion", "aic")  # fmt: skip
+    assert code == 2 and "'likelihood' or 'description_length'" in err
     assert [stored[k].chunker for k in ("default", "positions", "words")] == [
         {"criterion": "gain", "phrases": p} for p in (True, False, False)
     ]  # fmt: skip

@@ -297,6 +297,31 @@ def test_mdl_learner_round_trips(tmp_path, motif, chunker):
         np.testing.assert_array_equal(a.motion(kw).trajectory, b.motion(kw).trajectory)
 
 
+def test_restart_choice_round_trips(tmp_path, motif):
+    a = KeyMotionLearner(
+        **{**FAST, "random_state": 2}, n_init=3, extractor="mdl",
+        restart_criterion="description_length",
+    ).fit(motif)  # fmt: skip
+    save_learner(a, tmp_path / "m", data=motif)
+    b = load_model(tmp_path / "m").learner
+    assert b.restart_criterion == "description_length"
+    assert b.model_.restart_ == a.model_.restart_
+    np.testing.assert_array_equal(b.restart_description_lengths_, a.restart_description_lengths_)
+    assert a.keywords_ == b.keywords_ and a.occurrences_ == b.occurrences_
+    # A file from before this setting: the likelihood's choice, no code lengths.
+    meta = json.loads((tmp_path / "m" / "model.json").read_text())
+    del meta["learner"]["restart_criterion"]
+    del meta["fit"]["restart"], meta["fit"]["restart_description_lengths"]
+    (tmp_path / "m" / "model.json").write_text(json.dumps(meta))
+    old = load_model(tmp_path / "m").learner
+    assert old.restart_criterion == "likelihood" and old.restart_description_lengths_ is None
+    assert old.model_.restart_ == int(np.argmax(a.model_.restart_logliks_))
+    meta["fit"]["restart"] = 7
+    (tmp_path / "m" / "model.json").write_text(json.dumps(meta))
+    with pytest.raises(ModelFileError, match="fit.restart = 7"):
+        load_model(tmp_path / "m")
+
+
 def test_mdl_model_whose_documents_were_edited_is_refused(tmp_path, motif, forge_model):
     a = KeyMotionLearner(**FAST, extractor="mdl").fit(motif)
     save_learner(a, tmp_path / "m")

@@ -163,6 +163,15 @@ def test_named_methods():
     assert METHODS["keymotion"]["chunker"] == {"criterion": "gain", "phrases": True}
     assert km.transition_weight == 0.5 and km.trim is None and not km.join_repeats
     assert (km.init, km.sarm.init, paper.sarm.init) == ("windows", "windows", "random")
+    assert (km.restart_criterion, paper.restart_criterion) == ("description_length", "likelihood")
+    # Umemura's extractor has no code length: asking for it brings the likelihood's choice.
+    um = KeyMotionLearner.from_method("keymotion", extractor="umemura")
+    assert um.restart_criterion == "likelihood"
+    um = KeyMotionLearner.from_method(
+        "keymotion", extractor="umemura", restart_criterion="description_length"
+    )
+    with pytest.raises(InvalidInputError, match="needs extractor='mdl'"):
+        um.fit(make_motif_sessions(random_state=0).sessions[:3])
     # for positions: the same method, trimmed and joined, with no prior on Z and no phrases
     pos = dict(METHODS["keymotion-positions"])
     assert (pos.pop("trim"), pos.pop("join_repeats"), pos.pop("transition_weight")) == (
@@ -175,3 +184,40 @@ def test_named_methods():
     assert set(METHODS["keymotion-positions"]) == set(METHODS["keymotion"])
     with pytest.raises(InvalidInputError, match="method must be one of"):
         KeyMotionLearner.from_method("best")
+
+
+def test_restart_by_description_length_keeps_the_shortest_code():
+    from keymotion.chunking import extract_keywords_mdl
+
+    sessions = make_motif_sessions(n_per_topic=2, random_state=3).sessions
+    kw = dict(n_states=6, n_iter=10, n_init=4, extractor="mdl", random_state=2)
+    learner = KeyMotionLearner(**kw, restart_criterion="description_length").fit(sessions)
+    by_ll = KeyMotionLearner(**kw).fit(sessions)
+    assert by_ll.restart_description_lengths_ is None
+    # Reference: every restart of the same EM run, written and chunked by hand.
+    lengths = []
+    for i in range(4):
+        model = by_ll.model_.restart(i)
+        docs = model.documents(sessions)
+        lengths.append(
+            extract_keywords_mdl(docs, config=learner.extractor_config, random_state=2)
+            .description_length
+        )
+    np.testing.assert_allclose(learner.restart_description_lengths_, lengths)
+    assert learner.model_.restart_ == int(np.argmin(lengths))
+    assert learner.extraction_.description_length == min(lengths)
+    np.testing.assert_array_equal(learner.model_.restart_logliks_, by_ll.model_.restart_logliks_)
+    assert by_ll.model_.restart_ == int(np.argmax(by_ll.model_.restart_logliks_))
+    # Here the likelihood and the code length prefer different restarts (2 and 0).
+    assert (by_ll.model_.restart_, learner.model_.restart_) == (2, 0)
+    assert learner.documents_ != by_ll.documents_
+    np.testing.assert_array_equal(learner.model_.params_.A, by_ll.model_.restart(0).params_.A)
+    # One restart: nothing to choose, both criteria agree.
+    one = {**kw, "n_init": 1}
+    a = KeyMotionLearner(**one, restart_criterion="description_length").fit(sessions)
+    b = KeyMotionLearner(**one).fit(sessions)
+    assert a.keywords_ == b.keywords_ and a.occurrences_ == b.occurrences_
+    with pytest.raises(InvalidInputError, match="needs extractor='mdl'"):
+        KeyMotionLearner(n_states=6, n_iter=2, restart_criterion="description_length").fit(sessions)
+    with pytest.raises(InvalidInputError, match="restart_criterion must be one of"):
+        KeyMotionLearner(n_states=6, n_iter=2, restart_criterion="bic").fit(sessions)

@@ -276,6 +276,30 @@ def test_same_seed_same_result_and_restarts_keep_the_best():
     np.testing.assert_array_equal(a.loglik_history_, b.loglik_history_)
     assert a.loglik_history_[-1] == a.restart_logliks_.max()
     assert len(a.restart_logliks_) == 3
+    assert a.restart_ == int(np.argmax(a.restart_logliks_))
+
+
+def test_restart_gives_each_restart_as_its_own_fitted_model():
+    data = make_switching_ar(n_sessions=3, n_frames=200, random_state=4)
+    model = SARM(n_states=3, n_iter=5, n_init=3, random_state=9, sort_states=True)
+    model.fit(data.sessions)
+    kept = model.params_.A.copy()
+    for i in range(3):
+        # Restart i's parameters give the log-likelihood EM reported for restart i.
+        one = model.restart(i)
+        assert one.restart_ == i and one.loglik_history_[-1] == model.restart_logliks_[i]
+        assert one.score(data.sessions) == pytest.approx(model.restart_logliks_[i], rel=1e-6)
+        np.testing.assert_array_equal(one.restart_logliks_, model.restart_logliks_)
+        assert np.all(np.diff(one.state_weights_) <= 0)  # sorted like the kept restart
+    best = model.restart(model.restart_)
+    np.testing.assert_array_equal(best.params_.A, kept)
+    assert len({model.restart(i).params_.A.tobytes() for i in range(3)}) == 3
+    np.testing.assert_array_equal(model.params_.A, kept)  # the model itself is unchanged
+    for bad in (3, -1, 1.0, True):
+        with pytest.raises(InvalidInputError, match="restart must be an integer in 0 .. 2"):
+            model.restart(bad)
+    with pytest.raises(NotFittedError):
+        SARM().restart(0)
 
 
 def test_sort_states_orders_letters_by_use_and_changes_nothing_else():

@@ -27,7 +27,7 @@ from . import __version__
 from .datasets import make_motif_sessions
 from .errors import InvalidInputError, KeymotionError, MissingDependencyError
 from .io import letters_key
-from .pipeline import METHODS, KeyMotionLearner
+from .pipeline import METHODS, RESTART_CRITERIA, KeyMotionLearner
 from .sarm import INITS
 
 app = typer.Typer(
@@ -82,6 +82,7 @@ _LEARN_SETTINGS: dict[str, tuple[Any, str]] = {
     "extractor": ("umemura", "extractor"),
     "criterion": ("gain", "criterion"),
     "phrases": (False, "bool"),
+    "restart-criterion": ("likelihood", "restart-criterion"),
     "states": (10, "states"),
     "state-candidates": ([2, 3, 4, 5, 6, 8, 10, 12, 15], "ints"),
     "selection": ("heldout", "selection"),
@@ -178,9 +179,10 @@ def _coerce(key: str, value: Any, kind: str, where: str) -> Any:
         if not isinstance(value, str):
             raise bad("a string")
         return value
-    if kind in ("method", "extractor", "criterion", "selection", "init"):
+    if kind in ("method", "extractor", "criterion", "selection", "init", "restart-criterion"):
         choices = {
             "method": _METHOD_NAMES,
+            "restart-criterion": RESTART_CRITERIA,
             "extractor": ("umemura", "mdl"),
             "init": INITS,
             "criterion": ("gain", "topical"),
@@ -287,6 +289,7 @@ _PRESET_KEYS = {
     "extractor": "extractor",
     "trim": "trim",
     "join_repeats": "join-repeats",
+    "restart_criterion": "restart-criterion",
 }
 
 
@@ -320,6 +323,8 @@ def _resolve(flags: dict[str, Any], config: Path | None) -> dict[str, Any]:
     settings.update(given)
     if given.get("transition-prior") and "transition-weight" not in given:
         settings["transition-weight"] = 0.0  # a prior in pseudo-counts replaces the preset's
+    if given.get("extractor") == "umemura" and "restart-criterion" not in given:
+        settings["restart-criterion"] = "likelihood"  # Umemura's extractor has no code length
     if "trim" in given:
         settings["trim"] = _trim(given["trim"], "--trim")
         if settings["trim"] is None and "join-repeats" not in given:
@@ -476,7 +481,8 @@ def learn(
     n_init: int | None = typer.Option(
         None,
         "--n-init",
-        help="EM restarts; the best log-likelihood is kept. (default: 3; 1 with --method paper)",
+        help="EM restarts; --restart-criterion says which is kept. (default: 3; 1 with --method "
+        "paper)",
     ),
     order: int | None = typer.Option(None, help="AR order p. (default: 1)"),
     constant: str | None = typer.Option(
@@ -584,6 +590,14 @@ def learn(
         "(strokes it shares with other motions) is one keyword. (default: yes with "
         "--method keymotion; no with keymotion-positions)",
     ),
+    restart_criterion: str | None = typer.Option(
+        None,
+        "--restart-criterion",
+        help="Which EM restart to keep: 'description_length' (the one whose documents the "
+        "MDL chunker codes in the fewest bits; --extractor mdl) or 'likelihood' (the "
+        "highest log-likelihood). (default: description_length; likelihood with --method "
+        "paper)",
+    ),
     ub: float | None = typer.Option(None, help="Extractor UB. (default: 0.9)"),
     ma: int | None = typer.Option(None, help="Extractor MA (listed iff DF2 > MA). (default: 2)"),
     fmax: float | None = typer.Option(None, help="Extractor F_max. (default: 0.4)"),
@@ -639,6 +653,7 @@ def learn(
         "out": None if out is None else str(out),
         "method": method,
         "extractor": extractor,
+        "restart-criterion": restart_criterion,
         "criterion": criterion,
         "phrases": phrases,
         "states": _states(states),
@@ -703,7 +718,7 @@ def learn(
             s = _resolve({**flags, "method": "keymotion-positions"}, config)
             if c != "unset":
                 s["constant"] = c
-    for key in ("extractor", "criterion", "selection"):
+    for key in ("extractor", "criterion", "selection", "restart-criterion"):
         _coerce(key, s[key], _LEARN_SETTINGS[key][1], f"--{key}")
     if s["mean-duration"] is not None:
         from .sarm import self_transition_for
@@ -729,6 +744,7 @@ def learn(
         trim=s["trim"],
         join_repeats=s["join-repeats"],
         extractor=s["extractor"],
+        restart_criterion=s["restart-criterion"],
         chunker={"criterion": s["criterion"], "phrases": s["phrases"]}
         if s["extractor"] == "mdl"
         else None,

@@ -427,6 +427,10 @@ class SavedModel:
         return [X[a:b] for a, b in zip(offsets[:-1], offsets[1:], strict=True)]
 
 
+def _floats_or_none(values: Any) -> list[float] | None:
+    return None if values is None else [float(v) for v in values]
+
+
 def _learner_settings(learner: KeyMotionLearner) -> dict[str, Any]:
     rs = learner.random_state
     return {
@@ -455,6 +459,7 @@ def _learner_settings(learner: KeyMotionLearner) -> dict[str, Any]:
         "trim": None if learner.trim is None else float(learner.trim),
         "trim_window": int(learner.trim_window),
         "join_repeats": bool(learner.join_repeats),
+        "restart_criterion": learner.restart_criterion,
         "random_state": int(rs) if isinstance(rs, int | np.integer) else None,
         "extractor": learner.extractor,
         "chunker": None if learner.chunker is None else dict(learner.chunker),
@@ -594,6 +599,10 @@ def save_learner(
         "fit": {
             "n_iter": int(learner.model_.n_iter_),
             "converged": bool(learner.model_.converged_),
+            "restart": int(getattr(learner.model_, "restart_", 0)),
+            "restart_description_lengths": _floats_or_none(
+                getattr(learner, "restart_description_lengths_", None)
+            ),
         },
         "n_channels": D,
         "channels": list(names),
@@ -880,6 +889,15 @@ def _build(root: Path, meta: dict[str, Any]) -> SavedModel:
     fit = meta.get("fit", {})
     model.n_iter_ = int(fit.get("n_iter", len(a["loglik_history"]) - 1))
     model.converged_ = bool(fit.get("converged", False))
+    logliks = a["restart_logliks"]
+    restart = fit.get("restart", int(np.argmax(logliks)) if logliks.size else 0)
+    if (
+        isinstance(restart, bool)
+        or not isinstance(restart, int)
+        or not 0 <= restart < max(1, logliks.size)
+    ):
+        raise ModelFileError(f"{root}: fit.restart = {restart!r} in {MODEL_JSON} is no restart.")
+    model.restart_ = restart
 
     letters = _split(a["doc_letters"], a["doc_offsets"], "document")
     durations = _split(a["doc_durations"], a["doc_offsets"], "document")
@@ -958,6 +976,15 @@ def _build(root: Path, meta: dict[str, Any]) -> SavedModel:
     learner.model_ = model
     learner.documents_ = documents
     learner.extraction_ = extraction
+    lengths = fit.get("restart_description_lengths")
+    if lengths is not None and (
+        not isinstance(lengths, list)
+        or not all(isinstance(v, int | float) and not isinstance(v, bool) for v in lengths)
+    ):
+        raise ModelFileError(
+            f"{root}: fit.restart_description_lengths in {MODEL_JSON} is not a list of numbers."
+        )
+    learner.restart_description_lengths_ = None if lengths is None else np.asarray(lengths, float)
     learner.keywords_ = tuple(kws)
     learner.motions_ = motions
     learner.occurrences_ = _occurrences(npz, a, learner, extraction, documents, kws)

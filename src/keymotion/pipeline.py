@@ -41,13 +41,19 @@ __all__ = ["METHODS", "KeyMotionLearner", "Occurrence"]
 #: (description-length gain criterion, one-edit tolerant recognition) instead of
 #: Umemura's thresholds, with its second search over the words (``phrases``: a
 #: motion made of several strokes is one keyword; physio-pted motif F1 0.30 -> 0.35
-#: with the one-window start, higher on all 5 seeds).
+#: with the one-window start, higher on all 5 seeds); of the restarts it keeps the
+#: one whose documents the chunker codes shortest (``restart_criterion``; tutor
+#: F1 0.81 -> 0.97 on the paper's vocabulary's seeds 0-19, physio-pted higher on all
+#: 5 seeds; docs/demo.md, "Which restart").
 #: ``"keymotion-positions"`` is ``"keymotion"`` for positions (markers, keypoints,
 #: the simulated tutor's hand, ``keymotion demo``): occurrences trimmed to the
 #: movement (:data:`keymotion.movement.POSITION_TRIM`), repeats without a rest
 #: joined, and no prior on ``Z`` (on the tutor's hand positions the prior lowered
 #: motif F1 over 40 unseen seeds, 0.76 -> 0.71 on the paper's vocabulary; docs/demo.md)
 #: and no phrases (no gain on the tutor; docs/demo.md).
+#: Values of ``KeyMotionLearner(restart_criterion=...)``.
+RESTART_CRITERIA = ("likelihood", "description_length")
+
 METHODS: Mapping[str, Mapping[str, Any]] = {
     "paper": {
         "n_states": 10,
@@ -60,6 +66,7 @@ METHODS: Mapping[str, Mapping[str, Any]] = {
         "chunker": None,
         "trim": None,
         "join_repeats": False,
+        "restart_criterion": "likelihood",
     },
     "keymotion": {
         "n_states": 10,
@@ -72,6 +79,7 @@ METHODS: Mapping[str, Mapping[str, Any]] = {
         "chunker": {"criterion": "gain", "phrases": True},
         "trim": None,
         "join_repeats": False,
+        "restart_criterion": "description_length",
     },
     "keymotion-positions": {
         "n_states": 10,
@@ -84,6 +92,7 @@ METHODS: Mapping[str, Mapping[str, Any]] = {
         "chunker": {"criterion": "gain", "phrases": False},
         "trim": POSITION_TRIM,
         "join_repeats": True,
+        "restart_criterion": "description_length",
     },
 }
 
@@ -154,6 +163,17 @@ class KeyMotionLearner:
         occurrence, the key motion performed several times in one movement
         (the cycles of a wave, the two halves of a square that the letters
         spell alike). Repetitions separated by a rest stay apart.
+    restart_criterion : {"likelihood", "description_length"}, default "likelihood"
+        Which of the ``n_init`` EM restarts the learner keeps. ``"likelihood"``
+        is the SARM's own choice, the highest log-likelihood.
+        ``"description_length"`` (``extractor="mdl"`` only) writes the
+        documents and runs the MDL chunker for every restart and keeps the one
+        whose documents have the shortest description (lexicon + corpus + edit
+        channel, :attr:`ChunkExtraction.description_length`): the letters that
+        read most like repeated words. On the simulated tutor and physio-pted
+        that picks restarts that find the motions more often, where the
+        likelihood hardly tells them apart (docs/demo.md, "Which restart").
+        It costs one chunker run per restart.
     random_state : int, Generator or None
     progress : bool, default False
         Progress bar over EM.
@@ -168,6 +188,10 @@ class KeyMotionLearner:
         :class:`keymotion.chunking.ChunkExtraction` with ``extractor="mdl"``).
     keywords_ : tuple of tuple of int
         The keywords, longest first.
+    restart_description_lengths_ : ndarray, shape (n_init,) or None
+        With ``restart_criterion="description_length"``: every restart's
+        description length in bits (``model_.restart_`` is the shortest's);
+        None otherwise.
     motions_ : dict keyword -> KeyMotion
     occurrences_ : dict keyword -> list of Occurrence
         Where each keyword stands in the training sessions; with
@@ -214,6 +238,7 @@ class KeyMotionLearner:
         trim: float | None = None,
         trim_window: int = 5,
         join_repeats: bool = False,
+        restart_criterion: Literal["likelihood", "description_length"] = "likelihood",
         random_state: int | np.random.Generator | None = None,
         progress: bool = False,
     ) -> None:
@@ -244,6 +269,7 @@ class KeyMotionLearner:
         self.trim = trim
         self.trim_window = trim_window
         self.join_repeats = join_repeats
+        self.restart_criterion = restart_criterion
         self.random_state = random_state
         self.progress = progress
 
@@ -260,7 +286,8 @@ class KeyMotionLearner:
         **overrides
             Any constructor argument, e.g. ``random_state=0`` or ``n_states=8``.
             A ``transition_prior`` (pseudo-counts) replaces the method's
-            ``transition_weight`` unless that is given too.
+            ``transition_weight`` unless that is given too; ``extractor="umemura"``
+            sets ``restart_criterion="likelihood"`` unless that is given too.
 
         Examples
         --------
@@ -278,6 +305,8 @@ class KeyMotionLearner:
         }
         if overrides.get("transition_prior") and "transition_weight" not in overrides:
             settings["transition_weight"] = 0.0  # a prior given in pseudo-counts replaces it
+        if overrides.get("extractor") == "umemura" and "restart_criterion" not in overrides:
+            settings["restart_criterion"] = "likelihood"  # Umemura's extractor has no code length
         settings.update(overrides)
         return cls(**settings)
 
@@ -360,18 +389,27 @@ class KeyMotionLearner:
                 "the trimmed occurrences touch."
             )
         check_window(self.trim_window)
-        self.model_ = self.sarm.fit(sessions)
-        sessions = _session_list(sessions)
-        self.documents_ = self.model_.documents(
-            sessions, algorithm=self.decode, min_duration=self.min_duration
-        )
-        self.extraction_: Extraction | ChunkExtraction
-        if isinstance(config, ChunkerConfig):
-            self.extraction_ = extract_keywords_mdl(
-                self.documents_, config=config, random_state=self.random_state
+        if self.restart_criterion not in RESTART_CRITERIA:
+            raise InvalidInputError(
+                f"restart_criterion must be one of {', '.join(map(repr, RESTART_CRITERIA))}, "
+                f"got {self.restart_criterion!r}."
             )
-        else:
-            self.extraction_ = extract_keywords(self.documents_, config=config)
+        by_length = self.restart_criterion == "description_length"
+        if by_length and not isinstance(config, ChunkerConfig):
+            raise InvalidInputError(
+                "restart_criterion='description_length' needs extractor='mdl': Umemura's "
+                "extractor gives no description length; use restart_criterion='likelihood'."
+            )
+        model = self.sarm.fit(sessions)
+        sessions = _session_list(sessions)
+        candidates = [model.restart(i) for i in range(self.n_init)] if by_length else [model]
+        fits = [(m, *self._extract(m, sessions, config)) for m in candidates]
+        self.restart_description_lengths_ = None
+        if by_length:
+            lengths = np.array([ex.description_length for _, _, ex in fits])  # type: ignore[union-attr]
+            self.restart_description_lengths_ = lengths
+            fits = [fits[int(np.argmin(lengths))]]
+        self.model_, self.documents_, self.extraction_ = fits[0]
         self.keywords_ = tuple(self.extraction_.keywords)
         self.occurrences_ = training_occurrences(
             self.extraction_, self.documents_, sessions, self.trim, self.trim_window,
@@ -384,6 +422,17 @@ class KeyMotionLearner:
             for kw in self.keywords_
         }
         return self
+
+    def _extract(
+        self, model: SARM, sessions: list[FloatArray], config: ExtractorConfig | ChunkerConfig
+    ) -> tuple[list[Document], Extraction | ChunkExtraction]:
+        """The documents of ``sessions`` under ``model`` and their keyword extraction."""
+        documents = model.documents(sessions, algorithm=self.decode, min_duration=self.min_duration)
+        if isinstance(config, ChunkerConfig):
+            return documents, extract_keywords_mdl(
+                documents, config=config, random_state=self.random_state
+            )
+        return documents, extract_keywords(documents, config=config)
 
     def motion(self, keyword: Sequence[int]) -> KeyMotion:
         """The key motion of one of ``keywords_`` (SPEC §5)."""

@@ -28,6 +28,7 @@ estimator :class:`SARM` wires them, with the hot loops compiled by numba.
 
 from __future__ import annotations
 
+import copy
 import dataclasses
 import math
 import warnings
@@ -488,6 +489,9 @@ class SARM:
         Total posterior weight ``sum_t W_t^j`` of each state on the training data.
     restart_logliks_ : ndarray, shape (n_init,)
         Final log-likelihood of every restart.
+    restart_ : int
+        Which restart the fitted attributes are from: the highest
+        log-likelihood (see :meth:`restart` for another).
     n_features_in_ : int
         Number of channels ``D`` seen during fit.
 
@@ -572,6 +576,7 @@ class SARM:
         model.n_iter_ = 0
         model.converged_ = False
         model.restart_logliks_ = np.zeros(0)
+        model.restart_ = 0
         return model
 
     # ------------------------------------------------------------------ fit
@@ -596,16 +601,14 @@ class SARM:
         for _ in range(self.n_init):
             runs.append(self._fit_once(data, rng))
         finals = np.array([r.history[-1] for r in runs])
-        best = runs[int(np.argmax(finals))]
-        self.params_ = best.params
-        self.state_weights_ = best.weights
         if self.sort_states:
-            self.params_, self.state_weights_ = _sorted_by_weight(best.params, best.weights)
-        self.loglik_history_ = np.asarray(best.history)
-        self.n_iter_ = len(best.history) - 1
-        self.converged_ = best.converged
+            for r in runs:
+                r.params, r.weights = _sorted_by_weight(r.params, r.weights)
+        self._runs = runs
         self.restart_logliks_ = finals
         self.n_features_in_ = data.X.shape[1]
+        self._keep(int(np.argmax(finals)))
+        best = runs[self.restart_]
         if self.tol is not None and not best.converged:
             warnings.warn(
                 f"EM did not reach tol={self.tol} per frame in n_iter={self.n_iter} "
@@ -615,6 +618,46 @@ class SARM:
                 stacklevel=2,
             )
         return self
+
+    def _keep(self, i: int) -> None:
+        run = self._runs[i]
+        self.restart_ = i
+        self.params_ = run.params
+        self.state_weights_ = run.weights
+        self.loglik_history_ = np.asarray(run.history)
+        self.n_iter_ = len(run.history) - 1
+        self.converged_ = run.converged
+
+    def restart(self, i: int) -> SARM:
+        """A copy of this fitted model that keeps restart ``i`` instead of the best one.
+
+        ``fit`` keeps the restart with the highest log-likelihood; a caller with
+        another criterion (e.g. :class:`keymotion.pipeline.KeyMotionLearner`'s
+        ``restart_criterion="description_length"``) compares the restarts with
+        this. Restarts are numbered in the order EM ran them
+        (``restart_logliks_[i]``); a loaded model has only the kept one.
+
+        Parameters
+        ----------
+        i : int
+            In ``0 .. len(restart_logliks_) - 1``.
+
+        Returns
+        -------
+        SARM
+        """
+        self._check_fitted()
+        runs = getattr(self, "_runs", None)
+        n = 1 if runs is None else len(runs)
+        if isinstance(i, bool) or not isinstance(i, int | np.integer) or not 0 <= i < n:
+            raise InvalidInputError(
+                f"restart must be an integer in 0 .. {n - 1} (the restarts this model kept), "
+                f"got {i!r}."
+            )
+        model = copy.copy(self)
+        if runs is not None:
+            model._keep(int(i))
+        return model
 
     def _fit_once(self, data: _Data, rng: np.random.Generator) -> _Run:
         M = self.n_states
