@@ -200,8 +200,9 @@ def test_restart_by_description_length_keeps_the_shortest_code():
         model = by_ll.model_.restart(i)
         docs = model.documents(sessions)
         lengths.append(
-            extract_keywords_mdl(docs, config=learner.extractor_config, random_state=2)
-            .description_length
+            extract_keywords_mdl(
+                docs, config=learner.extractor_config, random_state=2
+            ).description_length
         )
     np.testing.assert_allclose(learner.restart_description_lengths_, lengths)
     assert learner.model_.restart_ == int(np.argmin(lengths))

@@ -43,8 +43,8 @@ __all__ = ["METHODS", "KeyMotionLearner", "Occurrence"]
 #: motion made of several strokes is one keyword; physio-pted motif F1 0.30 -> 0.35
 #: with the one-window start, higher on all 5 seeds); of the restarts it keeps the
 #: one whose documents the chunker codes shortest (``restart_criterion``; tutor
-#: F1 0.81 -> 0.97 on the paper's vocabulary's seeds 0-19, physio-pted higher on all
-#: 5 seeds; docs/demo.md, "Which restart").
+#: F1 0.81 -> 0.97 on the paper's vocabulary's seeds 0-19, physio-pted level;
+#: docs/demo.md, "Which restart").
 #: ``"keymotion-positions"`` is ``"keymotion"`` for positions (markers, keypoints,
 #: the simulated tutor's hand, ``keymotion demo``): occurrences trimmed to the
 #: movement (:data:`keymotion.movement.POSITION_TRIM`), repeats without a rest
@@ -170,9 +170,10 @@ class KeyMotionLearner:
         documents and runs the MDL chunker for every restart and keeps the one
         whose documents have the shortest description (lexicon + corpus + edit
         channel, :attr:`ChunkExtraction.description_length`): the letters that
-        read most like repeated words. On the simulated tutor and physio-pted
-        that picks restarts that find the motions more often, where the
-        likelihood hardly tells them apart (docs/demo.md, "Which restart").
+        read most like repeated words. On the simulated tutor that picks
+        restarts that find the motions more often (motif-set F1 0.81 -> 0.97 on
+        the paper's vocabulary), where the likelihood does not tell them apart
+        (docs/demo.md, "Which restart").
         It costs one chunker run per restart.
     random_state : int, Generator or None
     progress : bool, default False
