@@ -18,5 +18,8 @@ def test_docstring_examples(name):
 
 
 def test_the_examples_are_found():
-    attempted = sum(doctest.testmod(importlib.import_module(n)).attempted for n in MODULES)
-    assert attempted >= 60, attempted  # 62 when written
+    finder = doctest.DocTestFinder()
+    found = sum(
+        len(test.examples) for n in MODULES for test in finder.find(importlib.import_module(n))
+    )
+    assert found >= 60, found  # 62 when written

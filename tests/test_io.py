@@ -9,6 +9,7 @@ import numpy as np
 import pytest
 
 from keymotion import KeyMotionLearner
+from keymotion.errors import InvalidInputError
 from keymotion.io import (
     MODEL_VERSION,
     ModelFileError,
@@ -306,6 +307,11 @@ def test_restart_choice_round_trips(tmp_path, motif):
     b = load_model(tmp_path / "m").learner
     assert b.restart_criterion == "description_length"
     assert b.model_.restart_ == a.model_.restart_
+    # A loaded model has only the kept restart, under its own number.
+    k = b.model_.restart_
+    np.testing.assert_array_equal(b.model_.restart(k).params_.A, a.model_.params_.A)
+    with pytest.raises(InvalidInputError, match=f"restart must be an integer in {k} .. {k}"):
+        b.model_.restart((k + 1) % 3)
     np.testing.assert_array_equal(b.restart_description_lengths_, a.restart_description_lengths_)
     assert a.keywords_ == b.keywords_ and a.occurrences_ == b.occurrences_
     # A file from before this setting: the likelihood's choice, no code lengths.

@@ -312,10 +312,15 @@ def _preset(method: str) -> dict[str, Any]:
     return out
 
 
-def _resolve(flags: dict[str, Any], config: Path | None) -> dict[str, Any]:
-    """Defaults, then the --method preset, then the config file, then the flags given."""
+def _resolve(
+    flags: dict[str, Any], from_file: dict[str, Any], constant: float | None | str = "unset"
+) -> dict[str, Any]:
+    """Defaults, then the --method preset, then the config file, then the flags given.
+
+    ``constant`` is the parsed ``--constant`` flag (:func:`_constant`; its None
+    means no constant term, so it cannot travel in ``flags``).
+    """
     settings = {k: v[0] for k, v in _LEARN_SETTINGS.items()}
-    from_file = read_config(config) if config is not None else {}
     method = flags.get("method") or from_file.get("method") or settings["method"]
     settings.update(_preset(method))
     settings["method"] = method
@@ -329,6 +334,8 @@ def _resolve(flags: dict[str, Any], config: Path | None) -> dict[str, Any]:
         settings["trim"] = _trim(given["trim"], "--trim")
         if settings["trim"] is None and "join-repeats" not in given:
             settings["join-repeats"] = False  # joining works on trimmed occurrences
+    if constant != "unset":
+        settings["constant"] = constant
     return settings
 
 
@@ -697,9 +704,8 @@ def learn(
         "report": report,
     }
     c = _constant(constant)
-    s = _resolve(flags, config)
-    if c != "unset":
-        s["constant"] = c
+    from_file = read_config(config) if config is not None else {}
+    s = _resolve(flags, from_file, c)
     if not s["files"]:
         raise InvalidInputError("no recording files given; pass them as arguments or in --config.")
     if not s["out"]:
@@ -711,13 +717,11 @@ def learn(
     reader = _reader_options(s)
     recs = _read(s["files"], reader, quiet)
     _check_not_constant(recs)
-    if flags["method"] is None and "method" not in (read_config(config) if config else {}):
+    if flags["method"] is None and "method" not in from_file:
         positions = _positions_method(recs)
         if positions is not None:
             _note(positions)
-            s = _resolve({**flags, "method": "keymotion-positions"}, config)
-            if c != "unset":
-                s["constant"] = c
+            s = _resolve({**flags, "method": "keymotion-positions"}, from_file, c)
     for key in ("extractor", "criterion", "selection", "restart-criterion"):
         _coerce(key, s[key], _LEARN_SETTINGS[key][1], f"--{key}")
     if s["mean-duration"] is not None:

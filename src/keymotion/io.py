@@ -599,10 +599,8 @@ def save_learner(
         "fit": {
             "n_iter": int(learner.model_.n_iter_),
             "converged": bool(learner.model_.converged_),
-            "restart": int(getattr(learner.model_, "restart_", 0)),
-            "restart_description_lengths": _floats_or_none(
-                getattr(learner, "restart_description_lengths_", None)
-            ),
+            "restart": int(learner.model_.restart_),
+            "restart_description_lengths": _floats_or_none(learner.restart_description_lengths_),
         },
         "n_channels": D,
         "channels": list(names),

@@ -745,8 +745,8 @@ def read_csv(path: Path, options: ReadOptions) -> RawMotion:
         )
     rate = None
     if time_col is not None:
-        rate = _rate_from_times(path, header[time_col], [r[time_col] for r in body])
-        if rate == 1.0 and all(float(_to_float(r[time_col]) or 0).is_integer() for r in body):
+        rate, times = _rate_from_times(path, header[time_col], [r[time_col] for r in body])
+        if rate == 1.0 and np.all(times == np.round(times)):
             notes.append(
                 f"column {header[time_col]!r} counts 0, 1, 2, ...: read as seconds, so the rate "
                 "is 1 Hz; if it counts frames, pass the rate (--rate)"
@@ -756,7 +756,8 @@ def read_csv(path: Path, options: ReadOptions) -> RawMotion:
     return RawMotion(np.column_stack(cols), tuple(channels), rate=rate, notes=tuple(notes))
 
 
-def _rate_from_times(path: Path, name: str, cells: list[str]) -> float | None:
+def _rate_from_times(path: Path, name: str, cells: list[str]) -> tuple[float | None, FloatArray]:
+    """The rate a time column gives (None for one row), and the times."""
     t = np.array([_to_float(c) for c in cells], dtype=object)
     if any(v is None for v in t):
         i = next(i for i, v in enumerate(t) if v is None)
@@ -768,7 +769,7 @@ def _rate_from_times(path: Path, name: str, cells: list[str]) -> float | None:
         i = int(np.flatnonzero(np.isnan(times))[0])
         raise RecordingError(f"{path}: line {i + 2}: the {name!r} column is empty.")
     if times.size < 2:
-        return None
+        return None, times
     dt = np.diff(times)
     if np.any(dt <= 0):
         i = int(np.flatnonzero(dt <= 0)[0])
@@ -785,7 +786,7 @@ def _rate_from_times(path: Path, name: str, cells: list[str]) -> float | None:
             f"{i + 3} (the usual step is {step:g} s): frames are missing. Insert rows with "
             "empty values for them so they can be handled as missing samples."
         )
-    return 1.0 / step
+    return 1.0 / step, times
 
 
 def _check_frame_column(path: Path, name: str, cells: list[str]) -> None:

@@ -635,7 +635,8 @@ class SARM:
         another criterion (e.g. :class:`keymotion.pipeline.KeyMotionLearner`'s
         ``restart_criterion="description_length"``) compares the restarts with
         this. Restarts are numbered in the order EM ran them
-        (``restart_logliks_[i]``); a loaded model has only the kept one.
+        (``restart_logliks_[i]``); a model made by :meth:`from_params` or loaded
+        from a file has only the kept one, ``restart_``.
 
         Parameters
         ----------
@@ -648,11 +649,11 @@ class SARM:
         """
         self._check_fitted()
         runs = getattr(self, "_runs", None)
-        n = 1 if runs is None else len(runs)
-        if isinstance(i, bool) or not isinstance(i, int | np.integer) or not 0 <= i < n:
+        kept = range(len(runs)) if runs is not None else range(self.restart_, self.restart_ + 1)
+        if isinstance(i, bool) or not isinstance(i, int | np.integer) or int(i) not in kept:
             raise InvalidInputError(
-                f"restart must be an integer in 0 .. {n - 1} (the restarts this model kept), "
-                f"got {i!r}."
+                f"restart must be an integer in {kept[0]} .. {kept[-1]} (the restarts this "
+                f"model kept), got {i!r}."
             )
         model = copy.copy(self)
         if runs is not None:
