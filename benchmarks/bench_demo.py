@@ -64,10 +64,13 @@ SETTINGS: dict[str, dict] = {
         n_states=6, n_iter=50, fmax=0.8, score_min=-1.0, **CONTINGENCY
     ),
     # keymotion's method as ``keymotion demo`` runs it: METHODS["keymotion-positions"]
-    # (occurrences trimmed to the movement, repeats without a rest joined, no prior on Z),
-    # the contingency filter.
-    "keymotion (learned Z, 50 it., 3 restarts, MDL gain, trim, join) + contingency": dict(
+    # (occurrences trimmed to the movement, repeats without a rest joined, spelling variants
+    # grouped, no prior on Z), the contingency filter.
+    "keymotion (learned Z, 50 it., 3 restarts, MDL gain, trim, join, variants) + contingency": dict(
         **DEMO, **CONTINGENCY
+    ),
+    "keymotion, no variant groups + contingency": dict(
+        **{**DEMO, "group_variants": False}, **CONTINGENCY
     ),
     "keymotion, trim, no join + contingency": dict(
         **{**DEMO, "join_repeats": False}, **CONTINGENCY

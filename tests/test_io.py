@@ -9,6 +9,7 @@ import numpy as np
 import pytest
 
 from keymotion import KeyMotionLearner
+from keymotion.datasets import make_motif_sessions
 from keymotion.errors import InvalidInputError
 from keymotion.io import (
     MODEL_VERSION,
@@ -325,6 +326,35 @@ def test_restart_choice_round_trips(tmp_path, motif):
     meta["fit"]["restart"] = 7
     (tmp_path / "m" / "model.json").write_text(json.dumps(meta))
     with pytest.raises(ModelFileError, match="fit.restart = 7"):
+        load_model(tmp_path / "m")
+
+
+@pytest.mark.parametrize(
+    "settings",
+    [  # both find keywords one edit apart on their data (asserted below)
+        dict(n_states=6, n_iter=10, random_state=0, extractor="mdl", trim=0.05, join_repeats=True),
+        dict(n_states=10, n_iter=5, random_state=0),  # Umemura's extractor
+    ],
+)
+def test_grouped_variants_round_trip(tmp_path, settings):
+    data = make_motif_sessions(random_state=0 if "extractor" in settings else 1).sessions
+    a = KeyMotionLearner(**settings, group_variants=True).fit(data)
+    assert any(len(v) > 1 for v in a.variants_.values()), "the data must have variants"
+    save_learner(a, tmp_path / "m", data=data)
+    b = load_model(tmp_path / "m").learner
+    assert b.group_variants and b.variants_ == a.variants_ and b.keywords_ == a.keywords_
+    assert b.extraction_.keywords == a.extraction_.keywords
+    assert b.occurrences_ == a.occurrences_
+    assert a.recognize(data[0]) == b.recognize(data[0])
+    record = keywords_record(a)
+    assert [r["variants"] for r in record["keywords"]] == [
+        [list(v) for v in a.variants_[k][1:]] for k in a.keywords_
+    ]
+    # Keywords stored grouped under settings that say they are not: refused.
+    meta = json.loads((tmp_path / "m" / "model.json").read_text())
+    meta["learner"]["group_variants"] = False
+    (tmp_path / "m" / "model.json").write_text(json.dumps(meta))
+    with pytest.raises(ModelFileError, match="not the extracted keywords"):
         load_model(tmp_path / "m")
 
 

@@ -180,6 +180,8 @@ def test_named_methods():
         0.0,
     )
     assert pos.pop("chunker") == {"criterion": "gain", "phrases": False}
+    assert pos.pop("group_variants") is True
+    assert METHODS["keymotion"]["group_variants"] is METHODS["paper"]["group_variants"] is False
     assert pos == {k: v for k, v in METHODS["keymotion"].items() if k in pos}
     assert set(METHODS["keymotion-positions"]) == set(METHODS["keymotion"])
     with pytest.raises(InvalidInputError, match="method must be one of"):
@@ -222,3 +224,100 @@ def test_restart_by_description_length_keeps_the_shortest_code():
         KeyMotionLearner(n_states=6, n_iter=2, restart_criterion="description_length").fit(sessions)
     with pytest.raises(InvalidInputError, match="restart_criterion must be one of"):
         KeyMotionLearner(n_states=6, n_iter=2, restart_criterion="bic").fit(sessions)
+
+
+# --------------------------------------------------------------------------- group_variants
+
+
+def levenshtein(a, b):
+    """Edit distance by the textbook recursion over every prefix pair (a reference)."""
+    if not a or not b:
+        return len(a) + len(b)
+    return min(
+        levenshtein(a[1:], b) + 1,
+        levenshtein(a, b[1:]) + 1,
+        levenshtein(a[1:], b[1:]) + (a[0] != b[0]),
+    )
+
+
+def test_one_edit_apart_is_levenshtein_distance_one():
+    import itertools
+
+    from keymotion.pipeline import one_edit_apart
+
+    words = [w for n in range(5) for w in itertools.product(range(3), repeat=n)]
+    for a in words:
+        for b in words:
+            assert one_edit_apart(a, b) == (levenshtein(a, b) == 1), (a, b)
+
+
+def test_variant_groups_follow_chains_and_pick_the_most_frequent_spelling():
+    from keymotion.pipeline import variant_groups
+
+    a, b, c = (1, 2, 3), (1, 2, 4, 3), (1, 5, 4, 3)  # a-b and b-c one edit; a-c two
+    d, e = (7, 8, 0), (7, 9, 0)
+    groups = variant_groups([a, b, c, d, e, (6, 6, 6)], [5, 9, 1, 4, 4, 2])
+    assert groups == {b: (b, a, c), d: (d, e), (6, 6, 6): ((6, 6, 6),)}  # tie: the earlier
+    # Two-letter keywords stay alone, even one edit from a longer one or each other.
+    pairs = [(4, 5), (4, 1, 5), (4, 6)]
+    assert variant_groups(pairs, [3, 2, 1]) == {k: (k,) for k in pairs}
+    assert variant_groups([], []) == {}
+    with pytest.raises(InvalidInputError, match="2 counts for 1 keywords"):
+        variant_groups([a], [1, 2])
+
+
+@pytest.fixture(scope="module")
+def grouped_mdl(fitted_mdl):
+    data, plain = fitted_mdl
+    learner = KeyMotionLearner(
+        n_states=6, n_iter=10, random_state=0, extractor="mdl", group_variants=True
+    )
+    return data, plain, learner.fit(data.sessions)
+
+
+def test_grouped_keywords_stand_for_all_their_spellings(grouped_mdl):
+    from keymotion.pipeline import variant_groups
+
+    data, plain, grouped = grouped_mdl
+    ex = grouped.extraction_
+    assert ex.keywords == plain.extraction_.keywords  # grouping changes nothing upstream
+    counts = [len(ex.occurrence_spans(k)) for k in ex.keywords]
+    assert grouped.variants_ == variant_groups(ex.keywords, counts)
+    assert grouped.keywords_ == tuple(grouped.variants_)
+    assert any(len(v) > 1 for v in grouped.variants_.values()), "the data must have variants"
+    assert plain.variants_ == {k: (k,) for k in plain.keywords_}
+    for rep, spellings in grouped.variants_.items():
+        union = sorted(
+            (o.session, o.start, o.stop) for k in spellings for o in plain.occurrences_[k]
+        )
+        assert [(o.session, o.start, o.stop) for o in grouped.occurrences_[rep]] == union
+        assert {o.keyword for o in grouped.occurrences_[rep]} == {rep}
+        np.testing.assert_array_equal(grouped.motion(rep).trajectory, plain.motion(rep).trajectory)
+        for other in spellings[1:]:
+            with pytest.raises(InvalidInputError, match="is a spelling of the keyword"):
+                grouped.motion(other)
+    # Recognition reports the group's keyword for every spelling.
+    rep_of = {v: rep for rep, spellings in grouped.variants_.items() for v in spellings}
+    for X in data.sessions[:4]:
+        expected = [(o.start, o.stop, rep_of[o.keyword]) for o in plain.recognize(X)]
+        assert [(o.start, o.stop, o.keyword) for o in grouped.recognize(X)] == expected
+
+
+def test_grouped_spellings_are_joined_across_spellings(fitted_mdl):
+    data, _ = fitted_mdl
+    kw = dict(n_states=6, n_iter=10, random_state=0, extractor="mdl", trim=0.05)
+    plain = KeyMotionLearner(**kw).fit(data.sessions)
+    grouped = KeyMotionLearner(**kw, join_repeats=True, group_variants=True).fit(data.sessions)
+    for rep, spellings in grouped.variants_.items():
+        spans = sorted(
+            (o.session, o.start, o.stop) for k in spellings for o in plain.occurrences_[k]
+        )
+        joined: list[list[int]] = []  # merge spans of one session that touch or overlap
+        for d, a, b in spans:
+            if joined and joined[-1][0] == d and a <= joined[-1][2]:
+                joined[-1][2] = max(joined[-1][2], b)
+            else:
+                joined.append([d, a, b])
+        assert [[o.session, o.start, o.stop] for o in grouped.occurrences_[rep]] == joined
+    with pytest.raises(InvalidTypeError, match="group_variants must be True or False"):
+        KeyMotionLearner(group_variants="yes").fit(data.sessions[:2])

@@ -106,6 +106,7 @@ _LEARN_SETTINGS: dict[str, tuple[Any, str]] = {
     "sort-states": (False, "bool"),
     "trim": (None, "trim"),
     "join-repeats": (False, "bool"),
+    "group-variants": (False, "bool"),
     "ub": (0.9, "float"),
     "ma": (2, "int"),
     "fmax": (0.4, "float"),
@@ -289,6 +290,7 @@ _PRESET_KEYS = {
     "extractor": "extractor",
     "trim": "trim",
     "join_repeats": "join-repeats",
+    "group_variants": "group-variants",
     "restart_criterion": "restart-criterion",
 }
 
@@ -579,6 +581,13 @@ def learn(
         "occurrence (a key motion done several times in one movement). (default: no; yes "
         "with --method keymotion-positions)",
     ),
+    group_variants: bool | None = typer.Option(
+        None,
+        "--group-variants/--no-group-variants",
+        help="Keywords one letter apart (inserted, dropped or changed) are spellings of one "
+        "key motion: one keyword, the most frequent spelling, with the occurrences of all. "
+        "(default: no; yes with --method keymotion-positions)",
+    ),
     extractor: str | None = typer.Option(
         None,
         help="Keyword extractor: 'mdl' (minimum description length, no thresholds) or "
@@ -687,6 +696,7 @@ def learn(
         "sort-states": sort_states,
         "trim": trim,
         "join-repeats": join_repeats,
+        "group-variants": group_variants,
         "ub": ub,
         "ma": ma,
         "fmax": fmax,
@@ -747,6 +757,7 @@ def learn(
         sort_states=s["sort-states"],
         trim=s["trim"],
         join_repeats=s["join-repeats"],
+        group_variants=s["group-variants"],
         extractor=s["extractor"],
         restart_criterion=s["restart-criterion"],
         chunker={"criterion": s["criterion"], "phrases": s["phrases"]}
@@ -925,13 +936,17 @@ def _keyword_table(console: Console, learner: KeyMotionLearner, rate: float | No
         )
         return
     table = Table(title="Keywords")
-    for col in ("keyword", "DF1", "DF2", "score", "occurrences", "motion"):
-        table.add_column(col, justify="left" if col == "keyword" else "right")
+    spellings = any(len(v) > 1 for v in learner.variants_.values())
+    columns = ("keyword", *(("spellings",) if spellings else ()), "DF1", "DF2", "score")
+    for col in (*columns, "occurrences", "motion"):
+        table.add_column(col, justify="left" if col in ("keyword", "spellings") else "right")
     for kw in learner.keywords_:
         entry = learner.extraction_.wordlist[kw]
         n = len(learner.motions_[kw].trajectory)
+        others = " ".join(letters_key(v) for v in learner.variants_[kw][1:])
         table.add_row(
             str(list(kw)),
+            *((others,) if spellings else ()),
             str(entry.df1),
             str(entry.df2),
             f"{entry.score:.3f}",

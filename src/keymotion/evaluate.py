@@ -408,7 +408,7 @@ METHODS: list[Method] = [
         f"keymotion's method for positions (``keymotion-positions``, ``keymotion demo``): "
         f"no prior on Z, no phrases, occurrences trimmed to the movement "
         f"(trim {POSITION_TRIM:g}), "
-        "repeats without a rest joined",
+        "repeats without a rest joined, spelling variants grouped",
         "motif",
         "nothing (unsupervised)",
         lambda unit, seed: _keymotion_motifs(unit, seed, "keymotion-positions"),

@@ -44,7 +44,7 @@ from .errors import InvalidInputError
 from .interaction import RoleReversalResult
 from .keywords import Extraction, ExtractorConfig, WordEntry, WordList
 from .motion import KeyMotion
-from .pipeline import KeyMotionLearner, Occurrence, training_occurrences
+from .pipeline import KeyMotionLearner, Occurrence, keyword_variants, training_occurrences
 from .sarm import SARM, SarmParams
 
 __all__ = [
@@ -161,6 +161,7 @@ def keywords_record(
             "df2": entry.df2,
             "score": entry.score,
             "durations": motion.durations.tolist(),
+            "variants": [list(v) for v in learner.variants_[kw][1:]],
             "occurrences": [
                 {
                     "session": names[o.session] if names else o.session,
@@ -459,6 +460,7 @@ def _learner_settings(learner: KeyMotionLearner) -> dict[str, Any]:
         "trim": None if learner.trim is None else float(learner.trim),
         "trim_window": int(learner.trim_window),
         "join_repeats": bool(learner.join_repeats),
+        "group_variants": bool(learner.group_variants),
         "restart_criterion": learner.restart_criterion,
         "random_state": int(rs) if isinstance(rs, int | np.integer) else None,
         "extractor": learner.extractor,
@@ -500,6 +502,9 @@ def _model_arrays(learner: KeyMotionLearner) -> dict[str, Any]:
     arrays["seg_totals"] = np.array(ex.totals, dtype=np.float64)
     kws = list(learner.keywords_)
     arrays["kw_letters"], arrays["kw_offsets"] = _concat_int(kws)
+    # Every keyword the extractor found; with group_variants ``kws`` are their groups'
+    # representatives.
+    arrays["ex_letters"], arrays["ex_offsets"] = _concat_int(list(ex.keywords))
     motions = [learner.motions_[k] for k in kws]
     arrays["kw_durations"], _ = _concat_int([m.durations.tolist() for m in motions])
     p, D = params.order, params.n_channels
@@ -745,7 +750,9 @@ def _occurrences(
 
     Stored spans must be the recomputed ones, or lie inside them with ``trim``.
     """
-    whole = training_occurrences(extraction, documents, [], None, learner.trim_window)
+    whole = training_occurrences(
+        extraction, documents, [], None, learner.trim_window, False, learner.group_variants
+    )
     if not all(k in a for k in _OCCURRENCE_KEYS):
         if learner.trim is not None:
             raise ModelFileError(f"{npz}: lacks the trimmed occurrences (occ_spans).")
@@ -808,6 +815,7 @@ def _check_array(path: Path, name: str, arr: np.ndarray, kind: str, ndim: int) -
 # Written since keymotion 0.2 (trimmed occurrences); a model without them gets
 # its occurrences recomputed from the documents, as before.
 _OCCURRENCE_KEYS = ("occ_spans", "occ_offsets")
+_EXTRACTED_KEYS = ("ex_letters", "ex_offsets")
 
 _KINDS = {
     "occ_spans": ("i", 2),
@@ -838,8 +846,10 @@ def _split(flat: np.ndarray, offsets: np.ndarray, name: str) -> list[list[int]]:
 
 def _build(root: Path, meta: dict[str, Any]) -> SavedModel:
     npz = root / str(meta.get("arrays", MODEL_NPZ))
-    a = _load_npz(npz, meta.get("sha256"), _MODEL_KEYS, optional=_OCCURRENCE_KEYS)
-    for key in _MODEL_KEYS:
+    a = _load_npz(
+        npz, meta.get("sha256"), _MODEL_KEYS, optional=(*_OCCURRENCE_KEYS, *_EXTRACTED_KEYS)
+    )
+    for key in (*_MODEL_KEYS, *(k for k in _EXTRACTED_KEYS if k in a)):
         kind, ndim = _KINDS.get(key, ("i", 1))
         _check_array(npz, key, a[key], kind, ndim)
     settings = dict(meta["learner"])
@@ -924,6 +934,11 @@ def _build(root: Path, meta: dict[str, Any]) -> SavedModel:
         cut = np.concatenate(([0], np.cumsum(lens))).tolist()
         segmentations.append([doc.letters[i:j] for i, j in zip(cut[:-1], cut[1:], strict=True)])
     kws = [tuple(k) for k in _split(a["kw_letters"], a["kw_offsets"], "keyword")]
+    extracted = (  # files before group_variants store only the keywords
+        [tuple(k) for k in _split(a["ex_letters"], a["ex_offsets"], "extracted keyword")]
+        if all(k in a for k in _EXTRACTED_KEYS)
+        else kws
+    )
     kw_durs = _split(a["kw_durations"], a["kw_offsets"], "keyword durations")
     trajs = a["kw_traj"]
     traj_off = a["kw_traj_offsets"]
@@ -944,7 +959,7 @@ def _build(root: Path, meta: dict[str, Any]) -> SavedModel:
         # under a second for typical corpora) instead of storing its private code model,
         # and check that it reproduces the stored result.
         extraction = extract_keywords_mdl(documents, config=extractor)
-        if extraction.keywords != tuple(kws) or set(extraction.wordlist) != set(entries):
+        if extraction.keywords != tuple(extracted) or set(extraction.wordlist) != set(entries):
             raise ModelFileError(
                 f"{npz}: the MDL chunker does not reproduce the stored keywords from the stored "
                 "documents; the file was edited or written by an incompatible keymotion version."
@@ -955,7 +970,14 @@ def _build(root: Path, meta: dict[str, Any]) -> SavedModel:
             wordlist=wordlist,
             segmentations=segmentations,
             totals=tuple(float(t) for t in a["seg_totals"]),
-            keywords=tuple(kws),
+            keywords=tuple(extracted),
+        )
+    variants = keyword_variants(extraction, learner.group_variants)
+    if tuple(variants) != tuple(kws) or not all(k in entries for k in extracted):
+        raise ModelFileError(
+            f"{npz}: the stored keywords are not the extracted keywords"
+            f"{' grouped by their spellings' if learner.group_variants else ''}; the file was "
+            "edited or written by an incompatible keymotion version."
         )
     motions = {}
     for k, kw in enumerate(kws):
@@ -984,6 +1006,7 @@ def _build(root: Path, meta: dict[str, Any]) -> SavedModel:
         )
     learner.restart_description_lengths_ = None if lengths is None else np.asarray(lengths, float)
     learner.keywords_ = tuple(kws)
+    learner.variants_ = variants
     learner.motions_ = motions
     learner.occurrences_ = _occurrences(npz, a, learner, extraction, documents, kws)
     channels = tuple(str(c) for c in meta["channels"])

@@ -25,7 +25,7 @@ from .motion import KeyMotion, keyword_motion
 from .movement import POSITION_TRIM, check_fraction, check_window, movement_speed, trim_span
 from .sarm import PAPER_CONSTANT, PAPER_SELF_TRANSITION, SARM
 
-__all__ = ["METHODS", "KeyMotionLearner", "Occurrence"]
+__all__ = ["METHODS", "KeyMotionLearner", "Occurrence", "one_edit_apart", "variant_groups"]
 
 #: Named configurations (``KeyMotionLearner.from_method``, ``keymotion learn --method``).
 #:
@@ -66,6 +66,7 @@ METHODS: Mapping[str, Mapping[str, Any]] = {
         "chunker": None,
         "trim": None,
         "join_repeats": False,
+        "group_variants": False,
         "restart_criterion": "likelihood",
     },
     "keymotion": {
@@ -79,6 +80,7 @@ METHODS: Mapping[str, Mapping[str, Any]] = {
         "chunker": {"criterion": "gain", "phrases": True},
         "trim": None,
         "join_repeats": False,
+        "group_variants": False,
         "restart_criterion": "description_length",
     },
     "keymotion-positions": {
@@ -92,6 +94,7 @@ METHODS: Mapping[str, Mapping[str, Any]] = {
         "chunker": {"criterion": "gain", "phrases": False},
         "trim": POSITION_TRIM,
         "join_repeats": True,
+        "group_variants": True,
         "restart_criterion": "description_length",
     },
 }
@@ -163,6 +166,18 @@ class KeyMotionLearner:
         occurrence, the key motion performed several times in one movement
         (the cycles of a wave, the two halves of a square that the letters
         spell alike). Repetitions separated by a rest stay apart.
+    group_variants : bool, default False
+        Treat keywords one edit apart (a letter inserted, dropped or
+        substituted, the edits the MDL chunker's recogniser forgives) as
+        spellings of one key motion: keywords of three or more letters are
+        grouped by chains of such pairs (:func:`variant_groups`), each group
+        is represented by its most frequent spelling, and its occurrences are
+        those of all its spellings (joined across spellings with
+        ``join_repeats``). A motion read with an extra letter now and then (a
+        slow stretch, a brief pause) otherwise splits into several keywords,
+        each covering part of its repetitions; on the simulated tutor
+        grouping raises motif-set F1 on every vocabulary, on physio-pted it
+        lowers it (docs/demo.md, "Spelling variants").
     restart_criterion : {"likelihood", "description_length"}, default "likelihood"
         Which of the ``n_init`` EM restarts the learner keeps. ``"likelihood"``
         is the SARM's own choice, the highest log-likelihood.
@@ -188,7 +203,11 @@ class KeyMotionLearner:
         Word list, segmentations and keywords (a
         :class:`keymotion.chunking.ChunkExtraction` with ``extractor="mdl"``).
     keywords_ : tuple of tuple of int
-        The keywords, longest first.
+        The keywords, longest first (with ``group_variants``, one per group:
+        its most frequent spelling).
+    variants_ : dict keyword -> tuple of tuple of int
+        Every spelling each keyword stands for, itself first (just itself
+        without ``group_variants``).
     restart_description_lengths_ : ndarray, shape (n_init,) or None
         With ``restart_criterion="description_length"``: every restart's
         description length in bits (``model_.restart_`` is the shortest's);
@@ -239,6 +258,7 @@ class KeyMotionLearner:
         trim: float | None = None,
         trim_window: int = 5,
         join_repeats: bool = False,
+        group_variants: bool = False,
         restart_criterion: Literal["likelihood", "description_length"] = "likelihood",
         random_state: int | np.random.Generator | None = None,
         progress: bool = False,
@@ -270,6 +290,7 @@ class KeyMotionLearner:
         self.trim = trim
         self.trim_window = trim_window
         self.join_repeats = join_repeats
+        self.group_variants = group_variants
         self.restart_criterion = restart_criterion
         self.random_state = random_state
         self.progress = progress
@@ -389,6 +410,10 @@ class KeyMotionLearner:
                 "join_repeats=True needs trim (e.g. trim=0.05): repetitions are joined where "
                 "the trimmed occurrences touch."
             )
+        if not isinstance(self.group_variants, bool | np.bool_):
+            raise InvalidTypeError(
+                f"group_variants must be True or False, got {self.group_variants!r}."
+            )
         check_window(self.trim_window)
         if self.restart_criterion not in RESTART_CRITERIA:
             raise InvalidInputError(
@@ -411,10 +436,11 @@ class KeyMotionLearner:
             self.restart_description_lengths_ = lengths
             fits = [fits[int(np.argmin(lengths))]]
         self.model_, self.documents_, self.extraction_ = fits[0]
-        self.keywords_ = tuple(self.extraction_.keywords)
+        self.variants_ = keyword_variants(self.extraction_, self.group_variants)
+        self.keywords_ = tuple(self.variants_)
         self.occurrences_ = training_occurrences(
             self.extraction_, self.documents_, sessions, self.trim, self.trim_window,
-            self.join_repeats,
+            self.join_repeats, self.group_variants,
         )  # fmt: skip
         self.motions_ = {
             kw: keyword_motion(
@@ -440,6 +466,12 @@ class KeyMotionLearner:
         self._check_fitted()
         kw = as_letters(keyword, "keyword")
         if kw not in self.motions_:
+            for rep, spellings in self.variants_.items():
+                if kw in spellings:
+                    raise InvalidInputError(
+                        f"{list(kw)} is a spelling of the keyword {list(rep)} "
+                        "(group_variants=True); ask for that keyword's motion."
+                    )
             raise InvalidInputError(
                 f"{list(kw)} is not a keyword; keywords are {[list(k) for k in self.keywords_]}. "
                 "For any other n-gram use keymotion.motion.keyword_motion with the training "
@@ -473,8 +505,10 @@ class KeyMotionLearner:
                     spans.append((seg, i, i + len(seg)))
                 i += len(seg)
         speed = movement_speed(X, self.trim_window) if self.trim is not None else None
+        group = {v: rep for rep, spellings in self.variants_.items() for v in spellings}
         found = [
-            Occurrence(0, *_frames(doc, a, b, speed, self.trim), keyword=kw) for kw, a, b in spans
+            Occurrence(0, *_frames(doc, a, b, speed, self.trim), keyword=group[kw])
+            for kw, a, b in spans
         ]
         return _join_repeats(found) if self.join_repeats else found
 
@@ -512,13 +546,16 @@ def training_occurrences(
     trim: float | None,
     trim_window: int,
     join_repeats: bool = False,
+    group_variants: bool = False,
 ) -> dict[Letters, list[Occurrence]]:
     """Every keyword's occurrences in the training sessions, as frame spans.
 
     With the MDL chunker these include the repetitions read with one edit
     (:meth:`ChunkExtraction.occurrence_spans`); with ``trim`` each span is
-    trimmed to its movement, and with ``join_repeats`` touching occurrences of
-    a keyword become one. Used by :meth:`KeyMotionLearner.fit` and by
+    trimmed to its movement; with ``group_variants`` a group's occurrences are
+    those of all its spellings, in time order (keys: :func:`keyword_variants`);
+    and with ``join_repeats`` touching occurrences of a keyword become one.
+    Used by :meth:`KeyMotionLearner.fit` and by
     :func:`keymotion.io.load_learner`, so a loaded model has the same
     occurrences.
     """
@@ -537,9 +574,121 @@ def training_occurrences(
             )
             for d, a, b in spans
         ]
-        if join_repeats:
-            out[kw] = _join_repeats(out[kw])
+    groups = keyword_variants(extraction, group_variants)
+    out = {
+        rep: sorted(
+            (dataclasses.replace(o, keyword=rep) for kw in spellings for o in out[kw]),
+            key=lambda o: (o.session, o.start, o.stop),
+        )
+        for rep, spellings in groups.items()
+    }
+    if join_repeats:
+        out = {rep: _join_repeats(occ) for rep, occ in out.items()}
     return out
+
+
+def one_edit_apart(a: Sequence[int], b: Sequence[int]) -> bool:
+    """Whether ``b`` is ``a`` with exactly one letter inserted, dropped or substituted.
+
+    Levenshtein distance 1: the edits the MDL chunker's recogniser forgives
+    (:class:`keymotion.chunking.ChunkerConfig`, ``tolerant``).
+
+    Examples
+    --------
+    >>> one_edit_apart((3, 8, 6, 9), (3, 4, 8, 6, 9)), one_edit_apart((1, 2), (2, 1))
+    (True, False)
+    """
+    a, b = tuple(a), tuple(b)
+    if len(a) > len(b):
+        a, b = b, a
+    if len(b) - len(a) > 1 or a == b:
+        return False
+    i = 0  # the first position where they differ
+    while i < len(a) and a[i] == b[i]:
+        i += 1
+    if len(a) == len(b):
+        return a[i + 1 :] == b[i + 1 :]
+    return a[i:] == b[i + 1 :]
+
+
+def variant_groups(
+    keywords: Sequence[Letters], counts: Sequence[int]
+) -> dict[Letters, tuple[Letters, ...]]:
+    """Keywords grouped into spellings of one key motion by chains of one-edit pairs.
+
+    Two keywords are in one group when a chain of keywords, each
+    :func:`one_edit_apart` from the next, links them (connected components of
+    the one-edit graph). Keywords of two letters stay alone: one edit changes
+    half of them, and a pair is one edit from every three-letter keyword that
+    holds both its letters (a rest pair would gather motions). Each group is
+    keyed by its representative, the spelling with the most occurrences
+    (``counts``, ties: the earlier in ``keywords``); the groups come in the
+    order of their representatives in ``keywords`` and list the
+    representative first, then the others in ``keywords`` order.
+
+    Parameters
+    ----------
+    keywords : sequence of tuple of int
+    counts : sequence of int, one per keyword
+        How often each keyword occurs.
+
+    Returns
+    -------
+    dict representative -> tuple of spellings
+
+    Examples
+    --------
+    >>> groups = variant_groups([(3, 4, 8, 6, 9), (3, 8, 6, 9), (4, 1, 5), (4, 5)], [13, 34, 7, 83])
+    >>> groups[(3, 8, 6, 9)], groups[(4, 1, 5)], groups[(4, 5)]
+    (((3, 8, 6, 9), (3, 4, 8, 6, 9)), ((4, 1, 5),), ((4, 5),))
+    """
+    keywords = [tuple(k) for k in keywords]
+    if len(counts) != len(keywords):
+        raise InvalidInputError(
+            f"variant_groups got {len(counts)} counts for {len(keywords)} keywords; give one "
+            "count per keyword."
+        )
+    root = list(range(len(keywords)))  # union-find over keyword indices
+
+    def find(i: int) -> int:
+        while root[i] != i:
+            root[i] = root[root[i]]
+            i = root[i]
+        return i
+
+    long = [i for i, k in enumerate(keywords) if len(k) >= 3]
+    for n, i in enumerate(long):
+        for j in long[n + 1 :]:
+            if one_edit_apart(keywords[i], keywords[j]):
+                root[find(i)] = find(j)
+    members: dict[int, list[int]] = {}
+    for i in range(len(keywords)):
+        members.setdefault(find(i), []).append(i)
+    reps = {r: max(m, key=lambda i: (counts[i], -i)) for r, m in members.items()}
+    out: dict[Letters, tuple[Letters, ...]] = {}
+    for i in sorted(reps.values()):
+        group = members[find(i)]
+        out[keywords[i]] = (keywords[i], *(keywords[j] for j in group if j != i))
+    return out
+
+
+def keyword_variants(
+    extraction: Extraction | ChunkExtraction, group: bool
+) -> dict[Letters, tuple[Letters, ...]]:
+    """The learner's keywords and the spellings each stands for (``variants_``).
+
+    With ``group``, :func:`variant_groups` of the extraction's keywords,
+    counted by their training occurrences (with the MDL chunker including
+    those read with one edit); otherwise every keyword alone.
+    """
+    keywords = tuple(extraction.keywords)
+    if not group:
+        return {kw: (kw,) for kw in keywords}
+    if isinstance(extraction, ChunkExtraction):
+        counts = [len(extraction.occurrence_spans(kw)) for kw in keywords]
+    else:
+        counts = [len(extraction.occurrences(kw)) for kw in keywords]
+    return variant_groups(keywords, counts)
 
 
 def _join_repeats(occurrences: Sequence[Occurrence]) -> list[Occurrence]:
