@@ -142,6 +142,9 @@ def keywords_record(
 ) -> dict[str, Any]:
     """Every keyword with DF1, DF2, score, learned durations and occurrences as frame spans.
 
+    ``variants`` lists the other spellings a keyword stands for
+    (``group_variants``; empty otherwise).
+
     ``occurrences`` are ``{"session", "start", "stop"}`` with 0-based frame rows
     of that session, stop exclusive; ``session`` is its name when
     ``session_names`` is given, else its index. ``frame_offsets[i]`` is added
