@@ -49,7 +49,7 @@ __all__ = ["METHODS", "KeyMotionLearner", "Occurrence", "one_edit_apart", "varia
 #: the simulated tutor's hand, ``keymotion demo``): occurrences trimmed to the
 #: movement (:data:`keymotion.movement.POSITION_TRIM`), repeats without a rest
 #: joined, keywords one edit apart grouped as spellings of one key motion
-#: (``group_variants``; tutor F1 on the held-out vocabulary ~0.38 -> ~0.6, higher
+#: (``group_variants``; tutor F1 on the held-out vocabulary 0.38 -> 0.63, higher
 #: on all three vocabularies; physio-pted lower, so ``"keymotion"`` does not group;
 #: docs/demo.md, "Spelling variants"), and no prior on ``Z`` (on the tutor's hand
 #: positions the prior lowered motif F1 over 40 unseen seeds, 0.76 -> 0.71 on the
