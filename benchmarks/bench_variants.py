@@ -31,38 +31,19 @@ from __future__ import annotations
 
 import argparse
 import itertools
-from collections.abc import Callable, Sequence
+from collections.abc import Callable
 
 import numpy as np
 
+from bench_demo import VOCABULARIES  # sibling scripts: Python puts this folder on sys.path
+from diagnose_letters import levenshtein
 from keymotion.evaluation import Span, motif_set_score
 from keymotion.experiment import true_spans
 from keymotion.pipeline import METHODS, KeyMotionLearner, Occurrence, variant_groups
-from keymotion.tutor import (
-    SimulatedTutor,
-    alternative_vocabulary,
-    held_out_vocabulary,
-    paper_vocabulary,
-)
+from keymotion.tutor import SimulatedTutor
 
-VOCABULARIES = {
-    "paper": paper_vocabulary,
-    "alternative": alternative_vocabulary,
-    "held-out": held_out_vocabulary,
-}
 Keyword = tuple[int, ...]
 Groups = list[list[Keyword]]
-
-
-def levenshtein(a: Sequence[int], b: Sequence[int]) -> int:
-    """Edit distance (insert, delete, substitute: cost 1 each)."""
-    prev = list(range(len(b) + 1))
-    for i, x in enumerate(a, 1):
-        cur = [i]
-        for j, y in enumerate(b, 1):
-            cur.append(min(prev[j] + 1, cur[j - 1] + 1, prev[j - 1] + (x != y)))
-        prev = cur
-    return prev[-1]
 
 
 def chains(keywords: list[Keyword], linked: Callable[[Keyword, Keyword], bool]) -> Groups:

@@ -734,13 +734,23 @@ def test_method_presets_and_transition_weight_reach_the_model(tmp_path, capsys, 
                         ("random", ["--init", "random"]), ("window", ["--init-window", "7"]),
                         ("words", ["--no-phrases"]), ("paper", ["--method", "paper"]),
                         ("ll", ["--restart-criterion", "likelihood"]),
-                        ("umemura", ["--extractor", "umemura"])):  # fmt: skip
+                        ("umemura", ["--extractor", "umemura"]),
+                        ("spelled", ["--method", "keymotion-positions", "--no-group-variants"]),
+                        ("grouped", ["--group-variants"])):  # fmt: skip
         code, _, err = run(capsys, "learn", *files, "--out", tmp_path / name, *args, *extra)
         assert code == 0, err
         stored[name] = load_model(tmp_path / name).learner
     assert stored["default"].transition_weight == 0.5 and stored["default"].trim is None
     pos = stored["positions"]
     assert (pos.transition_weight, pos.trim, pos.join_repeats) == (0.0, 0.05, True)
+    assert [stored[k].group_variants for k in ("default", "positions", "spelled", "grouped")] == [
+        False, True, False, True
+    ]  # fmt: skip
+    ref = KeyMotionLearner.from_method(
+        "keymotion", n_states=4, n_iter=3, n_init=1, random_state=0, group_variants=True
+    ).fit(motif[:4])
+    assert stored["grouped"].variants_ == ref.variants_
+    assert stored["grouped"].occurrences_ == ref.occurrences_
     ref = KeyMotionLearner.from_method(
         "keymotion", n_states=4, n_iter=3, n_init=1, random_state=0, transition_weight=2.0
     ).fit(motif[:4])
