@@ -584,8 +584,9 @@ def learn(
     group_variants: bool | None = typer.Option(
         None,
         "--group-variants/--no-group-variants",
-        help="Keywords one letter apart (inserted, dropped or changed) are spellings of one "
-        "key motion: one keyword, the most frequent spelling, with the occurrences of all. "
+        help="Keywords of three or more letters one letter apart (inserted, dropped or "
+        "changed) are spellings of one key motion: one keyword, the most frequent spelling, "
+        "with the occurrences of all. "
         "(default: no; yes with --method keymotion-positions)",
     ),
     extractor: str | None = typer.Option(
