@@ -12,9 +12,9 @@ group's occurrences are those of all its keywords, joined where they touch
 planted motion. Rules:
 
 - ``none``: every keyword alone (``group_variants=False``);
-- ``one edit, 3+ letters``: :func:`keymotion.pipeline.variant_groups`, what
-  ``group_variants=True`` does (chains of one-edit pairs among keywords of
-  three or more letters);
+- ``one edit, 3+ letters``: :func:`keymotion.pipeline.variant_groups` (through
+  ``keyword_variants``), what ``group_variants=True`` does (chains of one-edit
+  pairs among keywords of three or more letters);
 - ``one edit``: the same chains, two-letter keywords included;
 - ``one edit to the most frequent``: a keyword joins the most frequent
   spelling one edit from it (no chains), three or more letters;
@@ -39,7 +39,13 @@ from bench_demo import VOCABULARIES  # sibling scripts: Python puts this folder 
 from diagnose_letters import levenshtein
 from keymotion.evaluation import Span, motif_set_score
 from keymotion.experiment import true_spans
-from keymotion.pipeline import METHODS, KeyMotionLearner, Occurrence, variant_groups
+from keymotion.pipeline import (
+    METHODS,
+    KeyMotionLearner,
+    Occurrence,
+    keyword_variants,
+    training_occurrences,
+)
 from keymotion.tutor import SimulatedTutor
 
 Keyword = tuple[int, ...]
@@ -92,31 +98,29 @@ def oracle(occ: dict[Keyword, list[Occurrence]], truth: dict[str, list[Span]]) -
     return list(groups.values())
 
 
-def score(occ: dict[Keyword, list[Occurrence]], groups: Groups, truth: dict) -> float:
-    """Motif-set F1 of the groups' occurrences, touching ones joined."""
-    predicted: dict[object, list[Span]] = {}
-    for g, members in enumerate(groups):
-        spans = sorted((o.session, o.start, o.stop) for k in members for o in occ[k])
-        joined: list[list[int]] = []
-        for d, a, b in spans:
-            if joined and joined[-1][0] == d and a <= joined[-1][2]:
-                joined[-1][2] = max(joined[-1][2], b)
-            else:
-                joined.append([d, a, b])
-        predicted[g] = [(d, a, b) for d, a, b in joined]
-    return motif_set_score(predicted, truth).f1
+def score(learner: KeyMotionLearner, sessions: list, groups: Groups, truth: dict) -> float:
+    """Motif-set F1 of the groups' occurrences, touching ones joined (as the learner does)."""
+    variants = {members[0]: tuple(members) for members in groups}
+    occ = training_occurrences(
+        learner.extraction_, learner.documents_, sessions, learner.trim, learner.trim_window,
+        True, variants,
+    )  # fmt: skip
+    return motif_set_score(
+        {g: [(o.session, o.start, o.stop) for o in v] for g, v in occ.items()}, truth
+    ).f1
 
 
 def run_seed(vocabulary: str, seed: int) -> dict[str, float]:
     tutor = SimulatedTutor(vocabulary=VOCABULARIES[vocabulary]())
     recordings = tutor.record_sessions(np.random.default_rng(seed), n_per_topic=7, duration_s=20.0)
+    sessions = [r.X for r in recordings]
     settings = {**METHODS["keymotion-positions"], "group_variants": False}
-    learner = KeyMotionLearner(random_state=seed, **settings).fit([r.X for r in recordings])
+    learner = KeyMotionLearner(random_state=seed, **settings).fit(sessions)
     truth = true_spans(recordings, tutor)
     occ = learner.occurrences_
     keywords = list(occ)
     counts = {k: len(learner.extraction_.occurrence_spans(k)) for k in keywords}
-    library = variant_groups(keywords, [counts[k] for k in keywords])
+    library = keyword_variants(learner.extraction_, True)
     rules: dict[str, Groups] = {
         "none": [[k] for k in keywords],
         "one edit, 3+ letters (group_variants)": [list(v) for v in library.values()],
@@ -128,7 +132,7 @@ def run_seed(vocabulary: str, seed: int) -> dict[str, float]:
         ),
         "oracle (knows the truth)": oracle(occ, truth),
     }
-    return {name: score(occ, groups, truth) for name, groups in rules.items()}
+    return {name: score(learner, sessions, groups, truth) for name, groups in rules.items()}
 
 
 def main(argv: list[str] | None = None) -> int:

@@ -754,7 +754,7 @@ def _occurrences(
     Stored spans must be the recomputed ones, or lie inside them with ``trim``.
     """
     whole = training_occurrences(
-        extraction, documents, [], None, learner.trim_window, False, learner.group_variants
+        extraction, documents, [], None, learner.trim_window, False, learner.variants_
     )
     if not all(k in a for k in _OCCURRENCE_KEYS):
         if learner.trim is not None:

@@ -443,7 +443,7 @@ class KeyMotionLearner:
         self.keywords_ = tuple(self.variants_)
         self.occurrences_ = training_occurrences(
             self.extraction_, self.documents_, sessions, self.trim, self.trim_window,
-            self.join_repeats, self.group_variants,
+            self.join_repeats, self.variants_,
         )  # fmt: skip
         self.motions_ = {
             kw: keyword_motion(
@@ -549,15 +549,16 @@ def training_occurrences(
     trim: float | None,
     trim_window: int,
     join_repeats: bool = False,
-    group_variants: bool = False,
+    variants: Mapping[Letters, Sequence[Letters]] | None = None,
 ) -> dict[Letters, list[Occurrence]]:
     """Every keyword's occurrences in the training sessions, as frame spans.
 
     With the MDL chunker these include the repetitions read with one edit
     (:meth:`ChunkExtraction.occurrence_spans`); with ``trim`` each span is
-    trimmed to its movement; with ``group_variants`` a group's occurrences are
-    those of all its spellings, in time order (keys: :func:`keyword_variants`);
-    and with ``join_repeats`` touching occurrences of a keyword become one.
+    trimmed to its movement; with ``variants`` (keyword -> its spellings, as
+    :func:`keyword_variants` gives) a keyword's occurrences are those of all its
+    spellings, in time order (None: every keyword alone); and with
+    ``join_repeats`` touching occurrences of a keyword become one.
     Used by :meth:`KeyMotionLearner.fit` and by
     :func:`keymotion.io.load_learner`, so a loaded model has the same
     occurrences.
@@ -577,7 +578,7 @@ def training_occurrences(
             )
             for d, a, b in spans
         ]
-    groups = keyword_variants(extraction, group_variants)
+    groups = {kw: (kw,) for kw in out} if variants is None else variants
     out = {
         rep: sorted(
             (dataclasses.replace(o, keyword=rep) for kw in spellings for o in out[kw]),
