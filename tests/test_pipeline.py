@@ -303,7 +303,30 @@ def test_grouped_keywords_stand_for_all_their_spellings(grouped_mdl):
         assert [(o.start, o.stop, o.keyword) for o in grouped.recognize(X)] == expected
 
 
-def test_grouped_spellings_are_joined_across_spellings(fitted_mdl):
+def test_grouped_spellings_are_joined_across_spellings():
+    from keymotion.documents import compress
+    from keymotion.keywords import Extraction, ExtractorConfig, WordEntry, WordList
+    from keymotion.pipeline import training_occurrences
+
+    # One run of two frames per letter; the tokens 1 2 3 | 1 2 4 3 touch, the last stands alone.
+    tokens = [(1, 2, 3), (1, 2, 4, 3), (5,), (1, 2, 3)]
+    doc = compress(np.repeat([x for t in tokens for x in t], 2))
+    words = {t: WordEntry(2, 1, 0.0) for t in set(tokens)}
+    extraction = Extraction(
+        ExtractorConfig(), WordList(words, 1), [tokens], (0.0,), ((1, 2, 4, 3), (1, 2, 3))
+    )
+    groups = {(1, 2, 3): ((1, 2, 3), (1, 2, 4, 3))}
+    whole = training_occurrences(extraction, [doc], [], None, 5, True, groups)
+    assert [(o.start, o.stop, o.keyword) for o in whole[(1, 2, 3)]] == [
+        (0, 14, (1, 2, 3)),  # the two spellings, touching: one occurrence
+        (16, 22, (1, 2, 3)),
+    ]
+    alone = training_occurrences(extraction, [doc], [], None, 5, True)
+    assert [(o.start, o.stop) for o in alone[(1, 2, 3)]] == [(0, 6), (16, 22)]
+    assert [(o.start, o.stop) for o in alone[(1, 2, 4, 3)]] == [(6, 14)]
+
+
+def test_trimmed_grouped_occurrences_are_the_spellings_merged(fitted_mdl):
     data, _ = fitted_mdl
     kw = dict(n_states=6, n_iter=10, random_state=0, extractor="mdl", trim=0.05)
     plain = KeyMotionLearner(**kw).fit(data.sessions)
