@@ -42,6 +42,9 @@ VOCABULARIES = {
 }
 
 CONTINGENCY = dict(rule=ContingencyRule(), n_baseline=10)
+# keymotion's filter: the contingency rule, and the keywords it keeps demonstrated again
+# with new idle windows (a confirmation round); kept only if kept twice.
+CONFIRMED = dict(**CONTINGENCY, n_confirm=5)
 # keymotion's learner as ``keymotion demo`` runs it on the tutor's hand positions.
 DEMO = dict(METHODS["keymotion-positions"])
 SETTINGS: dict[str, dict] = {
@@ -65,35 +68,36 @@ SETTINGS: dict[str, dict] = {
     ),
     # keymotion's method as ``keymotion demo`` runs it: METHODS["keymotion-positions"]
     # (occurrences trimmed to the movement, repeats without a rest joined, spelling variants
-    # grouped, no prior on Z), the contingency filter.
-    "keymotion (learned Z, 50 it., 3 restarts, MDL gain, trim, join, variants) + contingency": dict(
+    # grouped, no prior on Z), the contingency filter with a confirmation round. The rows
+    # below it change one thing each; "+ contingency" in them is the confirmed filter too.
+    "keymotion (learned Z, 50 it., 3 restarts, MDL gain, trim, join, variants) + contingency, "
+    "confirmed": dict(**DEMO, **CONFIRMED),
+    "keymotion, one round of demonstrations (no confirmation) + contingency": dict(
         **DEMO, **CONTINGENCY
     ),
     "keymotion, no variant groups + contingency": dict(
-        **{**DEMO, "group_variants": False}, **CONTINGENCY
+        **{**DEMO, "group_variants": False}, **CONFIRMED
     ),
-    "keymotion, trim, no join + contingency": dict(
-        **{**DEMO, "join_repeats": False}, **CONTINGENCY
-    ),
+    "keymotion, trim, no join + contingency": dict(**{**DEMO, "join_repeats": False}, **CONFIRMED),
     "keymotion, no trim + contingency": dict(
-        **{**DEMO, "trim": None, "join_repeats": False}, **CONTINGENCY
+        **{**DEMO, "trim": None, "join_repeats": False}, **CONFIRMED
     ),
     "keymotion, contingency against idle and the other actions": dict(
-        **DEMO, rule=ContingencyRule(against="idle+others"), n_baseline=10
+        **DEMO, rule=ContingencyRule(against="idle+others"), n_baseline=10, n_confirm=5
     ),
     "keymotion, paper filter (R3)": dict(**DEMO),
     "keymotion, MDL topical + contingency": dict(
-        **{**DEMO, "chunker": {"criterion": "topical"}}, **CONTINGENCY
+        **{**DEMO, "chunker": {"criterion": "topical"}}, **CONFIRMED
     ),
-    "keymotion, 8 states + contingency": dict(**{**DEMO, "n_states": 8}, **CONTINGENCY),
+    "keymotion, 8 states + contingency": dict(**{**DEMO, "n_states": 8}, **CONFIRMED),
     "keymotion, sticky prior on Z (transition_weight 0.5, as METHODS keymotion)": dict(
-        **{**DEMO, "transition_weight": 0.5}, **CONTINGENCY
+        **{**DEMO, "transition_weight": 0.5}, **CONFIRMED
     ),
     "keymotion, random init (SPEC 2.7) + contingency": dict(
-        **{**DEMO, "init": "random"}, **CONTINGENCY
+        **{**DEMO, "init": "random"}, **CONFIRMED
     ),
     "keymotion, phrases (second MDL search, as METHODS keymotion) + contingency": dict(
-        **{**DEMO, "chunker": {"criterion": "gain", "phrases": True}}, **CONTINGENCY
+        **{**DEMO, "chunker": {"criterion": "gain", "phrases": True}}, **CONFIRMED
     ),
 }
 

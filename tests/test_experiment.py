@@ -115,6 +115,13 @@ def test_demo_command_writes_the_result_files(tmp_path, capsys):
     letters = [r["letters"] for r in kw["keywords"]]
     assert sorted(inter["kept"] + inter["dropped"]) == sorted(letters)
     assert {e["n_trials"] for e in inter["evidence"]} <= {5}
+    # keymotion's filter confirms what it keeps in a second round of 5 demonstrations.
+    assert "5 demonstrations each, 5 more for each kept one" in " ".join(out.split())
+    assert set(map(tuple, inter["kept"])) <= set(map(tuple, inter["screened"]))
+    confirmed = inter["confirmation"]["evidence"]
+    assert [e["action"] for e in confirmed] == inter["screened"]
+    assert {e["n_trials"] for e in confirmed} == {5}
+    assert len(inter["confirmation"]["baseline"]) == 10
     for action, response in inter["responses"].items():
         assert [int(a) for a in action.split(",")] in inter["kept"]
         assert response in letters

@@ -9,7 +9,7 @@ from keymotion import KeyMotionLearner
 from keymotion.datasets import make_motif_sessions
 from keymotion.errors import InvalidInputError, InvalidTypeError
 from keymotion.interaction import SmoothingRobot, role_reversal
-from keymotion.reactions import BetaBernoulliRule
+from keymotion.reactions import BetaBernoulliRule, ContingencyRule
 
 
 class ScriptedTutor:
@@ -80,12 +80,73 @@ def test_baseline_windows_need_an_idle_method(setup):
         role_reversal(learner, ScriptedTutor([rest] * n), n_demos=1, n_baseline=1)
 
 
+def test_confirmation_round_keeps_what_is_kept_again(setup):
+    learner, positive, rest, recognised = setup
+    first, second = learner.keywords_[:2]
+    n = len(learner.keywords_)
+    # Round 1 (5 each, keyword order): the first two draw 3 of 5 reactions, the rest none.
+    # Round 2 (3 each, screened order): the first draws 2 of 3 again, the second none.
+    script = [positive, positive, rest, positive, rest] * 2 + [rest] * 5 * (n - 2)
+    script += [positive, rest, positive] + [rest] * 3
+    tutor = ScriptedTutor(script)
+    result = role_reversal(learner, tutor, n_demos=5, n_confirm=3, random_state=0)
+    assert not tutor.reactions and len(tutor.seen) == 5 * n + 6
+    assert result.screened == (first, second)
+    assert result.kept == (first,)
+    assert result.dropped == tuple(k for k in learner.keywords_ if k != first)
+    assert {a: (e.n_trials, e.n_positive) for a, e in result.confirmation_evidence.items()} == {
+        first: (3, 2),
+        second: (3, 0),
+    }
+    assert (result.evidence[second].n_trials, result.evidence[second].n_positive) == (5, 3)
+    confirming = [d for d in result.demonstrations if d.confirming]
+    assert [d.action for d in confirming] == [first] * 3 + [second] * 3
+    assert result.responses == {first: min(recognised)}
+    # Without the second round both would be kept, with the same reactions.
+    single = role_reversal(learner, ScriptedTutor(script), n_demos=5, random_state=0)
+    assert single.kept == single.screened == (first, second)
+    assert single.confirmation_evidence == {} and not any(
+        d.confirming for d in single.demonstrations
+    )
+
+
+def test_confirmation_round_records_its_own_idle_windows(setup):
+    learner, positive, rest, _ = setup
+    first = learner.keywords_[0]
+    n = len(learner.keywords_)
+
+    class Idle(ScriptedTutor):
+        idle_calls = 0
+
+        def idle(self, rng):
+            self.idle_calls += 1
+            return rest
+
+    # 5 of 5 against 0 of 2 idle windows: one-sided Fisher p = 1/21 < 0.05.
+    tutor = Idle([positive] * 5 + [rest] * 5 * (n - 1) + [positive] * 5)
+    result = role_reversal(
+        learner, tutor, n_demos=5, rule=ContingencyRule(), n_baseline=2, n_confirm=5
+    )
+    assert result.kept == result.screened == (first,)
+    assert tutor.idle_calls == 4 and result.confirmation_baseline == [(), ()]
+    # Nothing screened: no confirmation round, no more idle windows.
+    tutor = Idle([rest] * 5 * n)
+    result = role_reversal(
+        learner, tutor, n_demos=5, rule=ContingencyRule(), n_baseline=2, n_confirm=5
+    )
+    assert result.kept == () and tutor.idle_calls == 2
+    assert result.confirmation_baseline == [] and result.confirmation_evidence == {}
+
+
 def test_loop_rejects_bad_parts(setup):
     learner, _, rest, _ = setup
     with pytest.raises(InvalidTypeError, match="react"):
         role_reversal(learner, object())
     with pytest.raises(InvalidInputError, match="n_demos"):
         role_reversal(learner, ScriptedTutor([]), n_demos=0)
+    for bad_confirm in (-1, True, 1.5):
+        with pytest.raises(InvalidInputError, match="n_confirm must be an integer >= 0"):
+            role_reversal(learner, ScriptedTutor([]), n_confirm=bad_confirm)
     bad = ScriptedTutor([np.full((10, 3), np.nan)] * 100)
     with pytest.raises(InvalidInputError, match=r"tutor.react\(\) result contains NaN"):
         role_reversal(learner, bad)

@@ -26,6 +26,7 @@ from rich.table import Table
 from . import __version__
 from .datasets import make_motif_sessions
 from .errors import InvalidInputError, KeymotionError, MissingDependencyError
+from .interaction import RoleReversalResult
 from .io import letters_key
 from .pipeline import METHODS, RESTART_CRITERIA, KeyMotionLearner
 from .sarm import INITS
@@ -1262,6 +1263,13 @@ def demo(
     fmax: float = typer.Option(0.4, help="Extractor F_max (paper: 0.4)."),
     score_min: float = typer.Option(-0.5, "--score-min", help="Extractor score_min (-0.5)."),
     demos: int = typer.Option(5, help="Demonstrations per keyword (paper: 5)."),
+    confirm: int | None = typer.Option(
+        None,
+        "--confirm",
+        help="Demonstrations per kept keyword in a confirmation round, with new idle windows: "
+        "a keyword stays kept only if the filter keeps it again on these trials. 0: one round, "
+        "as the paper. (default: 5; 0 with --method paper)",
+    ),
     vocabulary: str = typer.Option(
         "paper",
         help="Simulated person's motions: 'paper' (up-down, square), 'alternative' (wave, "
@@ -1317,6 +1325,8 @@ def demo(
     # The paper keeps a keyword when any keyword is recognised in most reactions (SPEC R3);
     # keymotion compares reactions with what the person does when nothing is shown.
     rule = ContingencyRule() if method == "keymotion" else None
+    if confirm is None:
+        confirm = 5 if method == "keymotion" else 0
     t0 = time.perf_counter()
     res = run_experiment(
         seed=seed,
@@ -1324,6 +1334,7 @@ def demo(
         n_demos=demos,
         rule=rule,
         n_baseline=10 if rule is not None else 0,
+        n_confirm=confirm,
         progress=not quiet,
         ub=ub,
         ma=ma,
@@ -1364,7 +1375,8 @@ def demo(
     console.print(
         f"[bold]keymotion demo[/] (seed {seed}): {len(res.recordings)} sessions, {n_frames} "
         f"frames at {tutor.rate:g} Hz; {states} states, {iters} EM iterations; "
-        f"{len(res.learner.keywords_)} keywords; {demos} demonstrations each; {elapsed:.1f} s"
+        f"{len(res.learner.keywords_)} keywords; {demos} demonstrations each"
+        f"{f', {confirm} more for each kept one' if confirm else ''}; {elapsed:.1f} s"
     )
     table = Table(title="Keywords and the person's reactions")
     for col in (
@@ -1374,6 +1386,7 @@ def demo(
         "score",
         "occurrences",
         "reactions",
+        *(("confirmation",) if confirm else ()),
         "filter",
         "person sees",
     ):
@@ -1390,6 +1403,7 @@ def demo(
             f"{entry.score:.3f}",
             str(len(res.learner.occurrences_[kw])),
             f"{ev.n_positive}/{ev.n_trials}",
+            *((_confirmation(inter, kw),) if confirm else ()),
             "[green]kept[/]" if kw in inter.kept else "[dim]dropped[/]",
             res.judged[kw] or "-",
         )
@@ -1407,6 +1421,12 @@ def demo(
         f"({len(inter.kept)} kept, {len(res.meaningful)} meaningful)."
     )
     console.print(f"Wrote {kw_path}, {in_path} and the model folder {out}.")
+
+
+def _confirmation(result: RoleReversalResult, keyword: tuple[int, ...]) -> str:
+    """The demo table's confirmation cell: reactions in the confirmation round, "-" if none."""
+    ev = result.confirmation_evidence.get(keyword)
+    return "-" if ev is None else f"{ev.n_positive}/{ev.n_trials}"
 
 
 # --------------------------------------------------------------------------- entry point

@@ -78,6 +78,7 @@ def run_experiment(
     n_demos: int = 5,
     rule: FilterRule | None = None,
     n_baseline: int = 0,
+    n_confirm: int = 0,
     progress: bool = False,
     **learner_kwargs: Any,
 ) -> ExperimentResult:
@@ -92,6 +93,9 @@ def run_experiment(
     n_per_topic, duration_s : sessions per topic and their length (paper: 7, 20 s)
     n_demos : demonstrations per keyword (paper: 5)
     rule : keyword-selection rule (default SPEC R3)
+    n_baseline : idle windows recorded for the rule (per round)
+    n_confirm : demonstrations per kept keyword in a confirmation round (0: none); see
+        :func:`keymotion.interaction.role_reversal`
     **learner_kwargs : passed to :class:`KeyMotionLearner` (paper defaults otherwise)
     """
     tutor = SimulatedTutor() if tutor is None else tutor
@@ -108,6 +112,7 @@ def run_experiment(
         n_demos=n_demos,
         rule=rule,
         n_baseline=n_baseline,
+        n_confirm=n_confirm,
         random_state=rng,
     )
     judged = {

@@ -141,12 +141,17 @@ class SmoothingRobot:
 
 @dataclass(frozen=True)
 class Demonstration:
-    """One demonstration: what the robot performed and what it saw in return."""
+    """One demonstration: what the robot performed and what it saw in return.
+
+    ``confirming`` marks the demonstrations of the confirmation round
+    (:func:`role_reversal`, ``n_confirm``).
+    """
 
     action: Letters
     executed: FloatArray
     reaction: FloatArray
     recognized: tuple[Occurrence, ...]
+    confirming: bool = False
 
     @property
     def trial(self) -> Trial:
@@ -169,15 +174,26 @@ class RoleReversalResult:
     Attributes
     ----------
     demonstrations : list of Demonstration
+        Both rounds, the first round's first.
     baseline : list of tuple of Occurrence
         Keywords recognised in idle windows (robot showed nothing), if recorded.
     evidence : dict keyword -> Evidence
+        What the first round's demonstrations drew.
     kept, dropped : tuple of keywords
-        The filter's decision (SPEC R3 by default).
+        The filter's decision (SPEC R3 by default); with a confirmation round,
+        the keywords kept in both rounds.
     responses : dict action -> response keyword
         For kept actions that drew a recognised reaction (SPEC R4; with an idle
-        baseline, the reaction most over-represented against it).
+        baseline, the reaction most over-represented against it), counted over
+        both rounds.
     rule : FilterRule
+    screened : tuple of keywords
+        The keywords the first round kept (``kept`` without a confirmation round).
+    confirmation_evidence : dict keyword -> Evidence
+        What the screened keywords' confirmation demonstrations drew (empty
+        without a confirmation round).
+    confirmation_baseline : list of tuple of Occurrence
+        The confirmation round's own idle windows.
     """
 
     demonstrations: list[Demonstration]
@@ -188,6 +204,9 @@ class RoleReversalResult:
     responses: dict[Letters, Letters]
     rule: FilterRule
     learner: KeyMotionLearner = field(repr=False)
+    screened: tuple[Letters, ...] = ()
+    confirmation_evidence: dict[Letters, Evidence] = field(default_factory=dict)
+    confirmation_baseline: list[tuple[Occurrence, ...]] = field(default_factory=list)
 
     def respond(self, observed_motion: FloatArray) -> list[Response]:
         """Answer the person's motion as the person answered the robot (role reversal).
@@ -218,6 +237,7 @@ def role_reversal(
     rule: FilterRule | None = None,
     keywords: Sequence[Sequence[int]] | None = None,
     n_baseline: int = 0,
+    n_confirm: int = 0,
     random_state: int | np.random.Generator | None = None,
 ) -> RoleReversalResult:
     """Run the paper's phase 3: demonstrate each keyword, observe, filter, learn responses.
@@ -235,6 +255,15 @@ def role_reversal(
     keywords : keywords to demonstrate (default: all of ``learner.keywords_``).
     n_baseline : int, default 0
         Idle windows to record first (needs ``tutor.idle(rng)``).
+    n_confirm : int, default 0
+        Demonstrations per keyword in a confirmation round. The keywords the
+        first round keeps are demonstrated again ``n_confirm`` times, with
+        ``n_baseline`` new idle windows, and the rule judges them again on
+        these new trials alone; a keyword stays kept only if both rounds keep
+        it (a replication). Every keyword is one test of the rule, so with
+        ten meaningless keywords tested at level 0.05 a single round keeps
+        one of them about every other run; a meaningless keyword passes two
+        independent rounds with chance about 0.05². 0 (the paper): one round.
     random_state : seed or Generator, passed to the tutor.
 
     Returns
@@ -253,40 +282,73 @@ def role_reversal(
         )
     if isinstance(n_demos, bool) or not isinstance(n_demos, int) or n_demos < 1:
         raise InvalidInputError(f"n_demos must be an integer >= 1, got {n_demos!r}.")
+    if isinstance(n_confirm, bool) or not isinstance(n_confirm, int) or n_confirm < 0:
+        raise InvalidInputError(
+            f"n_confirm must be an integer >= 0 (0: no confirmation round), got {n_confirm!r}."
+        )
     rule = MajorityRule() if rule is None else rule
     rng = np.random.default_rng(random_state)
     actions = learner.keywords_ if keywords is None else tuple(tuple(k) for k in keywords)
-    baseline = []
-    if n_baseline:
-        idle = getattr(tutor, "idle", None)
-        if idle is None:
-            raise InvalidTypeError(
-                f"n_baseline={n_baseline} needs a tutor with an idle(rng) method; "
-                f"{type(tutor).__name__} has none."
-            )
-        baseline = [recognize_reaction(learner, idle(rng)) for _ in range(n_baseline)]
-    demos = []
-    for action in actions:
+    idle = getattr(tutor, "idle", None)
+    if n_baseline and idle is None:
+        raise InvalidTypeError(
+            f"n_baseline={n_baseline} needs a tutor with an idle(rng) method; "
+            f"{type(tutor).__name__} has none."
+        )
+
+    def idle_windows() -> list[tuple[Occurrence, ...]]:
+        if not n_baseline or idle is None:
+            return []
+        return [recognize_reaction(learner, idle(rng)) for _ in range(n_baseline)]
+
+    def demonstrate(action: Letters, n: int, confirming: bool) -> list[Demonstration]:
         motion = learner.motion(action)
-        for _ in range(n_demos):
+        out = []
+        for _ in range(n):
             executed = _check_motion(robot.execute(motion.trajectory), "robot.execute() result")
             reaction = _check_motion(tutor.react(executed, rng), "tutor.react() result")
-            demos.append(
-                Demonstration(action, executed, reaction, recognize_reaction(learner, reaction))
-            )
-    evidence = collect_evidence(d.trial for d in demos)
-    base = Baseline.from_windows([o.keyword for o in w] for w in baseline) if baseline else None
-    kept, dropped = select_keywords(evidence, rule, base)
+            recognized = recognize_reaction(learner, reaction)
+            out.append(Demonstration(action, executed, reaction, recognized, confirming))
+        return out
+
+    def judged(
+        demos: list[Demonstration], windows: list[tuple[Occurrence, ...]]
+    ) -> tuple[dict[Letters, Evidence], tuple[Letters, ...]]:
+        evidence = collect_evidence(d.trial for d in demos)
+        kept, _ = select_keywords(evidence, rule, _baseline(windows))
+        return evidence, kept
+
+    baseline = idle_windows()
+    demos = [d for action in actions for d in demonstrate(action, n_demos, False)]
+    evidence, kept = judged(demos, baseline)
+    screened = kept
+    confirmation_baseline: list[tuple[Occurrence, ...]] = []
+    confirmation_evidence: dict[Letters, Evidence] = {}
+    if n_confirm and screened:
+        confirmation_baseline = idle_windows()
+        again = [d for action in screened for d in demonstrate(action, n_confirm, True)]
+        confirmation_evidence, kept = judged(again, confirmation_baseline)
+        demos += again
+    dropped = tuple(a for a in evidence if a not in kept)
+    both = collect_evidence(d.trial for d in demos)
     return RoleReversalResult(
         demonstrations=demos,
         baseline=baseline,
         evidence=evidence,
         kept=kept,
         dropped=dropped,
-        responses=response_table(evidence, kept, base),
+        responses=response_table(both, kept, _baseline(baseline + confirmation_baseline)),
         rule=rule,
         learner=learner,
+        screened=screened,
+        confirmation_evidence=confirmation_evidence,
+        confirmation_baseline=confirmation_baseline,
     )
+
+
+def _baseline(windows: Sequence[tuple[Occurrence, ...]]) -> Baseline | None:
+    """The counts of idle windows, None without any."""
+    return Baseline.from_windows([o.keyword for o in w] for w in windows) if windows else None
 
 
 def _distinct(items) -> tuple[Letters, ...]:

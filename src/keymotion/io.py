@@ -45,6 +45,7 @@ from .interaction import RoleReversalResult
 from .keywords import Extraction, ExtractorConfig, WordEntry, WordList
 from .motion import KeyMotion
 from .pipeline import KeyMotionLearner, Occurrence, keyword_variants, training_occurrences
+from .reactions import Evidence
 from .sarm import SARM, SarmParams
 
 __all__ = [
@@ -226,25 +227,45 @@ def documents_record(
 
 
 def interaction_record(result: RoleReversalResult) -> dict[str, Any]:
-    """Kept and dropped keywords, the evidence and the learned responses."""
-    return {
-        "format": "keymotion.interaction",
-        "version": FORMAT_VERSION,
-        "rule": {"name": type(result.rule).__name__, **_plain(result.rule)},
-        "kept": [list(k) for k in result.kept],
-        "dropped": [list(k) for k in result.dropped],
-        "evidence": [
+    """Kept and dropped keywords, the evidence and the learned responses.
+
+    With a confirmation round (``role_reversal(..., n_confirm=...)``),
+    ``screened`` lists the keywords the first round kept and ``confirmation``
+    holds that round's evidence and idle windows; ``evidence`` and
+    ``baseline`` are the first round's.
+    """
+
+    def evidence(items: Mapping[Letters, Evidence]) -> list[dict[str, Any]]:
+        return [
             {
                 "action": list(a),
                 "n_trials": ev.n_trials,
                 "n_positive": ev.n_positive,
                 "recognized": [{"keyword": list(r), "count": c} for r, c in ev.responses.items()],
             }
-            for a, ev in result.evidence.items()
-        ],
+            for a, ev in items.items()
+        ]
+
+    def windows(items: Sequence[tuple[Occurrence, ...]]) -> list[list[list[int]]]:
+        return [[list(o.keyword) for o in window] for window in items]
+
+    record: dict[str, Any] = {
+        "format": "keymotion.interaction",
+        "version": FORMAT_VERSION,
+        "rule": {"name": type(result.rule).__name__, **_plain(result.rule)},
+        "kept": [list(k) for k in result.kept],
+        "dropped": [list(k) for k in result.dropped],
+        "evidence": evidence(result.evidence),
         "responses": {letters_key(a): list(r) for a, r in result.responses.items()},
-        "baseline": [[list(o.keyword) for o in window] for window in result.baseline],
+        "baseline": windows(result.baseline),
     }
+    if result.confirmation_evidence:
+        record["screened"] = [list(k) for k in result.screened]
+        record["confirmation"] = {
+            "evidence": evidence(result.confirmation_evidence),
+            "baseline": windows(result.confirmation_baseline),
+        }
+    return record
 
 
 def recognition_record(
