@@ -68,19 +68,25 @@ SETTINGS: dict[str, dict] = {
     ),
     # keymotion's method as ``keymotion demo`` runs it: METHODS["keymotion-positions"]
     # (occurrences trimmed to the movement, repeats without a rest joined, spelling variants
-    # grouped, no prior on Z), the contingency filter with a confirmation round. The rows
-    # below it change one thing each; "+ contingency" in them is the confirmed filter too.
-    "keymotion (learned Z, 50 it., 3 restarts, MDL gain, trim, join, variants) + contingency, "
-    "confirmed": dict(**DEMO, **CONFIRMED),
+    # grouped, motions learned from what is performed in one go, no prior on Z), the
+    # contingency filter with a confirmation round. The rows below it change one thing
+    # each; "+ contingency" in them is the confirmed filter too.
+    "keymotion (learned Z, 50 it., 3 restarts, MDL gain, trim, join, variants, joined "
+    "motions) + contingency, confirmed": dict(**DEMO, **CONFIRMED),
     "keymotion, one round of demonstrations (no confirmation) + contingency": dict(
         **DEMO, **CONTINGENCY
+    ),
+    "keymotion, motions of the keywords themselves (no joined motions) + contingency": dict(
+        **{**DEMO, "joined_motions": False}, **CONFIRMED
     ),
     "keymotion, no variant groups + contingency": dict(
         **{**DEMO, "group_variants": False}, **CONFIRMED
     ),
-    "keymotion, trim, no join + contingency": dict(**{**DEMO, "join_repeats": False}, **CONFIRMED),
+    "keymotion, trim, no join + contingency": dict(
+        **{**DEMO, "join_repeats": False, "joined_motions": False}, **CONFIRMED
+    ),
     "keymotion, no trim + contingency": dict(
-        **{**DEMO, "trim": None, "join_repeats": False}, **CONFIRMED
+        **{**DEMO, "trim": None, "join_repeats": False, "joined_motions": False}, **CONFIRMED
     ),
     "keymotion, contingency against idle and the other actions": dict(
         **DEMO, rule=ContingencyRule(against="idle+others"), n_baseline=10, n_confirm=5

@@ -736,7 +736,11 @@ def test_method_presets_and_transition_weight_reach_the_model(tmp_path, capsys, 
                         ("ll", ["--restart-criterion", "likelihood"]),
                         ("umemura", ["--extractor", "umemura"]),
                         ("spelled", ["--method", "keymotion-positions", "--no-group-variants"]),
-                        ("grouped", ["--group-variants"])):  # fmt: skip
+                        ("grouped", ["--group-variants"]),
+                        ("own", ["--method", "keymotion-positions", "--no-joined-motions"]),
+                        ("apart", ["--method", "keymotion-positions", "--no-join-repeats"]),
+                        ("whole", ["--trim", "0.05", "--join-repeats",
+                                   "--joined-motions"])):  # fmt: skip
         code, _, err = run(capsys, "learn", *files, "--out", tmp_path / name, *args, *extra)
         assert code == 0, err
         stored[name] = load_model(tmp_path / name).learner
@@ -746,6 +750,9 @@ def test_method_presets_and_transition_weight_reach_the_model(tmp_path, capsys, 
     assert [stored[k].group_variants for k in ("default", "positions", "spelled", "grouped")] == [
         False, True, False, True
     ]  # fmt: skip
+    # --no-join-repeats turns the preset's joined motions off (they need joined occurrences)
+    names = ("default", "positions", "own", "apart", "whole")
+    assert [stored[k].joined_motions for k in names] == [False, True, False, False, True]
     ref = KeyMotionLearner.from_method(
         "keymotion", n_states=4, n_iter=3, n_init=1, random_state=0, group_variants=True
     ).fit(motif[:4])

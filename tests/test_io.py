@@ -368,3 +368,54 @@ def test_mdl_model_whose_documents_were_edited_is_refused(tmp_path, motif, forge
     forge_model(tmp_path / "m", relabel)
     with pytest.raises(ModelFileError, match="does not reproduce the stored keywords"):
         load_model(tmp_path / "m")
+
+
+def test_joined_motions_round_trip(tmp_path, forge_model):
+    from keymotion.tutor import SimulatedTutor, held_out_vocabulary
+
+    tutor = SimulatedTutor(vocabulary=held_out_vocabulary())
+    data = [r.X for r in tutor.record_sessions(np.random.default_rng(0), n_per_topic=4)]
+    a = KeyMotionLearner.from_method("keymotion-positions", random_state=0, n_init=1).fit(data)
+    changed = [k for k, m in a.motions_.items() if m.letters != k]
+    assert changed, "the data must have a keyword performed twice in one go"
+    save_learner(a, tmp_path / "m", data=data)
+    b = load_model(tmp_path / "m").learner
+    assert b.joined_motions and b.keywords_ == a.keywords_
+    for k in a.keywords_:
+        assert b.motions_[k].letters == a.motions_[k].letters
+        np.testing.assert_array_equal(b.motions_[k].durations, a.motions_[k].durations)
+        np.testing.assert_array_equal(b.motions_[k].trajectory, a.motions_[k].trajectory)
+    rows = {tuple(r["letters"]): r for r in keywords_record(a)["keywords"]}
+    for k in a.keywords_:
+        assert rows[k]["performed"] == list(a.motions_[k].letters)
+        assert len(rows[k]["durations"]) == len(rows[k]["performed"])
+    # Motions that are not their keywords under settings that say they must be: refused.
+    meta = json.loads((tmp_path / "m" / "model.json").read_text())
+    meta["learner"]["joined_motions"] = False
+    (tmp_path / "m" / "model.json").write_text(json.dumps(meta))
+    with pytest.raises(ModelFileError, match="joined_motions is off"):
+        load_model(tmp_path / "m")
+    meta["learner"]["joined_motions"] = True
+    (tmp_path / "m" / "model.json").write_text(json.dumps(meta))
+
+    def bad_letter(arrays):
+        arrays["mo_letters"][0] = 99
+
+    forge_model(tmp_path / "m", bad_letter)
+    with pytest.raises(ModelFileError, match="not a model state"):
+        load_model(tmp_path / "m")
+
+
+def test_files_before_joined_motions_perform_their_keywords(tmp_path, motif, forge_model):
+    a = KeyMotionLearner(**FAST).fit(motif)
+    save_learner(a, tmp_path / "m")
+
+    def old(arrays):  # written before key motions could spell other letters
+        del arrays["mo_letters"], arrays["mo_offsets"]
+
+    forge_model(tmp_path / "m", old)
+    b = load_model(tmp_path / "m").learner
+    assert not b.joined_motions
+    for k in a.keywords_:
+        assert b.motions_[k].letters == k
+        np.testing.assert_array_equal(b.motions_[k].trajectory, a.motions_[k].trajectory)

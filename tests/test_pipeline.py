@@ -182,6 +182,10 @@ def test_named_methods():
     assert pos.pop("chunker") == {"criterion": "gain", "phrases": False}
     assert pos.pop("group_variants") is True
     assert METHODS["keymotion"]["group_variants"] is METHODS["paper"]["group_variants"] is False
+    assert pos.pop("joined_motions") is True
+    assert METHODS["keymotion"]["joined_motions"] is METHODS["paper"]["joined_motions"] is False
+    apart = KeyMotionLearner.from_method("keymotion-positions", join_repeats=False)
+    assert not apart.joined_motions  # they are learned from joined occurrences
     assert pos == {k: v for k, v in METHODS["keymotion"].items() if k in pos}
     assert set(METHODS["keymotion-positions"]) == set(METHODS["keymotion"])
     with pytest.raises(InvalidInputError, match="method must be one of"):
@@ -344,3 +348,101 @@ def test_trimmed_grouped_occurrences_are_the_spellings_merged(fitted_mdl):
         assert [[o.session, o.start, o.stop] for o in grouped.occurrences_[rep]] == joined
     with pytest.raises(InvalidTypeError, match="group_variants must be True or False"):
         KeyMotionLearner(group_variants="yes").fit(data.sessions[:2])
+
+
+def test_typical_reading_takes_the_median_number_of_parts():
+    from keymotion.documents import compress
+    from keymotion.pipeline import Occurrence, Token, typical_reading
+
+    # letters: 0 | 1 2 1 2 | 0 | 1 2 1 2 | 0 | 1 2 | 0 | 1 2 1 2 1 2
+    doc = compress(np.array([0, 1, 2, 1, 2, 0, 1, 2, 1, 2, 0, 1, 2, 0, 1, 2, 1, 2, 1, 2]))
+    occ = Occurrence(0, 0, 1, keyword=(1, 2))  # frames do not matter here
+    twice_a, twice_b = Token(occ, 1, 5, 2), Token(occ, 6, 10, 2)
+    once, thrice = Token(occ, 11, 13, 1), Token(occ, 14, 20, 3)
+    assert typical_reading([], [doc]) is None
+    assert typical_reading([once, once, twice_a], [doc]) is None  # most are one part
+    assert typical_reading([once, twice_a], [doc]) is None  # lower median of (1, 2)
+    expected = ((1, 2, 1, 2), [(0, 1), (0, 6)])
+    assert typical_reading([once, twice_a, twice_b, thrice], [doc]) == expected
+    # Of two readings of the median's parts, the more frequent; on a tie, the earliest.
+    odd = Token(occ, 0, 3, 2)  # 0 1 2
+    assert typical_reading([odd, twice_a, twice_b], [doc]) == expected
+    assert typical_reading([odd, twice_a], [doc]) == ((0, 1, 2), [(0, 0)])
+
+
+def test_joined_tokens_cover_the_letters_and_count_the_parts():
+    from keymotion.documents import compress
+    from keymotion.keywords import Extraction, ExtractorConfig, WordEntry, WordList
+    from keymotion.pipeline import training_tokens
+
+    tokens = [(1, 2, 3), (1, 2, 4, 3), (5,), (1, 2, 3)]  # the first two touch
+    doc = compress(np.repeat([x for t in tokens for x in t], 2))
+    words = {t: WordEntry(2, 1, 0.0) for t in set(tokens)}
+    extraction = Extraction(
+        ExtractorConfig(), WordList(words, 1), [tokens], (0.0,), ((1, 2, 4, 3), (1, 2, 3))
+    )
+    groups = {(1, 2, 3): ((1, 2, 3), (1, 2, 4, 3))}
+    joined = training_tokens(extraction, [doc], [], None, 5, True, groups)[(1, 2, 3)]
+    assert [(t.first, t.stop, t.parts) for t in joined] == [(0, 7, 2), (8, 11, 1)]
+    assert [(t.occurrence.start, t.occurrence.stop) for t in joined] == [(0, 14), (16, 22)]
+    apart = training_tokens(extraction, [doc], [], None, 5, False, groups)[(1, 2, 3)]
+    assert [(t.first, t.stop, t.parts) for t in apart] == [(0, 3, 1), (3, 7, 1), (8, 11, 1)]
+
+
+def test_joined_motions_perform_what_the_person_does_in_one_go():
+    from keymotion.motion import keyword_motion
+    from keymotion.tutor import SimulatedTutor, held_out_vocabulary
+
+    # Here a keyword is mostly performed twice without a rest (found by trying seeds).
+    tutor = SimulatedTutor(vocabulary=held_out_vocabulary())
+    sessions = [r.X for r in tutor.record_sessions(np.random.default_rng(0), n_per_topic=4)]
+    kwargs = dict(random_state=0, n_init=1)
+    whole = KeyMotionLearner.from_method("keymotion-positions", **kwargs).fit(sessions)
+    own = KeyMotionLearner.from_method("keymotion-positions", **kwargs, joined_motions=False)
+    own.fit(sessions)
+    parts = KeyMotionLearner.from_method("keymotion-positions", **kwargs, join_repeats=False)
+    parts.fit(sessions)
+    assert whole.keywords_ == own.keywords_ == parts.keywords_
+    assert whole.occurrences_ == own.occurrences_
+    changed = 0
+    for kw in whole.keywords_:
+        # By hand: each joined occurrence's parts (the unjoined occurrences inside it) and
+        # its reading (the letters whose runs it overlaps).
+        readings, n_parts = [], []
+        for o in whole.occurrences_[kw]:
+            doc = whole.documents_[o.session]
+            ends = doc.starts + doc.durations
+            inside = np.flatnonzero((doc.starts < o.stop) & (ends > o.start))
+            readings.append((o.session, int(inside[0]), tuple(doc.letters[i] for i in inside)))
+            n_parts.append(
+                sum(
+                    p.session == o.session and o.start <= p.start and p.stop <= o.stop
+                    for p in parts.occurrences_[kw]
+                )
+            )
+        k = sorted(n_parts)[(len(n_parts) - 1) // 2]
+        motion, plain = whole.motion(kw), own.motion(kw)
+        if k < 2:
+            assert motion.letters == plain.letters == kw
+            np.testing.assert_array_equal(motion.trajectory, plain.trajectory)
+            continue
+        changed += 1
+        counts: dict[tuple[int, ...], int] = {}
+        for (_, _, r), n in zip(readings, n_parts, strict=True):
+            if n == k:
+                counts[r] = counts.get(r, 0) + 1
+        best = max(counts, key=lambda r: counts[r])  # first of the most frequent
+        where = [(d, i) for d, i, r in readings if r == best]
+        assert motion.letters == best and len(best) > len(kw)
+        expected = keyword_motion(whole.model_.params_, best, whole.documents_, where, sessions)
+        np.testing.assert_array_equal(motion.durations, expected.durations)
+        np.testing.assert_allclose(motion.trajectory, expected.trajectory)
+        assert motion.n_occurrences == len(where)
+    assert changed, "the data must have a keyword performed twice in one go"
+    # Recognition and the filter see the keywords, not the motions' letters.
+    X = sessions[0]
+    assert whole.recognize(X) == own.recognize(X)
+    with pytest.raises(InvalidInputError, match="joined_motions=True needs join_repeats"):
+        KeyMotionLearner(joined_motions=True, trim=0.05).fit(sessions[:2])
+    with pytest.raises(InvalidTypeError, match="joined_motions must be True or False"):
+        KeyMotionLearner(joined_motions="yes").fit(sessions[:2])

@@ -108,6 +108,7 @@ _LEARN_SETTINGS: dict[str, tuple[Any, str]] = {
     "trim": (None, "trim"),
     "join-repeats": (False, "bool"),
     "group-variants": (False, "bool"),
+    "joined-motions": (False, "bool"),
     "ub": (0.9, "float"),
     "ma": (2, "int"),
     "fmax": (0.4, "float"),
@@ -292,6 +293,7 @@ _PRESET_KEYS = {
     "trim": "trim",
     "join_repeats": "join-repeats",
     "group_variants": "group-variants",
+    "joined_motions": "joined-motions",
     "restart_criterion": "restart-criterion",
 }
 
@@ -337,6 +339,8 @@ def _resolve(
         settings["trim"] = _trim(given["trim"], "--trim")
         if settings["trim"] is None and "join-repeats" not in given:
             settings["join-repeats"] = False  # joining works on trimmed occurrences
+    if not settings["join-repeats"] and "joined-motions" not in given:
+        settings["joined-motions"] = False  # learned from joined occurrences
     if constant != "unset":
         settings["constant"] = constant
     return settings
@@ -590,6 +594,14 @@ def learn(
         "with the occurrences of all. "
         "(default: no; yes with --method keymotion-positions)",
     ),
+    joined_motions: bool | None = typer.Option(
+        None,
+        "--joined-motions/--no-joined-motions",
+        help="With --join-repeats: when most of a keyword's occurrences are joined from two "
+        "or more (a motion the letters spell as two halves), its motion is learned from the "
+        "most frequent joined reading, what the person performs in one go. (default: no; yes "
+        "with --method keymotion-positions)",
+    ),
     extractor: str | None = typer.Option(
         None,
         help="Keyword extractor: 'mdl' (minimum description length, no thresholds) or "
@@ -699,6 +711,7 @@ def learn(
         "trim": trim,
         "join-repeats": join_repeats,
         "group-variants": group_variants,
+        "joined-motions": joined_motions,
         "ub": ub,
         "ma": ma,
         "fmax": fmax,
@@ -760,6 +773,7 @@ def learn(
         trim=s["trim"],
         join_repeats=s["join-repeats"],
         group_variants=s["group-variants"],
+        joined_motions=s["joined-motions"],
         extractor=s["extractor"],
         restart_criterion=s["restart-criterion"],
         chunker={"criterion": s["criterion"], "phrases": s["phrases"]}

@@ -144,7 +144,9 @@ def keywords_record(
     """Every keyword with DF1, DF2, score, learned durations and occurrences as frame spans.
 
     ``variants`` lists the other spellings a keyword stands for
-    (``group_variants``; empty otherwise).
+    (``group_variants``; empty otherwise). ``performed`` are the letters of
+    the key motion the robot performs, one per entry of ``durations``: the
+    keyword itself, or with ``joined_motions`` possibly its typical reading.
 
     ``occurrences`` are ``{"session", "start", "stop"}`` with 0-based frame rows
     of that session, stop exclusive; ``session`` is its name when
@@ -164,6 +166,7 @@ def keywords_record(
             "df1": entry.df1,
             "df2": entry.df2,
             "score": entry.score,
+            "performed": list(motion.letters),
             "durations": motion.durations.tolist(),
             "variants": [list(v) for v in learner.variants_[kw][1:]],
             "occurrences": [
@@ -485,6 +488,7 @@ def _learner_settings(learner: KeyMotionLearner) -> dict[str, Any]:
         "trim_window": int(learner.trim_window),
         "join_repeats": bool(learner.join_repeats),
         "group_variants": bool(learner.group_variants),
+        "joined_motions": bool(learner.joined_motions),
         "restart_criterion": learner.restart_criterion,
         "random_state": int(rs) if isinstance(rs, int | np.integer) else None,
         "extractor": learner.extractor,
@@ -530,6 +534,9 @@ def _model_arrays(learner: KeyMotionLearner) -> dict[str, Any]:
     # representatives.
     arrays["ex_letters"], arrays["ex_offsets"] = _concat_int(list(ex.keywords))
     motions = [learner.motions_[k] for k in kws]
+    # What the robot performs: the keyword's letters, or with joined_motions its typical
+    # reading; the durations are per motion letter.
+    arrays["mo_letters"], arrays["mo_offsets"] = _concat_int([m.letters for m in motions])
     arrays["kw_durations"], _ = _concat_int([m.durations.tolist() for m in motions])
     p, D = params.order, params.n_channels
     arrays["kw_start"] = (
@@ -840,6 +847,7 @@ def _check_array(path: Path, name: str, arr: np.ndarray, kind: str, ndim: int) -
 # its occurrences recomputed from the documents, as before.
 _OCCURRENCE_KEYS = ("occ_spans", "occ_offsets")
 _EXTRACTED_KEYS = ("ex_letters", "ex_offsets")
+_MOTION_KEYS = ("mo_letters", "mo_offsets")
 
 _KINDS = {
     "occ_spans": ("i", 2),
@@ -871,9 +879,12 @@ def _split(flat: np.ndarray, offsets: np.ndarray, name: str) -> list[list[int]]:
 def _build(root: Path, meta: dict[str, Any]) -> SavedModel:
     npz = root / str(meta.get("arrays", MODEL_NPZ))
     a = _load_npz(
-        npz, meta.get("sha256"), _MODEL_KEYS, optional=(*_OCCURRENCE_KEYS, *_EXTRACTED_KEYS)
+        npz,
+        meta.get("sha256"),
+        _MODEL_KEYS,
+        optional=(*_OCCURRENCE_KEYS, *_EXTRACTED_KEYS, *_MOTION_KEYS),
     )
-    for key in (*_MODEL_KEYS, *(k for k in _EXTRACTED_KEYS if k in a)):
+    for key in (*_MODEL_KEYS, *(k for k in (*_EXTRACTED_KEYS, *_MOTION_KEYS) if k in a)):
         kind, ndim = _KINDS.get(key, ("i", 1))
         _check_array(npz, key, a[key], kind, ndim)
     settings = dict(meta["learner"])
@@ -963,7 +974,17 @@ def _build(root: Path, meta: dict[str, Any]) -> SavedModel:
         if all(k in a for k in _EXTRACTED_KEYS)
         else kws
     )
-    kw_durs = _split(a["kw_durations"], a["kw_offsets"], "keyword durations")
+    motion_letters = (  # files before joined_motions: every motion spells its keyword
+        [tuple(m) for m in _split(a["mo_letters"], a["mo_offsets"], "motion letters")]
+        if all(k in a for k in _MOTION_KEYS)
+        else kws
+    )
+    if len(motion_letters) != len(kws):
+        raise ModelFileError(f"{npz}: {len(motion_letters)} motions for {len(kws)} keywords.")
+    if any(not 0 <= x < params.n_states for m in motion_letters for x in m):
+        raise ModelFileError(f"{npz}: a key motion holds a letter that is not a model state.")
+    offsets = a["mo_offsets"] if all(k in a for k in _MOTION_KEYS) else a["kw_offsets"]
+    kw_durs = _split(a["kw_durations"], offsets, "key motion durations")
     trajs = a["kw_traj"]
     traj_off = a["kw_traj_offsets"]
     n_kw = len(kws)
@@ -1010,8 +1031,13 @@ def _build(root: Path, meta: dict[str, Any]) -> SavedModel:
         traj = trajs[traj_off[k] : traj_off[k + 1]]
         if len(traj) != p + sum(kw_durs[k]):
             raise ModelFileError(f"{npz}: the motion of {list(kw)} has the wrong length.")
+        if not learner.joined_motions and motion_letters[k] != kw:
+            raise ModelFileError(
+                f"{npz}: the motion of {list(kw)} spells {list(motion_letters[k])}, but "
+                "joined_motions is off; the file was edited."
+            )
         motions[kw] = KeyMotion(
-            letters=kw,
+            letters=motion_letters[k],
             durations=np.asarray(kw_durs[k], dtype=np.int64),
             start=a["kw_start"][k],
             trajectory=traj,

@@ -10,6 +10,7 @@ without a dictionary (§2.3; Umemura's extractor, or the MDL chunker of
 from __future__ import annotations
 
 import dataclasses
+from collections import Counter
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from typing import Any, Literal
@@ -26,6 +27,9 @@ from .movement import POSITION_TRIM, check_fraction, check_window, movement_spee
 from .sarm import PAPER_CONSTANT, PAPER_SELF_TRANSITION, SARM
 
 __all__ = ["METHODS", "KeyMotionLearner", "Occurrence", "one_edit_apart", "variant_groups"]
+
+#: Values of ``KeyMotionLearner(restart_criterion=...)``.
+RESTART_CRITERIA = ("likelihood", "description_length")
 
 #: Named configurations (``KeyMotionLearner.from_method``, ``keymotion learn --method``).
 #:
@@ -51,11 +55,12 @@ __all__ = ["METHODS", "KeyMotionLearner", "Occurrence", "one_edit_apart", "varia
 #: joined, keywords one edit apart grouped as spellings of one key motion
 #: (``group_variants``; tutor F1 on the held-out vocabulary 0.38 -> 0.63, higher
 #: on all three vocabularies; physio-pted lower, so ``"keymotion"`` does not group;
-#: docs/demo.md, "Spelling variants"), and no prior on ``Z`` (on the tutor's hand
-#: positions the prior lowered motif F1 over 40 unseen seeds, 0.76 -> 0.71 on the
-#: paper's vocabulary; docs/demo.md) and no phrases (no gain on the tutor; docs/demo.md).
-#: Values of ``KeyMotionLearner(restart_criterion=...)``.
-RESTART_CRITERIA = ("likelihood", "description_length")
+#: docs/demo.md, "Spelling variants"), key motions learned from what the person
+#: performs in one go (``joined_motions``: the held-out vocabulary's circle, read as
+#: two half circles, is performed whole; docs/demo.md, "Joined motions"), and no
+#: prior on ``Z`` (on the tutor's hand positions the prior lowered motif F1 over 40
+#: unseen seeds, 0.76 -> 0.71 on the paper's vocabulary; docs/demo.md) and no
+#: phrases (no gain on the tutor; docs/demo.md).
 
 METHODS: Mapping[str, Mapping[str, Any]] = {
     "paper": {
@@ -70,6 +75,7 @@ METHODS: Mapping[str, Mapping[str, Any]] = {
         "trim": None,
         "join_repeats": False,
         "group_variants": False,
+        "joined_motions": False,
         "restart_criterion": "likelihood",
     },
     "keymotion": {
@@ -84,6 +90,7 @@ METHODS: Mapping[str, Mapping[str, Any]] = {
         "trim": None,
         "join_repeats": False,
         "group_variants": False,
+        "joined_motions": False,
         "restart_criterion": "description_length",
     },
     "keymotion-positions": {
@@ -98,6 +105,7 @@ METHODS: Mapping[str, Mapping[str, Any]] = {
         "trim": POSITION_TRIM,
         "join_repeats": True,
         "group_variants": True,
+        "joined_motions": True,
         "restart_criterion": "description_length",
     },
 }
@@ -181,6 +189,18 @@ class KeyMotionLearner:
         each covering part of its repetitions; on the simulated tutor
         grouping raises motif-set F1 on every vocabulary, on physio-pted it
         lowers it (docs/demo.md, "Spelling variants").
+    joined_motions : bool, default False
+        With ``join_repeats``: learn a key motion from what the person
+        typically performs in one go. When most of a keyword's joined
+        occurrences join two or more (the median number of parts is ``k >= 2``:
+        the person draws the motion as two halves that the letters spell as
+        one word each, a circle read as its half circle twice), its motion
+        (:attr:`KeyMotion.letters`) is that of the most frequent letter string
+        among the joined occurrences of ``k`` parts, learned from the joined
+        occurrences that read it (:func:`typical_reading`); otherwise the
+        keyword's own. The keyword, its occurrences and its recognition are
+        unchanged. Without it the robot performs the half circle, which the
+        person does not answer (docs/demo.md, "Joined motions").
     restart_criterion : {"likelihood", "description_length"}, default "likelihood"
         Which of the ``n_init`` EM restarts the learner keeps. ``"likelihood"``
         is the SARM's own choice, the highest log-likelihood.
@@ -216,6 +236,8 @@ class KeyMotionLearner:
         description length in bits (``model_.restart_`` is the shortest's);
         None otherwise.
     motions_ : dict keyword -> KeyMotion
+        What the robot performs for each keyword (its letters are the
+        keyword's, or with ``joined_motions`` possibly its typical reading).
     occurrences_ : dict keyword -> list of Occurrence
         Where each keyword stands in the training sessions; with
         ``extractor="mdl"`` this includes repetitions read with one edit
@@ -262,6 +284,7 @@ class KeyMotionLearner:
         trim_window: int = 5,
         join_repeats: bool = False,
         group_variants: bool = False,
+        joined_motions: bool = False,
         restart_criterion: Literal["likelihood", "description_length"] = "likelihood",
         random_state: int | np.random.Generator | None = None,
         progress: bool = False,
@@ -294,6 +317,7 @@ class KeyMotionLearner:
         self.trim_window = trim_window
         self.join_repeats = join_repeats
         self.group_variants = group_variants
+        self.joined_motions = joined_motions
         self.restart_criterion = restart_criterion
         self.random_state = random_state
         self.progress = progress
@@ -312,7 +336,8 @@ class KeyMotionLearner:
             Any constructor argument, e.g. ``random_state=0`` or ``n_states=8``.
             A ``transition_prior`` (pseudo-counts) replaces the method's
             ``transition_weight`` unless that is given too; ``extractor="umemura"``
-            sets ``restart_criterion="likelihood"`` unless that is given too.
+            sets ``restart_criterion="likelihood"`` and ``join_repeats=False`` sets
+            ``joined_motions=False`` unless those are given too.
 
         Examples
         --------
@@ -332,6 +357,8 @@ class KeyMotionLearner:
             settings["transition_weight"] = 0.0  # a prior given in pseudo-counts replaces it
         if overrides.get("extractor") == "umemura" and "restart_criterion" not in overrides:
             settings["restart_criterion"] = "likelihood"  # Umemura's extractor has no code length
+        if overrides.get("join_repeats") is False and "joined_motions" not in overrides:
+            settings["joined_motions"] = False  # learned from joined occurrences
         settings.update(overrides)
         return cls(**settings)
 
@@ -417,6 +444,15 @@ class KeyMotionLearner:
             raise InvalidTypeError(
                 f"group_variants must be True or False, got {self.group_variants!r}."
             )
+        if not isinstance(self.joined_motions, bool | np.bool_):
+            raise InvalidTypeError(
+                f"joined_motions must be True or False, got {self.joined_motions!r}."
+            )
+        if self.joined_motions and not self.join_repeats:
+            raise InvalidInputError(
+                "joined_motions=True needs join_repeats=True (and trim): a key motion is "
+                "learned from the joined occurrences."
+            )
         check_window(self.trim_window)
         if self.restart_criterion not in RESTART_CRITERIA:
             raise InvalidInputError(
@@ -441,16 +477,20 @@ class KeyMotionLearner:
         self.model_, self.documents_, self.extraction_ = fits[0]
         self.variants_ = keyword_variants(self.extraction_, self.group_variants)
         self.keywords_ = tuple(self.variants_)
-        self.occurrences_ = training_occurrences(
+        tokens = training_tokens(
             self.extraction_, self.documents_, sessions, self.trim, self.trim_window,
             self.join_repeats, self.variants_,
         )  # fmt: skip
-        self.motions_ = {
-            kw: keyword_motion(
-                self.model_.params_, kw, self.documents_, self.extraction_.occurrences(kw), sessions
+        self.occurrences_ = {kw: [t.occurrence for t in toks] for kw, toks in tokens.items()}
+        self.motions_ = {}
+        for kw in self.keywords_:
+            letters, where = kw, self.extraction_.occurrences(kw)
+            typical = typical_reading(tokens[kw], self.documents_) if self.joined_motions else None
+            if typical is not None:
+                letters, where = typical
+            self.motions_[kw] = keyword_motion(
+                self.model_.params_, letters, self.documents_, where, sessions
             )
-            for kw in self.keywords_
-        }
         return self
 
     def _extract(
@@ -542,6 +582,67 @@ def _frames(
     return trim_span(speed, a, b, trim, head=head, tail=tail)
 
 
+@dataclass(frozen=True)
+class Token:
+    """A training occurrence with the letters it covers.
+
+    ``occurrence`` spans frames; ``first .. stop - 1`` are the letters of
+    document ``occurrence.session`` it covers, and ``parts`` is how many
+    occurrences were joined into it (1 without ``join_repeats``).
+    """
+
+    occurrence: Occurrence
+    first: int
+    stop: int
+    parts: int = 1
+
+
+def training_tokens(
+    extraction: Extraction | ChunkExtraction,
+    documents: Sequence[Document],
+    sessions: Sequence[FloatArray],
+    trim: float | None,
+    trim_window: int,
+    join_repeats: bool = False,
+    variants: Mapping[Letters, Sequence[Letters]] | None = None,
+) -> dict[Letters, list[Token]]:
+    """:func:`training_occurrences` with the letters each occurrence covers."""
+    speeds = [movement_speed(X, trim_window) for X in sessions] if trim is not None else None
+    out: dict[Letters, list[Token]] = {}
+    for kw in extraction.keywords:
+        if isinstance(extraction, ChunkExtraction):
+            spans = extraction.occurrence_spans(kw)
+        else:
+            spans = [(d, i, i + len(kw)) for d, i in extraction.occurrences(kw)]
+        out[kw] = [
+            Token(
+                Occurrence(
+                    d,
+                    *_frames(documents[d], a, b, None if speeds is None else speeds[d], trim),
+                    keyword=kw,
+                ),
+                a,
+                b,
+            )
+            for d, a, b in spans
+        ]
+    groups = {kw: (kw,) for kw in out} if variants is None else variants
+    out = {
+        rep: sorted(
+            (
+                dataclasses.replace(t, occurrence=dataclasses.replace(t.occurrence, keyword=rep))
+                for kw in spellings
+                for t in out[kw]
+            ),
+            key=lambda t: (t.occurrence.session, t.occurrence.start, t.occurrence.stop),
+        )
+        for rep, spellings in groups.items()
+    }
+    if join_repeats:
+        out = {rep: _join_tokens(toks) for rep, toks in out.items()}
+    return out
+
+
 def training_occurrences(
     extraction: Extraction | ChunkExtraction,
     documents: Sequence[Document],
@@ -563,32 +664,54 @@ def training_occurrences(
     :func:`keymotion.io.load_learner`, so a loaded model has the same
     occurrences.
     """
-    speeds = [movement_speed(X, trim_window) for X in sessions] if trim is not None else None
-    out: dict[Letters, list[Occurrence]] = {}
-    for kw in extraction.keywords:
-        if isinstance(extraction, ChunkExtraction):
-            spans = extraction.occurrence_spans(kw)
-        else:
-            spans = [(d, i, i + len(kw)) for d, i in extraction.occurrences(kw)]
-        out[kw] = [
-            Occurrence(
-                d,
-                *_frames(documents[d], a, b, None if speeds is None else speeds[d], trim),
-                keyword=kw,
-            )
-            for d, a, b in spans
-        ]
-    groups = {kw: (kw,) for kw in out} if variants is None else variants
-    out = {
-        rep: sorted(
-            (dataclasses.replace(o, keyword=rep) for kw in spellings for o in out[kw]),
-            key=lambda o: (o.session, o.start, o.stop),
-        )
-        for rep, spellings in groups.items()
-    }
-    if join_repeats:
-        out = {rep: _join_repeats(occ) for rep, occ in out.items()}
-    return out
+    tokens = training_tokens(
+        extraction, documents, sessions, trim, trim_window, join_repeats, variants
+    )
+    return {kw: [t.occurrence for t in toks] for kw, toks in tokens.items()}
+
+
+def typical_reading(
+    tokens: Sequence[Token], documents: Sequence[Document]
+) -> tuple[Letters, list[tuple[int, int]]] | None:
+    """The letters a keyword is typically performed as in one go, and where they stand.
+
+    ``k`` is the median number of parts of the keyword's (joined) training
+    occurrences, the lower median for an even count. With ``k >= 2`` the
+    result is the most frequent letter string among the occurrences of ``k``
+    parts (ties: the earliest) and every occurrence that reads it, as
+    ``(document, first letter)`` for :func:`keymotion.motion.keyword_motion`;
+    with ``k < 2`` (most occurrences are one part) it is None.
+
+    Parameters
+    ----------
+    tokens : sequence of Token
+        One keyword's occurrences (:func:`training_tokens`).
+    documents : sequence of Document
+        The training documents they index.
+
+    Examples
+    --------
+    >>> from keymotion.documents import compress
+    >>> import numpy as np
+    >>> doc = compress(np.array([0, 1, 2, 1, 2, 0, 1, 2, 1, 2, 0, 1, 2, 0]))
+    >>> occ = Occurrence(0, 0, 1, keyword=(1, 2))
+    >>> tokens = [Token(occ, 1, 5, 2), Token(occ, 6, 10, 2), Token(occ, 11, 13, 1)]
+    >>> typical_reading(tokens, [doc])
+    ((1, 2, 1, 2), [(0, 1), (0, 6)])
+    """
+    if not tokens:
+        return None
+    parts = sorted(t.parts for t in tokens)
+    k = parts[(len(parts) - 1) // 2]
+    if k < 2:
+        return None
+
+    def reading(t: Token) -> Letters:
+        return tuple(documents[t.occurrence.session].letters[t.first : t.stop])
+
+    counts = Counter(reading(t) for t in tokens if t.parts == k)
+    letters = counts.most_common(1)[0][0]  # ties: first encountered, i.e. the earliest
+    return letters, [(t.occurrence.session, t.first) for t in tokens if reading(t) == letters]
 
 
 def one_edit_apart(a: Sequence[int], b: Sequence[int]) -> bool:
@@ -695,26 +818,40 @@ def keyword_variants(
     return variant_groups(keywords, counts)
 
 
-def _join_repeats(occurrences: Sequence[Occurrence]) -> list[Occurrence]:
+def _join_tokens(tokens: Sequence[Token]) -> list[Token]:
     """Join each occurrence to the one just before it when they are one movement.
 
     In session and time order, an occurrence is joined to its predecessor when
     both are the same keyword in the same session and they touch or overlap
     (no still frame between them); any other occurrence in between keeps them
-    apart.
+    apart. A joined token covers the letters of both and counts their parts.
     """
-    out: list[Occurrence] = []
-    for o in sorted(occurrences, key=lambda o: (o.session, o.start, o.stop)):
+    out: list[Token] = []
+    order = sorted(
+        tokens, key=lambda t: (t.occurrence.session, t.occurrence.start, t.occurrence.stop)
+    )
+    for t in order:
+        o = t.occurrence
         prev = out[-1] if out else None
         if (
             prev is not None
-            and (prev.session, prev.keyword) == (o.session, o.keyword)
-            and o.start <= prev.stop
+            and (prev.occurrence.session, prev.occurrence.keyword) == (o.session, o.keyword)
+            and o.start <= prev.occurrence.stop
         ):
-            out[-1] = Occurrence(o.session, prev.start, max(o.stop, prev.stop), keyword=o.keyword)
+            joined = Occurrence(
+                o.session, prev.occurrence.start, max(o.stop, prev.occurrence.stop), o.keyword
+            )
+            out[-1] = Token(
+                joined, min(prev.first, t.first), max(prev.stop, t.stop), prev.parts + t.parts
+            )
         else:
-            out.append(o)
+            out.append(t)
     return out
+
+
+def _join_repeats(occurrences: Sequence[Occurrence]) -> list[Occurrence]:
+    """:func:`_join_tokens` of bare occurrences (recognition: no letters to carry)."""
+    return [t.occurrence for t in _join_tokens([Token(o, 0, 0) for o in occurrences])]
 
 
 def _session_list(sessions) -> list[FloatArray]:
