@@ -70,7 +70,8 @@ SETTINGS: dict[str, dict] = {
     # (occurrences trimmed to the movement, repeats without a rest joined, spelling variants
     # grouped, motions learned from what is performed in one go, no prior on Z), the
     # contingency filter with a confirmation round. The rows below it change one thing
-    # each; "+ contingency" in them is the confirmed filter too.
+    # each; "+ contingency" in them is the confirmed filter too (not in the two rows about
+    # the filter's rule, which have one round).
     "keymotion (learned Z, 50 it., 3 restarts, MDL gain, trim, join, variants, joined "
     "motions) + contingency, confirmed": dict(**DEMO, **CONFIRMED),
     "keymotion, one round of demonstrations (no confirmation) + contingency": dict(
@@ -89,8 +90,8 @@ SETTINGS: dict[str, dict] = {
         **{**DEMO, "trim": None, "join_repeats": False, "joined_motions": False}, **CONFIRMED
     ),
     "keymotion, contingency against idle and the other actions": dict(
-        **DEMO, rule=ContingencyRule(against="idle+others"), n_baseline=10, n_confirm=5
-    ),
+        **DEMO, rule=ContingencyRule(against="idle+others"), n_baseline=10
+    ),  # one round: a confirmation round's "others" would be the few screened keywords
     "keymotion, paper filter (R3)": dict(**DEMO),
     "keymotion, MDL topical + contingency": dict(
         **{**DEMO, "chunker": {"criterion": "topical"}}, **CONFIRMED
