@@ -112,6 +112,33 @@ def test_report_without_training_data_and_with_interaction(tmp_path, fitted):
     assert [a for a, _ in _images(text)] == ["EM log-likelihood", "state durations"]
     assert '<span class="kept">kept</span>' in text and "<td>4/5</td>" in text
     assert text.count('class="dropped"') == len(fitted.keywords_) - 1
+    assert "more than half of its demonstrations" in text and "confirmation" not in text
+    # keymotion's filter: contingency against idle windows, confirmed in a second round.
+    inter["rule"] = {"name": "ContingencyRule", "alpha": 0.05, "against": "idle"}
+    inter["screened"] = [list(kw)]
+    inter["confirmation"] = {
+        "evidence": [{"action": list(kw), "n_positive": 3, "n_trials": 5}],
+        "baseline": [],
+    }
+    text = render_report(saved, interaction=inter, max_keywords=0)
+    assert "<th>confirmation</th>" in text and "<td>4/5</td><td>3/5</td>" in text
+    assert "Fisher" in text and "more than half" not in text
+    assert text.count("<td>-</td>") == len(fitted.keywords_) - 1  # not screened in
+
+
+def test_report_says_what_a_joined_motion_performs(tmp_path):
+    from keymotion.tutor import SimulatedTutor, held_out_vocabulary
+
+    tutor = SimulatedTutor(vocabulary=held_out_vocabulary())
+    data = [r.X for r in tutor.record_sessions(np.random.default_rng(0), n_per_topic=4)]
+    learner = KeyMotionLearner.from_method("keymotion-positions", random_state=0, n_init=1)
+    learner.fit(data)
+    changed = [k for k in learner.keywords_ if learner.motions_[k].letters != k]
+    assert changed, "the data must have a keyword performed twice in one go"
+    save_learner(learner, tmp_path / "m", data=data)
+    text = render_report(load_model(tmp_path / "m"), max_keywords=len(learner.keywords_))
+    assert text.count("Performed as") == len(changed)
+    assert f"Performed as {list(learner.motions_[changed[0]].letters)}" in text
 
 
 # --------------------------------------------------------------------------- figures

@@ -131,6 +131,30 @@ def _selection(directory: Path) -> dict[str, Any] | None:
     return record
 
 
+def _filter_note(rule: str, confirmed: bool) -> str:
+    """What the report's "filter", "reactions" and "confirmation" columns mean."""
+    if rule == "ContingencyRule":
+        how = (
+            "kept if some keyword recognised in the person's reactions followed its "
+            "demonstrations more often than it appears when the robot shows nothing (idle "
+            "windows; one-sided Fisher test)"
+        )
+    elif rule == "MajorityRule" or not rule:
+        how = "kept if the person reacted with a keyword to more than half of its demonstrations"
+    else:
+        how = f"kept by the {_e(rule)} rule"
+    note = (
+        '"filter": whether the keyword survived the reaction filter of <code>keymotion '
+        f"demo</code>, {how}"
+    )
+    if confirmed:
+        note += ", and kept again in a confirmation round of new demonstrations and idle windows"
+    note += '. "reactions" counts the demonstrations that drew a reaction with a keyword'
+    if confirmed:
+        note += '; "confirmation" the same in the confirmation round ("-": not screened in)'
+    return note + "."
+
+
 def render_report(
     saved: SavedModel,
     data: Sequence[FloatArray] | None = None,
@@ -165,12 +189,20 @@ def render_report(
     i = choose_session(saved, session)
     kept: set[Letters] | None = None
     evidence: dict[Letters, tuple[int, int]] = {}
+    confirmation: dict[Letters, tuple[int, int]] | None = None
     responses: dict[str, list[int]] = {}
+    rule_name = ""
     if interaction is not None:
         kept = {tuple(k) for k in interaction.get("kept", [])}
         for ev in interaction.get("evidence", []):
             evidence[tuple(ev["action"])] = (int(ev["n_positive"]), int(ev["n_trials"]))
+        if "confirmation" in interaction:
+            confirmation = {
+                tuple(ev["action"]): (int(ev["n_positive"]), int(ev["n_trials"]))
+                for ev in interaction["confirmation"].get("evidence", [])
+            }
         responses = dict(interaction.get("responses", {}))
+        rule_name = str(interaction.get("rule", {}).get("name", ""))
 
     parts: list[str] = []
     add = parts.append
@@ -361,6 +393,8 @@ def render_report(
         )
         if kept is not None:
             head += '<th class="l">filter</th><th>reactions</th>'
+            if confirmation is not None:
+                head += "<th>confirmation</th>"
         add("<table>" + head + "</tr>")
         for r, kw in enumerate(learner.keywords_, start=1):
             entry = learner.extraction_.wordlist[kw]
@@ -384,14 +418,13 @@ def render_report(
                 )
                 pos, n = evidence.get(kw, (0, 0))
                 cells += f'<td class="l">{tag}</td><td>{pos}/{n}</td>'
+                if confirmation is not None:
+                    again = confirmation.get(kw)
+                    cells += "<td>-</td>" if again is None else f"<td>{again[0]}/{again[1]}</td>"
             add(f"<tr{cls}>{cells}</tr>")
         add("</table>")
         if kept is not None:
-            add(
-                '<p>"filter": whether the keyword survived the reaction filter of '
-                "<code>keymotion demo</code> (kept if the person reacted with a keyword to "
-                'more than half of its demonstrations; "reactions" counts them).</p>'
-            )
+            add(f"<p>{_filter_note(rule_name, confirmation is not None)}</p>")
             for a, resp in responses.items():
                 add(
                     f"<p>Role reversal: when the person shows [{_e(a)}], the robot answers "
@@ -426,10 +459,16 @@ def render_report(
         )
         more = f" and {len(occs) - 4} more" if len(occs) > 4 else ""
         add(f'<h3 id="kw-{letters_key(kw)}">Keyword #{r}: {_e(list(kw))}</h3>')
+        if motion.letters != kw:
+            add(
+                f"<p>Performed as {_e(list(motion.letters))}: what the person typically does "
+                "in one go, the most frequent reading of the keyword's joined occurrences "
+                "(<code>joined_motions</code>).</p>"
+            )
         add(
-            f"<p>{len(kw)} states, {_e(_seconds(len(motion.trajectory), rate))}; durations "
-            f"{_e(motion.durations.tolist())} frames; learned from {motion.n_occurrences} "
-            f"occurrence(s): {_e(where)}{_e(more)}.</p>"
+            f"<p>{len(motion.letters)} states, {_e(_seconds(len(motion.trajectory), rate))}; "
+            f"durations {_e(motion.durations.tolist())} frames; learned from "
+            f"{motion.n_occurrences} occurrence(s): {_e(where)}{_e(more)}.</p>"
         )
         fig = plotting.plot_keyword_motion(
             motion,
