@@ -80,6 +80,10 @@ SETTINGS: dict[str, dict] = {
     "keymotion, motions of the keywords themselves (no joined motions) + contingency": dict(
         **{**DEMO, "joined_motions": False}, **CONFIRMED
     ),
+    "keymotion, repeats joined across pauses of up to 5 frames (0.2 s, join_gap=5) + "
+    "contingency": dict(**{**DEMO, "join_gap": 5}, **CONFIRMED),
+    "keymotion, repeats joined across pauses of up to 10 frames (0.4 s, join_gap=10) + "
+    "contingency": dict(**{**DEMO, "join_gap": 10}, **CONFIRMED),
     "keymotion, no variant groups + contingency": dict(
         **{**DEMO, "group_variants": False}, **CONFIRMED
     ),

@@ -161,26 +161,88 @@ def test_trimmed_model_round_trips_and_forged_spans_are_refused(tmp_path, trimme
         load_model(tmp_path / "m")
 
 
+def _joined(tokens, gap=0):
+    from keymotion.pipeline import _join_tokens
+
+    return [(t.occurrence.session, t.occurrence.start, t.occurrence.stop, t.first, t.stop)
+            for t in _join_tokens(tokens, gap)]  # fmt: skip
+
+
 def test_join_repeats_joins_touching_occurrences_of_one_keyword_only():
-    from keymotion.pipeline import Occurrence, _join_repeats
+    from keymotion.pipeline import Occurrence, Token
 
     a, b = (1, 2), (3, 4)
-    occ = [
-        Occurrence(0, 10, 20, keyword=a),
-        Occurrence(0, 20, 31, keyword=a),  # touches: joined
-        Occurrence(0, 31, 40, keyword=b),  # another keyword
-        Occurrence(0, 40, 45, keyword=a),  # touches b, not a's last one: kept apart
-        Occurrence(0, 50, 60, keyword=a),  # a gap (the hand rested): apart
-        Occurrence(1, 60, 70, keyword=a),  # another session
-        Occurrence(1, 70, 71, keyword=a),
+    tokens = [  # (occurrence frames, its letters)
+        Token(Occurrence(0, 10, 20, keyword=a), 0, 2),
+        Token(Occurrence(0, 20, 31, keyword=a), 2, 4),  # touches: joined
+        Token(Occurrence(0, 31, 40, keyword=b), 4, 6),  # another keyword
+        Token(Occurrence(0, 40, 45, keyword=a), 6, 8),  # touches b, not a's last one: apart
+        Token(Occurrence(0, 50, 60, keyword=a), 8, 10),  # a gap (the hand rested): apart
+        Token(Occurrence(1, 60, 70, keyword=a), 0, 2),  # another session
+        Token(Occurrence(1, 70, 71, keyword=a), 2, 4),
     ]
-    assert _join_repeats(occ) == [
-        Occurrence(0, 10, 31, keyword=a),
-        Occurrence(0, 31, 40, keyword=b),
-        Occurrence(0, 40, 45, keyword=a),
-        Occurrence(0, 50, 60, keyword=a),
-        Occurrence(1, 60, 71, keyword=a),
+    assert _joined(tokens) == [
+        (0, 10, 31, 0, 4),
+        (0, 31, 40, 4, 6),
+        (0, 40, 45, 6, 8),
+        (0, 50, 60, 8, 10),
+        (1, 60, 71, 0, 4),
     ]
+
+
+def test_join_gap_joins_occurrences_a_brief_pause_apart():
+    from keymotion.pipeline import Occurrence, Token, _join_tokens
+
+    a, b = (1, 2), (3, 4)
+    tokens = [
+        Token(Occurrence(0, 10, 20, keyword=a), 0, 2),
+        Token(Occurrence(0, 23, 30, keyword=a), 2, 4),  # 3 frames after: joined with gap >= 3
+        Token(Occurrence(0, 31, 35, keyword=b), 4, 6),  # another keyword: does not matter
+        Token(Occurrence(0, 40, 45, keyword=a), 7, 9),  # 10 frames after a's last
+        Token(Occurrence(1, 41, 45, keyword=a), 0, 2),  # another session
+    ]
+    apart = [(0, 10, 20, 0, 2), (0, 23, 30, 2, 4), (0, 31, 35, 4, 6), (0, 40, 45, 7, 9),
+             (1, 41, 45, 0, 2)]  # fmt: skip
+    assert _joined(tokens) == _joined(tokens, 2) == apart
+    assert _joined(tokens, 3) == [(0, 10, 30, 0, 4), *apart[2:]]
+    assert _joined(tokens, 10) == [(0, 10, 45, 0, 9), apart[2], apart[4]]
+    assert [t.parts for t in _join_tokens(tokens, 10)] == [3, 1, 1]
+
+
+def test_learner_with_a_join_gap_recognizes_its_training_and_round_trips(
+    tmp_path, assert_recognizes_training
+):
+    from keymotion.tutor import SimulatedTutor, alternative_vocabulary
+
+    tutor = SimulatedTutor(vocabulary=alternative_vocabulary())
+    sessions = [r.X for r in tutor.record_sessions(np.random.default_rng(1), n_per_topic=3)]
+    kwargs = dict(random_state=1, n_init=1)
+    touching = KeyMotionLearner.from_method("keymotion-positions", **kwargs).fit(sessions)
+    paused = KeyMotionLearner.from_method("keymotion-positions", **kwargs, join_gap=10)
+    paused.fit(sessions)
+    assert paused.keywords_ == touching.keywords_
+    n_touch = sum(map(len, touching.occurrences_.values()))
+    n_paused = sum(map(len, paused.occurrences_.values()))
+    assert n_paused < n_touch, "some repetitions here are a brief pause apart"
+    for kw in paused.keywords_:  # every joined occurrence is a run of the touching ones
+        inner = iter(touching.occurrences_[kw])
+        for o in paused.occurrences_[kw]:
+            first = last = next(inner)
+            while last.stop < o.stop:
+                nxt = next(inner)
+                assert 0 <= nxt.start - last.stop <= 10 or nxt.start <= last.stop
+                last = nxt
+            assert (o.session, o.start, o.stop) == (first.session, first.start, last.stop)
+        assert next(inner, None) is None
+    assert_recognizes_training(paused, sessions)
+    save_learner(paused, tmp_path / "g")
+    back = load_model(tmp_path / "g").learner
+    assert back.join_gap == 10 and back.occurrences_ == paused.occurrences_
+    for bad in (-1, 2.5, True):
+        with pytest.raises(InvalidInputError, match="join_gap must be an integer"):
+            KeyMotionLearner(join_gap=bad).fit(sessions[:2])
+    with pytest.raises(InvalidInputError, match="join_gap=5 needs join_repeats=True"):
+        KeyMotionLearner(join_gap=5, trim=0.05).fit(sessions[:2])
 
 
 def test_joined_occurrences_are_runs_of_trimmed_ones_and_round_trip(

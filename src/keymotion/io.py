@@ -487,6 +487,7 @@ def _learner_settings(learner: KeyMotionLearner) -> dict[str, Any]:
         "trim": None if learner.trim is None else float(learner.trim),
         "trim_window": int(learner.trim_window),
         "join_repeats": bool(learner.join_repeats),
+        "join_gap": int(learner.join_gap),
         "group_variants": bool(learner.group_variants),
         "joined_motions": bool(learner.joined_motions),
         "restart_criterion": learner.restart_criterion,

@@ -177,6 +177,14 @@ class KeyMotionLearner:
         occurrence, the key motion performed several times in one movement
         (the cycles of a wave, the two halves of a square that the letters
         spell alike). Repetitions separated by a rest stay apart.
+    join_gap : int, default 0
+        With ``join_repeats``: also join occurrences whose trimmed spans are at
+        most this many frames apart (a brief pause at a turning point, which
+        trimming treats as still). 0 joins only occurrences that touch. A
+        pause shorter than the person's rests between motions is what this is
+        for; on the simulated tutor 10 frames (0.4 s) raise motif-set F1 on two
+        of three vocabularies, but that is also the tutor's longest pause, so
+        it is not a default (docs/demo.md, "Pauses inside a movement").
     group_variants : bool, default False
         Treat keywords one edit apart (a letter inserted, dropped or
         substituted, the edits the MDL chunker's recogniser forgives) as
@@ -283,6 +291,7 @@ class KeyMotionLearner:
         trim: float | None = None,
         trim_window: int = 5,
         join_repeats: bool = False,
+        join_gap: int = 0,
         group_variants: bool = False,
         joined_motions: bool = False,
         restart_criterion: Literal["likelihood", "description_length"] = "likelihood",
@@ -316,6 +325,7 @@ class KeyMotionLearner:
         self.trim = trim
         self.trim_window = trim_window
         self.join_repeats = join_repeats
+        self.join_gap = join_gap
         self.group_variants = group_variants
         self.joined_motions = joined_motions
         self.restart_criterion = restart_criterion
@@ -440,6 +450,19 @@ class KeyMotionLearner:
                 "join_repeats=True needs trim (e.g. trim=0.05): repetitions are joined where "
                 "the trimmed occurrences touch."
             )
+        if (
+            isinstance(self.join_gap, bool)
+            or not isinstance(self.join_gap, int | np.integer)
+            or self.join_gap < 0
+        ):
+            raise InvalidInputError(
+                f"join_gap must be an integer number of frames >= 0, got {self.join_gap!r}."
+            )
+        if self.join_gap and not self.join_repeats:
+            raise InvalidInputError(
+                f"join_gap={self.join_gap} needs join_repeats=True: it says how far apart "
+                "joined occurrences may be."
+            )
         if not isinstance(self.group_variants, bool | np.bool_):
             raise InvalidTypeError(
                 f"group_variants must be True or False, got {self.group_variants!r}."
@@ -479,7 +502,7 @@ class KeyMotionLearner:
         self.keywords_ = tuple(self.variants_)
         tokens = training_tokens(
             self.extraction_, self.documents_, sessions, self.trim, self.trim_window,
-            self.join_repeats, self.variants_,
+            self.join_repeats, self.variants_, int(self.join_gap),
         )  # fmt: skip
         self.occurrences_ = {kw: [t.occurrence for t in toks] for kw, toks in tokens.items()}
         self.motions_ = {}
@@ -550,10 +573,12 @@ class KeyMotionLearner:
         speed = movement_speed(X, self.trim_window) if self.trim is not None else None
         group = {v: rep for rep, spellings in self.variants_.items() for v in spellings}
         found = [
-            Occurrence(0, *_frames(doc, a, b, speed, self.trim), keyword=group[kw])
+            Token(Occurrence(0, *_frames(doc, a, b, speed, self.trim), keyword=group[kw]), a, b)
             for kw, a, b in spans
         ]
-        return _join_repeats(found) if self.join_repeats else found
+        if self.join_repeats:
+            found = _join_tokens(found, int(self.join_gap))
+        return [t.occurrence for t in found]
 
     def _check_fitted(self) -> None:
         if not hasattr(self, "extraction_"):
@@ -605,6 +630,7 @@ def training_tokens(
     trim_window: int,
     join_repeats: bool = False,
     variants: Mapping[Letters, Sequence[Letters]] | None = None,
+    join_gap: int = 0,
 ) -> dict[Letters, list[Token]]:
     """:func:`training_occurrences` with the letters each occurrence covers."""
     speeds = [movement_speed(X, trim_window) for X in sessions] if trim is not None else None
@@ -639,7 +665,7 @@ def training_tokens(
         for rep, spellings in groups.items()
     }
     if join_repeats:
-        out = {rep: _join_tokens(toks) for rep, toks in out.items()}
+        out = {rep: _join_tokens(toks, join_gap) for rep, toks in out.items()}
     return out
 
 
@@ -651,6 +677,7 @@ def training_occurrences(
     trim_window: int,
     join_repeats: bool = False,
     variants: Mapping[Letters, Sequence[Letters]] | None = None,
+    join_gap: int = 0,
 ) -> dict[Letters, list[Occurrence]]:
     """Every keyword's occurrences in the training sessions, as frame spans.
 
@@ -659,13 +686,14 @@ def training_occurrences(
     trimmed to its movement; with ``variants`` (keyword -> its spellings, as
     :func:`keyword_variants` gives) a keyword's occurrences are those of all its
     spellings, in time order (None: every keyword alone); and with
-    ``join_repeats`` touching occurrences of a keyword become one.
+    ``join_repeats`` touching occurrences of a keyword (at most ``join_gap``
+    frames apart) become one.
     Used by :meth:`KeyMotionLearner.fit` and by
     :func:`keymotion.io.load_learner`, so a loaded model has the same
     occurrences.
     """
     tokens = training_tokens(
-        extraction, documents, sessions, trim, trim_window, join_repeats, variants
+        extraction, documents, sessions, trim, trim_window, join_repeats, variants, join_gap
     )
     return {kw: [t.occurrence for t in toks] for kw, toks in tokens.items()}
 
@@ -818,40 +846,36 @@ def keyword_variants(
     return variant_groups(keywords, counts)
 
 
-def _join_tokens(tokens: Sequence[Token]) -> list[Token]:
-    """Join each occurrence to the one just before it when they are one movement.
+def _join_tokens(tokens: Sequence[Token], gap: int = 0) -> list[Token]:
+    """Join each occurrence to the keyword's previous one when they are one movement.
 
-    In session and time order, an occurrence is joined to its predecessor when
-    both are the same keyword in the same session and they touch or overlap
-    (no still frame between them); any other occurrence in between keeps them
-    apart. A joined token covers the letters of both and counts their parts.
+    In session and time order, an occurrence is joined to the previous
+    occurrence of the same keyword in the same session when they touch or
+    overlap (no still frame between them), or are at most ``gap`` frames
+    apart. Other keywords' occurrences do not matter, in training (one
+    keyword's occurrences at a time) as in recognition. A joined token covers
+    the letters of both and counts their parts; tokens stay in time order.
     """
     out: list[Token] = []
+    last: dict[tuple[int, Letters], int] = {}  # (session, keyword) -> index in out
     order = sorted(
         tokens, key=lambda t: (t.occurrence.session, t.occurrence.start, t.occurrence.stop)
     )
     for t in order:
         o = t.occurrence
-        prev = out[-1] if out else None
-        if (
-            prev is not None
-            and (prev.occurrence.session, prev.occurrence.keyword) == (o.session, o.keyword)
-            and o.start <= prev.occurrence.stop
-        ):
+        k = last.get((o.session, o.keyword))
+        if k is not None and o.start <= out[k].occurrence.stop + gap:
+            prev = out[k]
             joined = Occurrence(
                 o.session, prev.occurrence.start, max(o.stop, prev.occurrence.stop), o.keyword
             )
-            out[-1] = Token(
+            out[k] = Token(
                 joined, min(prev.first, t.first), max(prev.stop, t.stop), prev.parts + t.parts
             )
         else:
+            last[(o.session, o.keyword)] = len(out)
             out.append(t)
     return out
-
-
-def _join_repeats(occurrences: Sequence[Occurrence]) -> list[Occurrence]:
-    """:func:`_join_tokens` of bare occurrences (recognition: no letters to carry)."""
-    return [t.occurrence for t in _join_tokens([Token(o, 0, 0) for o in occurrences])]
 
 
 def _session_list(sessions) -> list[FloatArray]:
