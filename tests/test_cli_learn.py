@@ -740,7 +740,9 @@ def test_method_presets_and_transition_weight_reach_the_model(tmp_path, capsys, 
                         ("own", ["--method", "keymotion-positions", "--no-joined-motions"]),
                         ("apart", ["--method", "keymotion-positions", "--no-join-repeats"]),
                         ("whole", ["--trim", "0.05", "--join-repeats",
-                                   "--joined-motions"])):  # fmt: skip
+                                   "--joined-motions"]),
+                        ("gap", ["--method", "keymotion-positions",
+                                 "--join-gap", "3"])):  # fmt: skip
         code, _, err = run(capsys, "learn", *files, "--out", tmp_path / name, *args, *extra)
         assert code == 0, err
         stored[name] = load_model(tmp_path / name).learner
@@ -753,6 +755,7 @@ def test_method_presets_and_transition_weight_reach_the_model(tmp_path, capsys, 
     # --no-join-repeats turns the preset's joined motions off (they need joined occurrences)
     names = ("default", "positions", "own", "apart", "whole")
     assert [stored[k].joined_motions for k in names] == [False, True, False, False, True]
+    assert [stored[k].join_gap for k in ("default", "positions", "gap")] == [0, 0, 3]
     ref = KeyMotionLearner.from_method(
         "keymotion", n_states=4, n_iter=3, n_init=1, random_state=0, group_variants=True
     ).fit(motif[:4])

@@ -107,6 +107,7 @@ _LEARN_SETTINGS: dict[str, tuple[Any, str]] = {
     "sort-states": (False, "bool"),
     "trim": (None, "trim"),
     "join-repeats": (False, "bool"),
+    "join-gap": (0, "int"),
     "group-variants": (False, "bool"),
     "joined-motions": (False, "bool"),
     "ub": (0.9, "float"),
@@ -586,6 +587,12 @@ def learn(
         "occurrence (a key motion done several times in one movement). (default: no; yes "
         "with --method keymotion-positions)",
     ),
+    join_gap: int | None = typer.Option(
+        None,
+        "--join-gap",
+        help="With --join-repeats: also join occurrences of a keyword at most this many "
+        "frames apart (a brief pause at a turning point). (default: 0, only touching ones)",
+    ),
     group_variants: bool | None = typer.Option(
         None,
         "--group-variants/--no-group-variants",
@@ -710,6 +717,7 @@ def learn(
         "sort-states": sort_states,
         "trim": trim,
         "join-repeats": join_repeats,
+        "join-gap": join_gap,
         "group-variants": group_variants,
         "joined-motions": joined_motions,
         "ub": ub,
@@ -772,6 +780,7 @@ def learn(
         sort_states=s["sort-states"],
         trim=s["trim"],
         join_repeats=s["join-repeats"],
+        join_gap=s["join-gap"],
         group_variants=s["group-variants"],
         joined_motions=s["joined-motions"],
         extractor=s["extractor"],
