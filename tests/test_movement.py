@@ -230,7 +230,7 @@ def test_learner_with_a_join_gap_recognizes_its_training_and_round_trips(
             first = last = next(inner)
             while last.stop < o.stop:
                 nxt = next(inner)
-                assert 0 <= nxt.start - last.stop <= 10 or nxt.start <= last.stop
+                assert nxt.start - last.stop <= 10, "joined across at most 10 frames"
                 last = nxt
             assert (o.session, o.start, o.stop) == (first.session, first.start, last.stop)
         assert next(inner, None) is None

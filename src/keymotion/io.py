@@ -975,16 +975,16 @@ def _build(root: Path, meta: dict[str, Any]) -> SavedModel:
         if all(k in a for k in _EXTRACTED_KEYS)
         else kws
     )
-    motion_letters = (  # files before joined_motions: every motion spells its keyword
-        [tuple(m) for m in _split(a["mo_letters"], a["mo_offsets"], "motion letters")]
-        if all(k in a for k in _MOTION_KEYS)
-        else kws
+    # Files before joined_motions store no motion letters: every motion spells its keyword.
+    stored = all(k in a for k in _MOTION_KEYS)
+    flat, offsets = (
+        (a["mo_letters"], a["mo_offsets"]) if stored else (a["kw_letters"], a["kw_offsets"])
     )
+    motion_letters = [tuple(m) for m in _split(flat, offsets, "motion letters")]
     if len(motion_letters) != len(kws):
         raise ModelFileError(f"{npz}: {len(motion_letters)} motions for {len(kws)} keywords.")
     if any(not 0 <= x < params.n_states for m in motion_letters for x in m):
         raise ModelFileError(f"{npz}: a key motion holds a letter that is not a model state.")
-    offsets = a["mo_offsets"] if all(k in a for k in _MOTION_KEYS) else a["kw_offsets"]
     kw_durs = _split(a["kw_durations"], offsets, "key motion durations")
     trajs = a["kw_traj"]
     traj_off = a["kw_traj_offsets"]

@@ -733,13 +733,14 @@ def typical_reading(
     k = parts[(len(parts) - 1) // 2]
     if k < 2:
         return None
-
-    def reading(t: Token) -> Letters:
-        return tuple(documents[t.occurrence.session].letters[t.first : t.stop])
-
-    counts = Counter(reading(t) for t in tokens if t.parts == k)
+    readings = [tuple(documents[t.occurrence.session].letters[t.first : t.stop]) for t in tokens]
+    counts = Counter(r for t, r in zip(tokens, readings, strict=True) if t.parts == k)
     letters = counts.most_common(1)[0][0]  # ties: first encountered, i.e. the earliest
-    return letters, [(t.occurrence.session, t.first) for t in tokens if reading(t) == letters]
+    return letters, [
+        (t.occurrence.session, t.first)
+        for t, r in zip(tokens, readings, strict=True)
+        if r == letters
+    ]
 
 
 def one_edit_apart(a: Sequence[int], b: Sequence[int]) -> bool:
