@@ -865,3 +865,25 @@ def test_learn_trim_none_switches_the_positions_presets_trim_off(tmp_path, capsy
     cfg.write_text("trim = 1.5\n")
     code, _, err = run(capsys, "learn", *files, "--out", tmp_path / "d", *args, "--config", cfg)
     assert code == 2 and "trim must be a fraction" in err and "1.5" in err
+
+
+def test_min_state_sets_viterbi_and_the_shortest_run_in_frames(tmp_path, capsys, motif):
+    files = [np.save(tmp_path / f"s{i}.npy", X) or tmp_path / f"s{i}.npy" for i, X in
+             enumerate(motif[:4])]  # fmt: skip
+    args = ["--states", "4", "--iters", "3", "--n-init", "1", "--quiet", "--no-report"]
+    code, _, err = run(capsys, "learn", *files, "--out", tmp_path / "m", "--rate", "25",
+                       "--min-state", "0.3", *args)  # fmt: skip
+    assert code == 0, err
+    learner = load_model(tmp_path / "m").learner
+    assert learner.decode == "viterbi" and learner.min_duration == 8  # round(0.3 * 25)
+    runs = [d.durations[1:-1] for d in learner.documents_ if len(d.durations) > 2]
+    assert runs and min(int(r.min()) for r in runs if r.size) >= 8  # inner runs obey it
+    code, _, err = run(capsys, "learn", *files, "--out", tmp_path / "n", "--min-state", "0.3",
+                       *args)  # fmt: skip
+    assert code == 2 and "--min-state needs the frame rate" in err
+    code, _, err = run(capsys, "learn", *files, "--out", tmp_path / "n", "--rate", "25",
+                       "--min-state", "0.3", "--min-duration", "4", *args)  # fmt: skip
+    assert code == 2 and "give one of them" in err
+    code, _, err = run(capsys, "learn", *files, "--out", tmp_path / "n", "--rate", "25",
+                       "--min-state", "0.3", "--decode", "map", *args)  # fmt: skip
+    assert code == 2 and "drop --decode map" in err

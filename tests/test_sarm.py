@@ -20,6 +20,7 @@ from keymotion.sarm import (
     forward_filter,
     frame_loglik,
     m_step,
+    min_duration_for,
     regressors,
     self_transition_for,
     smooth_eq7,
@@ -495,6 +496,17 @@ def test_self_transition_for_gives_the_target_mean_duration():
         self_transition_for(0.02, 25.0)
     with pytest.raises(InvalidInputError, match="rate"):
         self_transition_for(1.0, 0)
+
+
+def test_min_duration_for_rounds_seconds_to_frames():
+    assert min_duration_for(0.5, 25.0) == 12  # 12.5 rounds to even
+    assert min_duration_for(0.5, 10.0) == 5
+    assert min_duration_for(0.01, 25.0) == 1  # never below one frame
+    for bad in (0, -1.0, float("nan"), True):
+        with pytest.raises(InvalidInputError, match="min_state_s must be a positive number"):
+            min_duration_for(bad, 25.0)
+    with pytest.raises(InvalidInputError, match="rate must be a positive number"):
+        min_duration_for(0.5, 0)
 
 
 def test_transition_prior_is_a_dirichlet_map_between_learned_and_fixed_z():

@@ -104,6 +104,7 @@ _LEARN_SETTINGS: dict[str, tuple[Any, str]] = {
     "tol": (None, "float"),
     "decode": ("map", "decode"),
     "min-duration": (1, "int"),
+    "min-state": (None, "float"),
     "sort-states": (False, "bool"),
     "trim": (None, "trim"),
     "join-repeats": (False, "bool"),
@@ -408,6 +409,28 @@ def _read(files: Sequence[str], options: dict[str, Any], quiet: bool) -> list[An
     return recs
 
 
+def _apply_min_state(s: dict[str, Any], rate: float | None, given: set[str]) -> None:
+    """``--min-state SECONDS`` -> Viterbi decoding with ``--min-duration`` in frames."""
+    from .sarm import min_duration_for
+
+    if rate is None:
+        raise InvalidInputError(
+            "--min-state needs the frame rate; the files give none, so pass --rate."
+        )
+    if s["decode"] == "map" and "decode" in given:
+        raise InvalidInputError(
+            "--min-state needs --decode viterbi (a per-frame argmax cannot enforce run "
+            "lengths); drop --decode map."
+        )
+    if "min-duration" in given:
+        raise InvalidInputError(
+            f"--min-state {s['min-state']:g} and --min-duration {s['min-duration']} both set "
+            "the shortest state; give one of them."
+        )
+    s["decode"] = "viterbi"
+    s["min-duration"] = min_duration_for(float(s["min-state"]), float(rate))
+
+
 def _positions_method(recs: Sequence[Any]) -> str | None:
     """Why ``learn`` picks ``--method keymotion-positions``, or None to keep the default.
 
@@ -566,6 +589,15 @@ def learn(
         "--min-duration",
         help="With --decode viterbi, the shortest run of a state in frames. (default: 1)",
     ),
+    min_state: float | None = typer.Option(
+        None,
+        "--min-state",
+        help="Shortest time in one state, in seconds: decodes with Viterbi and sets "
+        "--min-duration to round(seconds x rate). Needs the rate. For slow movements, e.g. "
+        "exercise repetitions of seconds, 0.5 lifts physio-pted's motif F1 from 0.37 to "
+        "0.51 (docs/benchmarks.md, row keymotion-mdl-long); it hurts on quick "
+        "gestures. (default: unset)",
+    ),
     sort_states: bool | None = typer.Option(
         None,
         "--sort-states/--no-sort-states",
@@ -714,6 +746,7 @@ def learn(
         "tol": tol,
         "decode": None if decode is None else decode.value,
         "min-duration": min_duration,
+        "min-state": min_state,
         "sort-states": sort_states,
         "trim": trim,
         "join-repeats": join_repeats,
@@ -765,6 +798,9 @@ def learn(
                 "--mean-duration needs the frame rate; the files give none, so pass --rate."
             )
         s["self-transition"] = self_transition_for(s["mean-duration"], recs[0].rate)
+    if s["min-state"] is not None:
+        given = {k for k, v in flags.items() if v is not None} | set(from_file)
+        _apply_min_state(s, recs[0].rate, given)
     if s["states"] == "auto":
         s["states"] = _select_states(s, [r.X for r in recs], out_dir, console)
     learner = KeyMotionLearner(

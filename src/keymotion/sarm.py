@@ -53,6 +53,7 @@ __all__ = [
     "forward_filter",
     "frame_loglik",
     "init_windows",
+    "min_duration_for",
     "m_step",
     "smooth_eq7",
     "self_transition_for",
@@ -192,6 +193,30 @@ def self_transition_for(mean_duration_s: float, rate: float) -> float:
             "a state must last more than one frame on average."
         )
     return 1.0 - 1.0 / frames
+
+
+def min_duration_for(min_state_s: float, rate: float) -> int:
+    """Shortest state run in frames for a shortest time in one state, in seconds.
+
+    ``round(min_state_s * rate)``, at least 1: the ``min_duration`` of
+    :meth:`SARM.decode` (with ``algorithm="viterbi"``) that keeps every state
+    for at least ``min_state_s``. 0.5 s at 25 Hz is 12 frames.
+
+    Parameters
+    ----------
+    min_state_s : float
+        Shortest time in one state, in seconds; positive.
+    rate : float
+        Frames per second.
+    """
+    for name, v in (("min_state_s", min_state_s), ("rate", rate)):
+        if (
+            isinstance(v, bool)
+            or not isinstance(v, int | float)
+            or not (math.isfinite(v) and v > 0)
+        ):
+            raise InvalidInputError(f"{name} must be a positive number, got {v!r}.")
+    return max(1, int(round(min_state_s * rate)))
 
 
 def sticky_transitions(n_states: int, self_transition: float = PAPER_SELF_TRANSITION) -> FloatArray:
