@@ -2,6 +2,7 @@
 
     python benchmarks/bench_evaluate.py                    # the committed tables, 5 seeds
     python benchmarks/bench_evaluate.py --quick --seeds 2 --out /tmp/smoke
+    python benchmarks/bench_evaluate.py --merge --dataset physio --method keymotion-mdl-long
 
 Runs :func:`keymotion.evaluate.run_benchmarks` (the same harness as
 ``keymotion evaluate``) over the datasets mocap6, cmu86_4d, physio-pted and the
@@ -27,6 +28,7 @@ import numpy as np
 from keymotion.evaluate import (
     BENCHMARKS,
     METHODS,
+    Benchmark,
     BenchmarkResult,
     Row,
     run_benchmarks,
@@ -126,6 +128,59 @@ def render(result: BenchmarkResult, command: str) -> str:
     return "\n".join(lines).rstrip() + "\n"
 
 
+def _no_units(seed: int) -> list[object]:
+    raise RuntimeError("a benchmark read back from JSON has no data to run")
+
+
+def _row_from_json(r: dict) -> Row:
+    values = {k: [math.nan if x is None else x for x in v] for k, v in r["per_seed"].items()}
+    return Row(
+        r["benchmark"], r["method"], r["label"], r["told"], r["paper_settings"], r["seeds"],
+        values, r["wall_s"], r["status"], r["message"], r["deterministic"],
+    )  # fmt: skip
+
+
+def merge(new: BenchmarkResult, old: dict) -> BenchmarkResult:
+    """``new``'s rows in place of the same (benchmark, method) rows of ``old`` (a JSON dump).
+
+    Every other row and benchmark of ``old`` is kept as it was; rows go by
+    benchmark, then in the order of :data:`keymotion.evaluate.METHODS`. Both runs
+    must use the same seeds.
+    """
+    if list(old["seeds"]) != list(new.seeds):
+        raise SystemExit(
+            f"--merge: the tables were made with seeds {old['seeds']}, this run used "
+            f"{list(new.seeds)}; pass --seeds {len(old['seeds'])} or rerun everything."
+        )
+    fresh = {(r.benchmark, r.method) for r in new.rows}
+    rows = [_row_from_json(r) for r in old["rows"] if (r["benchmark"], r["method"]) not in fresh]
+    rows += new.rows
+    benches = {b.key: b for b in new.benchmarks}
+    notes, refs = dict(new.notes), dict(new.references)
+    kept = []
+    for b in old["benchmarks"]:
+        if b["key"] in benches:
+            kept.append(benches.pop(b["key"]))
+            continue
+        tol = b["boundary_tolerance_frames"] or 0
+        kept.append(
+            Benchmark(b["key"], b["title"], b["task"], b["protocol"], _no_units, False, tol)
+        )
+        notes[b["key"]] = b["notes"]
+        if b["true_repetition_dtw"] is not None:
+            refs[b["key"]] = tuple(b["true_repetition_dtw"])
+    kept += benches.values()
+    order = {(m.task, m.key): i for i, m in enumerate(METHODS)}
+    task = {b.key: b.task for b in kept}
+    place = {b.key: i for i, b in enumerate(kept)}
+    rows.sort(key=lambda r: (place[r.benchmark], order.get((task[r.benchmark], r.method), 0)))
+    env = {**old["environment"]}
+    base, _, merged = env["date"].partition(" (rows merged on ")
+    dates = {d for d in merged.rstrip(")").split(", ") if d} | {new.environment["date"]}
+    env["date"] = f"{base} (rows merged on {', '.join(sorted(dates))})"
+    return BenchmarkResult(kept, rows, new.seeds, notes, refs, env, old["total_s"] + new.total_s)
+
+
 def main(argv: list[str] | None = None) -> int:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("--seeds", type=int, default=5, help="seeds 0..N-1 (default 5)")
@@ -142,6 +197,11 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--data-root", type=Path, default=None)
     p.add_argument("--quick", action="store_true", help="small subsets: a smoke run")
     p.add_argument("--out", type=Path, default=Path("docs"))
+    p.add_argument(
+        "--merge",
+        action="store_true",
+        help="replace only the rows this run makes in OUT/benchmarks.json and keep the rest",
+    )
     args = p.parse_args(argv)
     argv_used = sys.argv[1:] if argv is None else argv
     command = " ".join(["python benchmarks/bench_evaluate.py", *map(shlex.quote, argv_used)])
@@ -158,9 +218,14 @@ def main(argv: list[str] | None = None) -> int:
         quick=args.quick,
         log=log,
     )
-    text = render(result, command.strip())
+    command = command.strip()
+    if args.merge:
+        old = json.loads((args.out / "benchmarks.json").read_text(encoding="utf-8"))
+        result = merge(result, old)
+        command = f"{old['command']}\n{command}"
+    text = render(result, command)
     data = to_json(result)
-    data["command"] = command.strip()
+    data["command"] = command
     args.out.mkdir(parents=True, exist_ok=True)
     (args.out / "benchmarks.md").write_text(text, encoding="utf-8")
     (args.out / "benchmarks.json").write_text(

@@ -120,6 +120,50 @@ def test_table_says_where_the_paper_settings_lose():
     assert "0.450 ± 0.071" in md  # mean ± sample sd of 0.4, 0.5
 
 
+def _bench_script():
+    import importlib.util
+    from pathlib import Path
+
+    path = Path(__file__).resolve().parents[1] / "benchmarks" / "bench_evaluate.py"
+    if not path.exists():
+        pytest.skip("benchmarks/bench_evaluate.py is not in this checkout")
+    spec = importlib.util.spec_from_file_location("bench_evaluate", path)
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+def test_bench_merge_replaces_only_the_rows_rerun():
+    merge = _bench_script().merge
+    env = {"date": "2026-01-01", "machine": "m"}
+    a = Benchmark("a", "first", "segment", "protocol a", lambda seed: [], tolerance=3)
+    b = Benchmark("b", "second", "segment", "protocol b", lambda seed: [])
+    old_rows = [_row("a", "keymotion", [0.4, 0.5], paper=True), _row("a", "kmeans", [0.3, 0.3]),
+                _row("b", "keymotion", [0.2, 0.2], paper=True)]  # fmt: skip
+    old = to_json(BenchmarkResult([a, b], old_rows, [0, 1], {"a": ["note a"]}, {}, env, 60.0))
+    old = json.loads(json.dumps(old))  # as read back from the file
+    new_rows = [_row("a", "kmeans", [0.9, 0.8]), _row("a", "keymotion-60", [0.1, 0.2])]
+    new = BenchmarkResult([a], new_rows, [0, 1], {}, {}, {"date": "2026-02-02"}, 6.0)
+    merged = merge(new, old)
+    assert [b.key for b in merged.benchmarks] == ["a", "b"]
+    got = {(r.benchmark, r.method): r.values["hamming"] for r in merged.rows}
+    assert got == {("a", "keymotion"): [0.4, 0.5], ("a", "kmeans"): [0.9, 0.8],
+                   ("a", "keymotion-60"): [0.1, 0.2], ("b", "keymotion"): [0.2, 0.2]}  # fmt: skip
+    # table order: the paper's row, then keymotion-60, then kmeans (METHODS order)
+    assert [r.method for r in merged.rows if r.benchmark == "a"] == [
+        "keymotion", "keymotion-60", "kmeans"]  # fmt: skip
+    assert merged.benchmarks[1].protocol == "protocol b" and merged.total_s == 66.0
+    assert merged.environment["date"] == "2026-01-01 (rows merged on 2026-02-02)"
+    again = merge(BenchmarkResult([], [], [0, 1], {}, {}, {"date": "2026-03-03"}, 0.0),
+                  json.loads(json.dumps(to_json(merged))))  # fmt: skip
+    assert again.environment["date"] == "2026-01-01 (rows merged on 2026-02-02, 2026-03-03)"
+    assert len(again.rows) == len(merged.rows)
+    md = to_markdown(merged)
+    assert "| kmeans |" in md and "0.850 ± 0.071" in md and "protocol b" in md
+    with pytest.raises(SystemExit, match="seeds"):
+        merge(BenchmarkResult([a], new_rows, [0, 1, 2], {}, {}, env, 1.0), old)
+
+
 def test_segment_scoring_drops_first_frame_and_uses_tolerance():
     labels = [np.array([0] * 10 + [1] * 10)]
     unit = SegmentUnit("u", [np.zeros((20, 1))], labels, 2, [1])

@@ -64,7 +64,7 @@ from .hdp import StickyHDPARHMM
 from .movement import POSITION_TRIM
 from .pipeline import KeyMotionLearner
 from .realdata import LabelledDataset, load_cmu86, load_mocap6, load_physio_pted
-from .sarm import SARM
+from .sarm import SARM, min_duration_for
 from .tutor import SimulatedTutor
 
 __all__ = [
@@ -95,6 +95,8 @@ PAPER_ITERATIONS = 5
 LONG_ITERATIONS = 60
 #: Repetitions a generated motion is compared with by DTW (per class, per seed).
 MAX_DTW_REPS = 20
+#: Shortest state of the row ``keymotion-mdl-long`` (seconds; Viterbi with a minimum run).
+LONG_STATE_S = 0.5
 
 
 # --------------------------------------------------------------------------- units of work
@@ -114,6 +116,8 @@ class SegmentUnit:
         What every method is told.
     n_change_points : list of int
         True change points per session (only the oracle change-point row uses them).
+    rate : float
+        Frames per second.
     """
 
     name: str
@@ -121,6 +125,7 @@ class SegmentUnit:
     labels: list[IntArray]
     n_states: int
     n_change_points: list[int]
+    rate: float = 25.0
 
 
 @dataclass(frozen=True, eq=False)
@@ -141,6 +146,8 @@ class MotifUnit:
         (the paper's 20 s sessions); None keeps the sessions.
     dtw : bool
         Score the generated motions by DTW (positions in mm only).
+    rate : float
+        Frames per second (every motif benchmark here is at 25 Hz).
     """
 
     name: str
@@ -149,6 +156,7 @@ class MotifUnit:
     series: list[list[int]]
     document_frames: int | None = None
     dtw: bool = False
+    rate: float = 25.0
 
 
 @dataclass
@@ -235,6 +243,14 @@ def _keymotion_method_segment(unit: SegmentUnit, seed: int) -> list[IntArray]:
     learner = KeyMotionLearner.from_method("keymotion", n_states=unit.n_states, random_state=seed)
     model = learner.sarm.fit(unit.sessions)
     return [model.decode(X) for X in unit.sessions]
+
+
+def _keymotion_long_segment(unit: SegmentUnit, seed: int) -> list[IntArray]:
+    """keymotion's method, decoded by Viterbi with every state at least LONG_STATE_S long."""
+    learner = KeyMotionLearner.from_method("keymotion", n_states=unit.n_states, random_state=seed)
+    model = learner.sarm.fit(unit.sessions)
+    frames = min_duration_for(LONG_STATE_S, unit.rate)
+    return [model.decode(X, algorithm="viterbi", min_duration=frames) for X in unit.sessions]
 
 
 def _hdp_segment(unit: SegmentUnit, seed: int) -> list[IntArray]:
@@ -349,6 +365,14 @@ METHODS: list[Method] = [
         _keymotion_method_segment,
     ),
     Method(
+        "keymotion-learned-long",
+        f"keymotion's method as above, every state at least {LONG_STATE_S:g} s long "
+        "(Viterbi with a minimum run, ``--min-state``)",
+        "segment",
+        _GIVEN,
+        _keymotion_long_segment,
+    ),
+    Method(
         "keymotion-hdp",
         f"keymotion sticky HDP-AR-HMM (weak-limit Gibbs, L = {HDP_STATES}, {HDP_SWEEPS} sweeps)",
         "segment",
@@ -402,6 +426,20 @@ METHODS: list[Method] = [
         "motif",
         "nothing (unsupervised)",
         lambda unit, seed: _keymotion_motifs(unit, seed, "keymotion"),
+    ),
+    Method(
+        "keymotion-mdl-long",
+        f"keymotion's method as above, every state at least {LONG_STATE_S:g} s long "
+        "(Viterbi with a minimum run, ``--min-state``)",
+        "motif",
+        "nothing (unsupervised)",
+        lambda unit, seed: _keymotion_motifs(
+            unit,
+            seed,
+            "keymotion",
+            decode="viterbi",
+            min_duration=min_duration_for(LONG_STATE_S, unit.rate),
+        ),
     ),
     Method(
         "keymotion-trim",
@@ -480,6 +518,7 @@ def _segment_unit(name: str, data: LabelledDataset, n_states: int) -> SegmentUni
         data.labels,
         n_states,
         [int(boundaries(y).size) for y in data.labels],
+        float(data.rate),
     )
 
 
@@ -571,6 +610,7 @@ def _physio_benchmark(root: Path | None, exercises: Sequence[int] | None) -> Ben
                         sub.spans,
                         [[i] for i in range(len(idx))],
                         document_frames=int(20 * d.rate),
+                        rate=float(d.rate),
                     )
                 )
             cache.append(out)
@@ -595,7 +635,8 @@ def _physio_benchmark(root: Path | None, exercises: Sequence[int] | None) -> Ben
 def _tutor_motif_benchmark(noise_mm: float, n_per_topic: int) -> Benchmark:
     def units(seed: int) -> list[MotifUnit]:
         d = tutor_dataset(seed, noise_mm, n_per_topic=n_per_topic)
-        return [MotifUnit(d.name, d.sessions, d.spans, [list(range(len(d.sessions)))], dtw=True)]
+        series = [list(range(len(d.sessions)))]
+        return [MotifUnit(d.name, d.sessions, d.spans, series, dtw=True, rate=float(d.rate))]
 
     return Benchmark(
         f"tutor-motif-{noise_mm:g}",
@@ -1174,6 +1215,7 @@ def evaluate(
         "-m",
         help="Method to run (repeat for several): keymotion (the paper's settings), "
         "keymotion-60, keymotion-learned and keymotion-mdl (keymotion's method), "
+        "keymotion-learned-long and keymotion-mdl-long (the same, states at least 0.5 s long), "
         "keymotion-trim (for positions: trimmed, repeats joined), keymotion-hdp (sticky "
         "HDP-AR-HMM, infers the number of states), kmeans, gaussian_hmm, ar_hmm, "
         "change_points, change_points_oracle, matrix_profile. "
