@@ -165,6 +165,16 @@ class SarmParams:
         return full
 
 
+def _check_positive(**values: object) -> None:
+    for name, v in values.items():
+        if (
+            isinstance(v, bool)
+            or not isinstance(v, int | float)
+            or not (math.isfinite(v) and v > 0)
+        ):
+            raise InvalidInputError(f"{name} must be a positive number, got {v!r}.")
+
+
 def self_transition_for(mean_duration_s: float, rate: float) -> float:
     """Self-transition probability whose geometric state duration has the given mean.
 
@@ -179,13 +189,7 @@ def self_transition_for(mean_duration_s: float, rate: float) -> float:
     rate : float
         Frames per second.
     """
-    for name, v in (("mean_duration_s", mean_duration_s), ("rate", rate)):
-        if (
-            isinstance(v, bool)
-            or not isinstance(v, int | float)
-            or not (math.isfinite(v) and v > 0)
-        ):
-            raise InvalidInputError(f"{name} must be a positive number, got {v!r}.")
+    _check_positive(mean_duration_s=mean_duration_s, rate=rate)
     frames = mean_duration_s * rate
     if frames <= 1.0:
         raise InvalidInputError(
@@ -209,13 +213,7 @@ def min_duration_for(min_state_s: float, rate: float) -> int:
     rate : float
         Frames per second.
     """
-    for name, v in (("min_state_s", min_state_s), ("rate", rate)):
-        if (
-            isinstance(v, bool)
-            or not isinstance(v, int | float)
-            or not (math.isfinite(v) and v > 0)
-        ):
-            raise InvalidInputError(f"{name} must be a positive number, got {v!r}.")
+    _check_positive(min_state_s=min_state_s, rate=rate)
     return max(1, int(round(min_state_s * rate)))
 
 
