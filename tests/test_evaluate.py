@@ -25,6 +25,7 @@ from keymotion.evaluate import (  # _score_*: the scoring glue, tested directly
     run_benchmarks,
     to_json,
     to_markdown,
+    tutor_dataset,
 )
 from keymotion.evaluation import dtw_distance
 
@@ -162,6 +163,25 @@ def test_bench_merge_replaces_only_the_rows_rerun():
     assert "| kmeans |" in md and "0.850 ± 0.071" in md and "protocol b" in md
     with pytest.raises(SystemExit, match="seeds"):
         merge(BenchmarkResult([a], new_rows, [0, 1, 2], {}, {}, env, 1.0), old)
+
+
+def test_long_state_rows_decode_with_a_minimum_run_of_half_a_second():
+    from keymotion.datasets import make_switching_ar
+    from keymotion.evaluate import METHODS
+
+    rows = {(m.task, m.key): m for m in METHODS}
+    data = make_switching_ar(n_sessions=2, n_frames=200, n_regimes=2, random_state=3)
+    for rate, frames in ((10.0, 5), (25.0, 12)):
+        unit = SegmentUnit("u", data.sessions, data.states, 2, [1, 1], rate=rate)
+        for path in rows[("segment", "keymotion-learned-long")].run(unit, 0):
+            change = np.flatnonzero(np.diff(path)) + 1
+            inner = np.diff(change)  # runs cut by neither end of the recording
+            assert inner.size == 0 or inner.min() >= frames
+    d = tutor_dataset(0, n_per_topic=1)
+    unit = MotifUnit("m", d.sessions, d.spans, [[0, 1, 2]], rate=float(d.rate))
+    out = rows[("motif", "keymotion-mdl-long")].run(unit, 0)
+    for spans in out.spans.values():  # every keyword letter lasts >= 12 frames
+        assert all(b - a >= 12 for _, a, b in spans)
 
 
 def test_segment_scoring_drops_first_frame_and_uses_tolerance():
