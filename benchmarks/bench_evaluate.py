@@ -173,7 +173,8 @@ def merge(new: BenchmarkResult, old: dict) -> BenchmarkResult:
     order = {(m.task, m.key): i for i, m in enumerate(METHODS)}
     task = {b.key: b.task for b in kept}
     place = {b.key: i for i, b in enumerate(kept)}
-    rows.sort(key=lambda r: (place[r.benchmark], order.get((task[r.benchmark], r.method), 0)))
+    last = len(order)  # a method no longer in METHODS goes after the others
+    rows.sort(key=lambda r: (place[r.benchmark], order.get((task[r.benchmark], r.method), last)))
     env = {**old["environment"]}
     base, _, merged = env["date"].partition(" (rows merged on ")
     dates = {d for d in merged.rstrip(")").split(", ") if d} | {new.environment["date"]}

@@ -45,10 +45,13 @@ COLUMNS = [("physio", "keymotion", None)] + [
 ]
 
 
+_PHYSIO = _physio_benchmark(None, None)  # loads the recordings once per process, when first used
+
+
 def _f1(job: tuple[str, str, float | None, float, int]) -> tuple[tuple, float]:
     data, method, noise, seconds, seed = job
     if data == "physio":
-        units = _physio_benchmark(None, None).make_units(seed)
+        units = _PHYSIO.make_units(seed)
     else:
         units = _tutor_motif_benchmark(float(noise), 7).make_units(seed)  # type: ignore[arg-type]
     scores = []

@@ -180,7 +180,7 @@ def test_long_state_rows_decode_with_a_minimum_run_of_half_a_second():
     d = tutor_dataset(0, n_per_topic=1)
     unit = MotifUnit("m", d.sessions, d.spans, [[0, 1, 2]], rate=float(d.rate))
     out = rows[("motif", "keymotion-mdl-long")].run(unit, 0)
-    for spans in out.spans.values():  # every keyword letter lasts >= 12 frames
+    for spans in out.spans.values():  # an occurrence holds at least one 12-frame run
         assert all(b - a >= 12 for _, a, b in spans)
 
 

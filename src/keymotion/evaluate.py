@@ -238,18 +238,18 @@ def _fit_sarm(sessions: list[FloatArray], n_states: int, n_iter: int, seed: int)
     return SARM(n_states=n_states, n_iter=n_iter, random_state=seed).fit(sessions)
 
 
-def _keymotion_method_segment(unit: SegmentUnit, seed: int) -> list[IntArray]:
-    """keymotion's method (``METHODS["keymotion"]``): sticky-prior Z, windowed start, 3 restarts."""
+def _keymotion_method_segment(
+    unit: SegmentUnit, seed: int, min_state_s: float | None = None
+) -> list[IntArray]:
+    """keymotion's method (``METHODS["keymotion"]``): sticky-prior Z, windowed start, 3 restarts.
+
+    With ``min_state_s``: decoded by Viterbi with every state at least that long.
+    """
     learner = KeyMotionLearner.from_method("keymotion", n_states=unit.n_states, random_state=seed)
     model = learner.sarm.fit(unit.sessions)
-    return [model.decode(X) for X in unit.sessions]
-
-
-def _keymotion_long_segment(unit: SegmentUnit, seed: int) -> list[IntArray]:
-    """keymotion's method, decoded by Viterbi with every state at least LONG_STATE_S long."""
-    learner = KeyMotionLearner.from_method("keymotion", n_states=unit.n_states, random_state=seed)
-    model = learner.sarm.fit(unit.sessions)
-    frames = min_duration_for(LONG_STATE_S, unit.rate)
+    if min_state_s is None:
+        return [model.decode(X) for X in unit.sessions]
+    frames = min_duration_for(min_state_s, unit.rate)
     return [model.decode(X, algorithm="viterbi", min_duration=frames) for X in unit.sessions]
 
 
@@ -370,7 +370,7 @@ METHODS: list[Method] = [
         "(Viterbi with a minimum run, ``--min-state``)",
         "segment",
         _GIVEN,
-        _keymotion_long_segment,
+        lambda unit, seed: _keymotion_method_segment(unit, seed, LONG_STATE_S),
     ),
     Method(
         "keymotion-hdp",
