@@ -101,6 +101,9 @@ SETTINGS: dict[str, dict] = {
         **{**DEMO, "chunker": {"criterion": "topical"}}, **CONFIRMED
     ),
     "keymotion, 8 states + contingency": dict(**{**DEMO, "n_states": 8}, **CONFIRMED),
+    "keymotion, 12 states + contingency": dict(**{**DEMO, "n_states": 12}, **CONFIRMED),
+    "keymotion, 6 restarts (n_init=6) + contingency": dict(**{**DEMO, "n_init": 6}, **CONFIRMED),
+    "keymotion, second-order AR (order=2) + contingency": dict(**{**DEMO, "order": 2}, **CONFIRMED),
     "keymotion, sticky prior on Z (transition_weight 0.5, as METHODS keymotion)": dict(
         **{**DEMO, "transition_weight": 0.5}, **CONFIRMED
     ),
