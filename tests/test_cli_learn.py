@@ -832,6 +832,21 @@ def test_learn_trim_flag_trims_occurrences_like_the_library(tmp_path, capsys, mo
         assert code == 2 and "--trim must be a fraction" in err and f"got {bad!r}" in err
 
 
+def test_sort_states_flag_numbers_the_letters_like_the_library(tmp_path, capsys, motif):
+    files = []
+    for i, X in enumerate(motif):
+        np.save(tmp_path / f"s{i}.npy", X)
+        files.append(tmp_path / f"s{i}.npy")
+    code, _, err = run(capsys, "learn", *files, "--out", tmp_path / "s", *NO_REPORT,
+                       "--sort-states")  # fmt: skip
+    assert code == 0, err
+    saved = load_model(tmp_path / "s").learner
+    ref = KeyMotionLearner(**FAST, sort_states=True).fit(motif)
+    letters = [d.letters for d in saved.documents_]
+    assert saved.sort_states and letters == [d.letters for d in ref.documents_]
+    assert letters != [d.letters for d in reference(motif).documents_], "nothing renamed here"
+
+
 def test_learn_trim_none_switches_the_positions_presets_trim_off(tmp_path, capsys, motif):
     files = [np.save(tmp_path / f"s{i}.npy", X) or tmp_path / f"s{i}.npy" for i, X in
              enumerate(motif)]  # fmt: skip

@@ -192,6 +192,36 @@ def test_named_methods():
         KeyMotionLearner.from_method("best")
 
 
+def test_sort_states_numbers_the_learners_letters_by_use():
+    # The learner passes sort_states to its SARM (it once did not). Sorting renames the
+    # letters; the renaming is read off the two models' frame-by-frame states,
+    # independently of how SARM sorts. Here the keywords are the same words under the
+    # renaming, at the same frames; in general the MDL chunker breaks ties between
+    # equally good merges by letter order, so a renaming can change a keyword.
+    sessions = make_motif_sessions(n_per_topic=2, random_state=4).sessions
+    kwargs = dict(n_states=6, n_iter=15, random_state=1)
+    plain = KeyMotionLearner.from_method("keymotion-positions", **kwargs, sort_states=False)
+    plain.fit(sessions)
+    named = KeyMotionLearner.from_method("keymotion-positions", **kwargs, sort_states=True)
+    named.fit(sessions)
+    a = np.concatenate([plain.model_.decode(X) for X in sessions])
+    b = np.concatenate([named.model_.decode(X) for X in sessions])
+    rename = dict(zip(a.tolist(), b.tolist(), strict=True))
+    assert len(rename) == len(set(rename.values())) and all(
+        rename[x] == y for x, y in zip(a, b, strict=True)
+    )
+    # letter 0 has the most posterior weight (expected frames), and so on
+    assert np.all(np.diff(named.model_.state_weights_) <= 0)
+    assert not np.all(np.diff(plain.model_.state_weights_) <= 0)
+    assert rename != {x: x for x in rename}  # the test would show nothing otherwise
+    assert plain.keywords_
+    assert set(named.keywords_) == {tuple(rename[x] for x in kw) for kw in plain.keywords_}
+    for kw in plain.keywords_:
+        spans = [(o.session, o.start, o.stop) for o in plain.occurrences_[kw]]
+        renamed = named.occurrences_[tuple(rename[x] for x in kw)]
+        assert spans == [(o.session, o.start, o.stop) for o in renamed]
+
+
 def test_restart_by_description_length_keeps_the_shortest_code():
     from keymotion.chunking import extract_keywords_mdl
 

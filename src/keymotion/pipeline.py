@@ -390,6 +390,7 @@ class KeyMotionLearner:
             init_window=self.init_window,
             n_init=self.n_init,
             tol=self.tol,
+            sort_states=self.sort_states,
             random_state=self.random_state,
             progress=self.progress,
         )
