@@ -594,14 +594,14 @@ def learn(
         "--min-state",
         help="Shortest time in one state, in seconds: decodes with Viterbi and sets "
         "--min-duration to round(seconds x rate). Needs the rate. For slow movements, e.g. "
-        "exercise repetitions of seconds, 0.5 lifts physio-pted's motif F1 from 0.37 to "
-        "0.51 (docs/benchmarks.md, row keymotion-mdl-long); it hurts on quick "
-        "gestures. (default: unset)",
+        "exercise repetitions of seconds (0.5 on physio-pted); it hurts on quick gestures "
+        "(docs/demo.md, 'The shortest state'). (default: unset)",
     ),
     sort_states: bool | None = typer.Option(
         None,
         "--sort-states/--no-sort-states",
-        help="Number the states by how many frames they explain. (default: no)",
+        help="Number the states by how many frames they explain, so letter 0 is the most "
+        "used state (usually the rest). (default: no)",
     ),
     trim: str | None = typer.Option(
         None,
