@@ -110,6 +110,9 @@ SETTINGS: dict[str, dict] = {
     "keymotion, random init (SPEC 2.7) + contingency": dict(
         **{**DEMO, "init": "random"}, **CONFIRMED
     ),
+    "keymotion, words shifted along the cycles they repeat in (chunker shift) + contingency": dict(
+        **{**DEMO, "chunker": {"criterion": "gain", "phrases": False, "shift": True}}, **CONFIRMED
+    ),
     "keymotion, phrases (second MDL search, as METHODS keymotion) + contingency": dict(
         **{**DEMO, "chunker": {"criterion": "gain", "phrases": True}}, **CONFIRMED
     ),

@@ -400,6 +400,7 @@ def test_deterministic_and_random_state_accepted():
         ({"criterion": "adapt"}, InvalidInputError, "'topical' or 'gain', got 'adapt'"),
         ({"tolerant": "yes"}, InvalidTypeError, "tolerant must be True or False, got 'yes'"),
         ({"phrases": 1}, InvalidTypeError, "phrases must be True or False, got 1"),
+        ({"shift": "on"}, InvalidTypeError, "shift must be True or False, got 'on'"),
         ({"random_state": "seed"}, InvalidTypeError, "random_state.*'seed'"),
         ({"random_state": -1}, InvalidInputError, "random_state.*-1"),
         ({"config": {"min_count": 2}}, InvalidTypeError, "config must be a ChunkerConfig"),
@@ -451,12 +452,13 @@ def test_degenerate_corpora():
     st.sampled_from(["topical", "gain"]),
     st.booleans(),
     st.booleans(),
+    st.booleans(),
 )
 def test_segmentations_concatenate_back_and_the_code_only_shrinks(
-    docs, criterion, tolerant, phrases
+    docs, criterion, tolerant, phrases, shift
 ):
     result = extract_keywords_mdl(
-        docs, criterion=criterion, tolerant=tolerant, min_count=1, phrases=phrases
+        docs, criterion=criterion, tolerant=tolerant, min_count=1, phrases=phrases, shift=shift
     )
     for d, segs, reads in zip(docs, result.segmentations, result.readings, strict=True):
         assert [a for s in segs for a in s] == d
@@ -470,6 +472,57 @@ def test_segmentations_concatenate_back_and_the_code_only_shrinks(
     assert result.keyword_set <= multi_words(result)
     for kw in result.keywords:
         assert result.occurrences(kw) and result.gains[kw] > 0
+
+
+@settings(max_examples=40, deadline=None)
+@given(st.lists(st.lists(st.integers(0, 4), max_size=30), min_size=1, max_size=4))
+def test_shifting_never_lengthens_the_plain_code(docs):
+    # Without edited tokens the search with shifts is the plain one until its first
+    # accepted shift, which lowers DL, and every later step lowers it further.
+    plain = extract_keywords_mdl(docs, criterion="gain", tolerant=False, min_count=1)
+    shifted = extract_keywords_mdl(docs, criterion="gain", tolerant=False, min_count=1, shift=True)
+    n = len(plain.history)
+    assert shifted.history[:n] == plain.history
+    assert shifted.description_length <= plain.description_length
+    capped = extract_keywords_mdl(docs, criterion="gain", min_count=1, max_length=3, shift=True)
+    assert all(len(w) <= 3 for w in capped.lexicon)
+
+
+def _repeated_motion_corpus(rng):
+    """Topic documents that repeat one motion between rests, and mixed ones.
+
+    The motion ``0 6 4 5 0 2 1 8 3`` has the rest letter ``5`` inside (a pause at a
+    corner), as the tutor's triangle reads; ``5`` also separates the motions.
+    """
+    motion, others = [0, 6, 4, 5, 0, 2, 1, 8, 3], [[7, 9], [2, 7], [9, 1, 7]]
+    docs = []
+    for _ in range(4):
+        docs.append([5] + [a for _ in range(int(rng.integers(5, 10))) for a in [*motion, 5]])
+    for _ in range(6):
+        doc = [5]
+        for _ in range(10):
+            doc += (motion if rng.random() < 0.2 else others[int(rng.integers(3))]) + [5]
+        docs.append(doc)
+    return motion, docs
+
+
+@pytest.mark.parametrize("seed", [0, 2, 3])
+def test_shifting_finds_a_shorter_code_for_a_motion_repeated_between_rests(seed):
+    motion, docs = _repeated_motion_corpus(np.random.default_rng(seed))
+    plain = extract_keywords_mdl(docs, criterion="gain", tolerant=False)
+    shifted = extract_keywords_mdl(docs, criterion="gain", tolerant=False, shift=True)
+    # Found by trying seeds: here merging alone stops at a code that moving words
+    # along their cycles shortens by tens of bits.
+    assert shifted.description_length < plain.description_length - 20
+    assert np.all(np.diff(shifted.history) < 0)
+    # The motion stays one keyword (with a rest letter at one end), and every one
+    # of its repetitions, in a run or alone, is read as it.
+    (word,) = [k for k in shifted.keywords if len(k) == len(motion) + 1]
+    assert word in ((5, *motion), (*motion, 5))
+    n_motions = sum(
+        d[i : i + len(motion)] == motion for d in docs for i in range(len(d) - len(motion) + 1)
+    )
+    assert len(shifted.occurrences(word)) == n_motions
 
 
 def test_planted_language_generator():

@@ -696,6 +696,11 @@ def test_default_method_is_the_keymotion_preset_and_flags_override_it(tmp_path, 
     code, _, err = run(capsys, "learn", *files, "--out", tmp_path / "t", *topical)
     assert code == 0, err
     assert load_model(tmp_path / "t").learner.chunker == {"criterion": "topical", "phrases": True}
+    code, _, err = run(capsys, "learn", *files, "--out", tmp_path / "s", *topical, "--shift")
+    assert code == 0, err
+    shifted = load_model(tmp_path / "s").learner
+    assert shifted.chunker == {"criterion": "topical", "phrases": True, "shift": True}
+    assert shifted.extraction_.config.shift
     code, _, err = run(capsys, "learn", *files, "--out", tmp_path / "x", "--extractor", "bpe")
     assert code == 2 and "--extractor: extractor = 'bpe' should be 'umemura' or 'mdl'" in err
     code, _, err = run(capsys, "learn", *files, "--out", tmp_path / "x", "--method", "best")

@@ -282,7 +282,14 @@ def test_parse_letters_errors():
         parse_letters("1,-2")
 
 
-@pytest.mark.parametrize("chunker", [{"criterion": "gain"}, {"criterion": "gain", "phrases": True}])
+@pytest.mark.parametrize(
+    "chunker",
+    [
+        {"criterion": "gain"},
+        {"criterion": "gain", "phrases": True},
+        {"criterion": "gain", "shift": True},
+    ],
+)
 def test_mdl_learner_round_trips(tmp_path, motif, chunker):
     a = KeyMotionLearner(**FAST, extractor="mdl", chunker=chunker).fit(motif)
     assert a.keywords_, "the test data must give MDL keywords"

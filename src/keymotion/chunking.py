@@ -73,8 +73,22 @@ strictly drops (so :attr:`ChunkExtraction.history` decreases strictly):
    *gain*: how many bits ``DL`` would grow without it (below). Words with
    gain ``<= 0`` are removed (all at once, else the worst alone) if that lowers
    ``DL`` after re-segmenting; then merging resumes.
+3b. **Shift** (``shift=True``), when neither merging nor pruning helps. A
+   word ``w`` whose tokens are mostly followed by the word ``s`` repeats in the
+   cycle ``w s`` (a motion performed again and again with a rest between).
+   Merging finds *a* window of that cycle, but which one depends on the order
+   of the merges: the triangle ``5 0 6 4 5 0 2 1 8 3 5`` (rest letter ``5``,
+   also at a corner pause) can end up as the word ``0 2 1 8 3 5 0 6 4``, the
+   end of one triangle and the start of the next, which tiles a run of
+   triangles as well but cannot read a triangle on its own. Every other
+   window of the cycle, as long as ``w`` or as the whole cycle (at most
+   ``max_length``), is tried in
+   place of ``w``, most frequent words first; the first that lowers ``DL``
+   after re-segmenting is kept, and merging resumes. Without edited tokens
+   (``tolerant=False``) the final ``DL`` is then never longer than without
+   shifting: the search is the same up to the first shift, which lowers it.
 
-The first phase stops when no merge and no removal lowers ``DL``; no token
+The first phase stops when no merge, removal or shift lowers ``DL``; no token
 is edited in it. The second phase (with ``tolerant=True``, the default) lets
 tokens be edited readings of the multi-letter words:
 
@@ -276,6 +290,10 @@ class ChunkerConfig:
         Run the same search once more over the word tokens, so that a motion
         made of several words (an exercise repetition of four strokes) is one
         keyword: the second articulation (module docstring, "Phrases").
+    shift : bool, default False
+        Also try moving each word along the cycle it repeats in (module
+        docstring, step 3b), so that a motion repeated with rests between is
+        the window that reads it on its own, not one that straddles a rest.
 
     Raises
     ------
@@ -290,6 +308,7 @@ class ChunkerConfig:
     criterion: Criterion = "topical"
     tolerant: bool = True
     phrases: bool = False
+    shift: bool = False
 
     def __post_init__(self) -> None:
         if not _is_int(self.min_count):
@@ -329,6 +348,11 @@ class ChunkerConfig:
                 f"ChunkerConfig.phrases must be True or False, got {self.phrases!r}."
             )
         object.__setattr__(self, "phrases", bool(self.phrases))
+        if not isinstance(self.shift, bool | np.bool_):
+            raise InvalidTypeError(
+                f"ChunkerConfig.shift must be True or False, got {self.shift!r}."
+            )
+        object.__setattr__(self, "shift", bool(self.shift))
 
 
 # --------------------------------------------------------------------------- code lengths
@@ -1376,6 +1400,55 @@ class _Search:
                 return True
         return False
 
+    def shift_step(self) -> bool:
+        """Move a word along the cycle it repeats in (step 3b); True if DL dropped.
+
+        A word ``w`` whose tokens are mostly followed by the word ``s`` repeats in
+        the cycle ``w s``. Every other window of that cycle, as long as ``w`` or
+        as the whole cycle, is tried in place of ``w`` (most frequent words
+        first); the first that lowers ``DL`` after re-segmenting is kept.
+        """
+        multi = np.flatnonzero(self.alive[self.k :]) + self.k
+        if multi.size == 0:
+            return False
+        nxt = np.full(self.tok.size, -1, np.int64)
+        nxt[:-1] = self.tok[1:]
+        ends = self.bounds[1:] - 1
+        nxt[ends[ends >= 0]] = -1  # a document's last token has no successor
+        for w in multi[np.argsort(-self.counts[multi], kind="stable")].tolist():
+            after = nxt[self.tok == w]
+            after = after[after >= 0]
+            if after.size == 0:
+                continue
+            values, counts = np.unique(after, return_counts=True)
+            word = self.words[w]
+            cycle = word + self.words[int(values[np.argmax(counts)])]
+            tries: list[Letters] = []
+            longest = self.cfg.max_length or len(cycle)
+            for j in range(1, len(cycle)):
+                turned = cycle[j:] + cycle[:j]
+                for c in (turned[: len(word)], turned[:longest]):
+                    if c != word and c not in self.index and c not in tries:
+                        tries.append(c)
+            for c in tries:
+                n_before = len(self.words)
+                new = int(self._add_words([c])[0])
+                self.counts[new] = self.counts[w]  # it takes w's place in the costs
+                alive = self.alive.copy()
+                alive[w] = False
+                alive[new] = True
+                if self._viterbi_step(alive):
+                    if self.alive[new]:
+                        self.index[c] = new
+                    self.resegment()
+                    return True
+                del self.words[n_before:]
+                self.wlen = self.wlen[:n_before]
+                self.wcost = self.wcost[:n_before]
+                self.alive = self.alive[:n_before]
+                self.counts = self.counts[:n_before]
+        return False
+
     # ---------------------------------------------------------------- edit channel
 
     def _tolerant_step(
@@ -1478,7 +1551,9 @@ class _Search:
         if self.tok.size == 0:
             return
         for _ in range(_MAX_STEPS):
-            if not (self.merge_step() or self.prune_step()):
+            if not (
+                self.merge_step() or self.prune_step() or (self.cfg.shift and self.shift_step())
+            ):
                 break
         else:
             warnings.warn(
@@ -1873,6 +1948,7 @@ def extract_keywords_mdl(
     criterion: Criterion = "topical",
     tolerant: bool = True,
     phrases: bool = False,
+    shift: bool = False,
     random_state: int | np.random.Generator | None = None,
     config: ChunkerConfig | None = None,
 ) -> ChunkExtraction:
@@ -1883,7 +1959,7 @@ def extract_keywords_mdl(
     documents : sequence of Document or of sequences of int
         Training documents, one per session; at least one. Empty documents
         are allowed and count towards ``DN``.
-    min_count, max_length, criterion, tolerant, phrases
+    min_count, max_length, criterion, tolerant, phrases, shift
         Settings; see :class:`ChunkerConfig`.
     random_state : int, numpy Generator or None
         Accepted for the estimator contract; the MDL search is deterministic
@@ -1921,6 +1997,7 @@ def extract_keywords_mdl(
             criterion=criterion,
             tolerant=tolerant,
             phrases=phrases,
+            shift=shift,
         )
     else:
         if not isinstance(config, ChunkerConfig):
@@ -1931,6 +2008,7 @@ def extract_keywords_mdl(
             "criterion": criterion,
             "tolerant": tolerant,
             "phrases": phrases,
+            "shift": shift,
         }
         default = ChunkerConfig()
         clash = [k for k, v in given.items() if v != getattr(default, k)]
@@ -1978,6 +2056,7 @@ def _with_phrases(base: ChunkExtraction) -> ChunkExtraction:
             min_count=base.config.min_count,
             criterion=base.config.criterion,
             tolerant=base.config.tolerant,
+            shift=base.config.shift,
         ),
     )
     documents = [

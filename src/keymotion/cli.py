@@ -83,6 +83,7 @@ _LEARN_SETTINGS: dict[str, tuple[Any, str]] = {
     "extractor": ("umemura", "extractor"),
     "criterion": ("gain", "criterion"),
     "phrases": (False, "bool"),
+    "shift": (False, "bool"),
     "restart-criterion": ("likelihood", "restart-criterion"),
     "states": (10, "states"),
     "state-candidates": ([2, 3, 4, 5, 6, 8, 10, 12, 15], "ints"),
@@ -316,6 +317,7 @@ def _preset(method: str) -> dict[str, Any]:
     out = {name: preset[key] for key, name in _PRESET_KEYS.items()}
     out["criterion"] = (preset["chunker"] or {}).get("criterion", "gain")
     out["phrases"] = (preset["chunker"] or {}).get("phrases", False)
+    out["shift"] = (preset["chunker"] or {}).get("shift", False)
     return out
 
 
@@ -659,6 +661,13 @@ def learn(
         "(strokes it shares with other motions) is one keyword. (default: yes with "
         "--method keymotion; no with keymotion-positions)",
     ),
+    shift: bool | None = typer.Option(
+        None,
+        "--shift/--no-shift",
+        help="MDL: also move each word along the cycle it repeats in, so a motion repeated "
+        "with rests between is read from its start, not across a rest (docs/demo.md, "
+        "'Words along their cycles'). (default: no)",
+    ),
     restart_criterion: str | None = typer.Option(
         None,
         "--restart-criterion",
@@ -725,6 +734,7 @@ def learn(
         "restart-criterion": restart_criterion,
         "criterion": criterion,
         "phrases": phrases,
+        "shift": shift,
         "states": _states(states),
         "state-candidates": None
         if state_candidates is None
@@ -822,6 +832,7 @@ def learn(
         extractor=s["extractor"],
         restart_criterion=s["restart-criterion"],
         chunker={"criterion": s["criterion"], "phrases": s["phrases"]}
+        | ({"shift": True} if s["shift"] else {})
         if s["extractor"] == "mdl"
         else None,
         random_state=s["seed"],

@@ -150,7 +150,7 @@ class KeyMotionLearner:
     chunker : dict, optional
         Settings of the MDL chunker, the keyword arguments of
         :class:`keymotion.chunking.ChunkerConfig` (``min_count``,
-        ``max_length``, ``criterion``, ``tolerant``), e.g.
+        ``max_length``, ``criterion``, ``tolerant``, ``phrases``, ``shift``), e.g.
         ``{"criterion": "gain"}``. Used by ``extractor="mdl"`` only; ``None``
         means the chunker's defaults.
     decode : {"map", "viterbi"}, default "map"
