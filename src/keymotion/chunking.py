@@ -1324,12 +1324,16 @@ class _Search:
                     self.index[w] = i
             self.resegment()
             return True
+        self._forget_words(n_before)
+        return False
+
+    def _forget_words(self, n_before: int) -> None:
+        """Undo :meth:`_add_words` back to ``n_before`` words (a step that was not taken)."""
         del self.words[n_before:]
         self.wlen = self.wlen[:n_before]
         self.wcost = self.wcost[:n_before]
         self.alive = self.alive[:n_before]
         self.counts = self.counts[:n_before]
-        return False
 
     def _merge_delta(self, a: IntArray, b: IntArray, n: IntArray) -> FloatArray:
         """Exact change of DL (bits) if every counted pair ``(a, b)`` became one token."""
@@ -1442,11 +1446,7 @@ class _Search:
                         self.index[c] = new
                     self.resegment()
                     return True
-                del self.words[n_before:]
-                self.wlen = self.wlen[:n_before]
-                self.wcost = self.wcost[:n_before]
-                self.alive = self.alive[:n_before]
-                self.counts = self.counts[:n_before]
+                self._forget_words(n_before)
         return False
 
     # ---------------------------------------------------------------- edit channel
