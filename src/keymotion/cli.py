@@ -311,6 +311,16 @@ def _method_settings(method: str) -> dict[str, Any]:
     return {k: (dict(v) if isinstance(v, dict) else v) for k, v in METHODS[method].items()}
 
 
+def _chunker_settings(s: dict[str, Any]) -> dict[str, Any] | None:
+    """The MDL chunker's settings among ``learn``'s (None with Umemura's extractor)."""
+    if s["extractor"] != "mdl":
+        return None
+    chunker = {"criterion": s["criterion"], "phrases": s["phrases"]}
+    if s["shift"]:
+        chunker["shift"] = True  # only when asked: models saved without it read the same
+    return chunker
+
+
 def _preset(method: str) -> dict[str, Any]:
     """The settings of a --method, in this command's setting names."""
     preset = _method_settings(method)
@@ -831,10 +841,7 @@ def learn(
         joined_motions=s["joined-motions"],
         extractor=s["extractor"],
         restart_criterion=s["restart-criterion"],
-        chunker={"criterion": s["criterion"], "phrases": s["phrases"]}
-        | ({"shift": True} if s["shift"] else {})
-        if s["extractor"] == "mdl"
-        else None,
+        chunker=_chunker_settings(s),
         random_state=s["seed"],
         progress=not quiet,
     )
