@@ -82,9 +82,9 @@ strictly drops (so :attr:`ChunkExtraction.history` decreases strictly):
    end of one triangle and the start of the next, which tiles a run of
    triangles as well but cannot read a triangle on its own. Every other
    window of the cycle, as long as ``w`` or as the whole cycle (at most
-   ``max_length``), is tried in
-   place of ``w``, most frequent words first; the first that lowers ``DL``
-   after re-segmenting is kept, and merging resumes. Without edited tokens
+   ``max_length``), is tried in place of ``w``, most frequent words first;
+   the first that lowers ``DL`` after re-segmenting is kept, and merging
+   resumes. Without edited tokens
    (``tolerant=False``) the final ``DL`` is then never longer than without
    shifting: the search is the same up to the first shift, which lowers it.
 
