@@ -488,6 +488,34 @@ def test_shifting_never_lengthens_the_plain_code(docs):
     assert all(len(w) <= 3 for w in capped.lexicon)
 
 
+@settings(max_examples=40, deadline=None)
+@given(
+    st.lists(st.lists(st.integers(0, 5), max_size=30), min_size=1, max_size=4),
+    st.permutations(range(6)),
+    st.booleans(),
+    st.booleans(),
+)
+def test_renaming_the_letters_renames_the_result(docs, perm, tolerant, phrases):
+    # The search breaks ties between equally good steps, and a tie-break by letter value
+    # would let the names of the hidden states (arbitrary after EM) change the keywords.
+    name = [7 * p + 3 for p in perm]  # a bijection onto other, unsorted letter values
+    renamed = [[name[a] for a in d] for d in docs]
+    cfg = {"min_count": 1, "tolerant": tolerant, "phrases": phrases, "criterion": "gain"}
+    a = extract_keywords_mdl(docs, **cfg)
+    b = extract_keywords_mdl(renamed, **cfg)
+
+    def rename(word):
+        return tuple(name[c] for c in word)
+
+    assert b.history == a.history
+    assert b.keyword_set == {rename(w) for w in a.keywords}
+    assert b.segmentations == [[rename(s) for s in segs] for segs in a.segmentations]
+    assert b.readings == [[rename(r) for r in reads] for reads in a.readings]
+    assert dict(b.gains) == {rename(w): g for w, g in a.gains.items()}
+    probe = [c for d in docs[::-1] for c in d]
+    assert b.recognize([name[c] for c in probe]) == [rename(w) for w in a.recognize(probe)]
+
+
 def _repeated_motion_corpus(rng):
     """Topic documents that repeat one motion between rests, and mixed ones.
 

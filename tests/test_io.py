@@ -119,7 +119,10 @@ def _rewrite_json(folder, change):
 
 def test_other_format_version_is_refused(folder):
     _rewrite_json(folder, lambda m: m.update(version=MODEL_VERSION + 1))
-    with pytest.raises(ModelFileError, match=r"model format version 2 .* reads version 1"):
+    with pytest.raises(
+        ModelFileError,
+        match=rf"model format version {MODEL_VERSION + 1} .* reads version {MODEL_VERSION}",
+    ):
         load_model(folder)
 
 

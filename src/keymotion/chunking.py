@@ -55,7 +55,10 @@ The search
 ----------
 Start from single letters (``W`` = alphabet, the segmentation = the letters).
 Then repeat, accepting a step only if the total description length ``DL``
-strictly drops (so :attr:`ChunkExtraction.history` decreases strictly):
+strictly drops (so :attr:`ChunkExtraction.history` decreases strictly).
+Ties between equally good steps are broken by the letters' codes, which number
+the letters by use (most frequent first, ties by first appearance), so renaming
+the letters renames the result and changes nothing else:
 
 1. **Merge** (BPE-like). Count adjacent token pairs ``(a, b)`` in the current
    segmentation (non-overlapping for ``a == b``) and compute, exactly, the
@@ -1059,7 +1062,7 @@ class _Trie:
 @dataclass
 class _Corpus:
     letters: list[Letters]
-    alphabet: IntArray  # (K,) sorted distinct letters
+    alphabet: IntArray  # (K,) distinct letters, the letter of each dense code
     codes: IntArray  # (T,) dense codes, documents back to back
     starts: IntArray  # (DN,)
     stops: IntArray  # (DN,)
@@ -1093,10 +1096,17 @@ def _prepare(documents: object) -> _Corpus:
             "hidden-state indices and must be >= 0."
         )
     alphabet, codes = np.unique(flat, return_inverse=True)
+    codes = codes.astype(np.int64).ravel()
+    # Dense codes by use (most frequent letter first, ties by first appearance), not by
+    # letter value: the search breaks ties between equally good steps by code, so this
+    # makes its result independent of what the letters are called.
+    first = np.full(alphabet.size, codes.size, np.int64)
+    np.minimum.at(first, codes, np.arange(codes.size, dtype=np.int64))
+    order = np.lexsort((first, -np.bincount(codes, minlength=alphabet.size)))
+    rank = np.empty_like(order)
+    rank[order] = np.arange(order.size)
     stops = np.cumsum(lengths)
-    return _Corpus(
-        letters, alphabet.astype(np.int64), codes.astype(np.int64).ravel(), stops - lengths, stops
-    )
+    return _Corpus(letters, alphabet[order].astype(np.int64), rank[codes], stops - lengths, stops)
 
 
 class _Search:
@@ -1626,8 +1636,10 @@ class _Model:
         k = self.alphabet.size
         if k == 0:
             return np.full(seq.size, -1, np.int64)
-        idx = np.minimum(np.searchsorted(self.alphabet, seq), k - 1)
-        return np.where(self.alphabet[idx] == seq, idx, -1).astype(np.int64)
+        by_value = np.argsort(self.alphabet)
+        known = self.alphabet[by_value]
+        idx = np.minimum(np.searchsorted(known, seq), k - 1)
+        return np.where(known[idx] == seq, by_value[idx], -1).astype(np.int64)
 
     def segment(self, codes: IntArray) -> tuple[IntArray, IntArray]:
         start = np.zeros(1, np.int64)

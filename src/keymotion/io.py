@@ -71,7 +71,9 @@ __all__ = [
 FORMAT_VERSION = 1
 MODEL_FORMAT = "keymotion.model"
 #: Version of the model folder layout; a different one is refused on load.
-MODEL_VERSION = 1
+#: 2: the MDL chunker, which loading runs again, numbers the letters by use
+#: (version 1 models with ``extractor="mdl"`` may not reproduce their keywords).
+MODEL_VERSION = 2
 MODEL_JSON = "model.json"
 MODEL_NPZ = "model.npz"
 TRAINING_NPZ = "training.npz"
