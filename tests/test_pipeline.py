@@ -195,9 +195,9 @@ def test_named_methods():
 def test_sort_states_numbers_the_learners_letters_by_use():
     # The learner passes sort_states to its SARM (it once did not). Sorting renames the
     # letters; the renaming is read off the two models' frame-by-frame states,
-    # independently of how SARM sorts. Here the keywords are the same words under the
-    # renaming, at the same frames; in general the MDL chunker breaks ties between
-    # equally good merges by letter order, so a renaming can change a keyword.
+    # independently of how SARM sorts. The keywords are the same words under the
+    # renaming, at the same frames: the MDL chunker's result does not depend on the
+    # letters' names (tests/test_chunking.py).
     sessions = make_motif_sessions(n_per_topic=2, random_state=4).sessions
     kwargs = dict(n_states=6, n_iter=15, random_state=1)
     plain = KeyMotionLearner.from_method("keymotion-positions", **kwargs, sort_states=False)

@@ -298,6 +298,7 @@ _PRESET_KEYS = {
     "group_variants": "group-variants",
     "joined_motions": "joined-motions",
     "restart_criterion": "restart-criterion",
+    "sort_states": "sort-states",
 }
 
 
@@ -613,7 +614,7 @@ def learn(
         None,
         "--sort-states/--no-sort-states",
         help="Number the states by how many frames they explain, so letter 0 is the most "
-        "used state (usually the rest). (default: no)",
+        "used state (usually the rest). (default: yes; no with --method paper)",
     ),
     trim: str | None = typer.Option(
         None,

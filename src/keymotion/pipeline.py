@@ -48,7 +48,10 @@ RESTART_CRITERIA = ("likelihood", "description_length")
 #: with the one-window start, higher on all 5 seeds); of the restarts it keeps the
 #: one whose documents the chunker codes shortest (``restart_criterion``; tutor
 #: F1 0.81 -> 0.97 on the paper's vocabulary's seeds 0-19, physio-pted level;
-#: docs/demo.md, "Which restart").
+#: docs/demo.md, "Which restart"). Both keymotion methods number the letters by
+#: use (``sort_states``: letter 0 is the most used state, usually the rest, so
+#: letters compare across runs); the chunker's result does not depend on the
+#: letters' names, so this renames and changes nothing else.
 #: ``"keymotion-positions"`` is ``"keymotion"`` for positions (markers, keypoints,
 #: the simulated tutor's hand, ``keymotion demo``): occurrences trimmed to the
 #: movement (:data:`keymotion.movement.POSITION_TRIM`), repeats without a rest
@@ -77,6 +80,7 @@ METHODS: Mapping[str, Mapping[str, Any]] = {
         "group_variants": False,
         "joined_motions": False,
         "restart_criterion": "likelihood",
+        "sort_states": False,
     },
     "keymotion": {
         "n_states": 10,
@@ -92,6 +96,7 @@ METHODS: Mapping[str, Mapping[str, Any]] = {
         "group_variants": False,
         "joined_motions": False,
         "restart_criterion": "description_length",
+        "sort_states": True,
     },
     "keymotion-positions": {
         "n_states": 10,
@@ -107,6 +112,7 @@ METHODS: Mapping[str, Mapping[str, Any]] = {
         "group_variants": True,
         "joined_motions": True,
         "restart_criterion": "description_length",
+        "sort_states": True,
     },
 }
 
