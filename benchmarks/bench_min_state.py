@@ -64,6 +64,15 @@ def _f1(job: tuple[str, str, float | None, float, int]) -> tuple[tuple, float]:
     return job, float(np.mean(scores))
 
 
+def _one_thread() -> None:
+    """Each worker process runs numba's kernels on one thread: ``--jobs`` processes
+    already use the cores, and more threads than cores stall every parallel region
+    (benchmarks/README.md, "Threads")."""
+    import numba
+
+    numba.set_num_threads(1)
+
+
 def main(argv: list[str] | None = None) -> int:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("--seeds", type=int, default=5, help="seeds 0..N-1 (default 5)")
@@ -78,7 +87,7 @@ def main(argv: list[str] | None = None) -> int:
     t0 = time.perf_counter()
     seeds = range(args.seeds)
     jobs = [(d, m, n, s, seed) for d, m, n in COLUMNS for s in SECONDS for seed in seeds]
-    with ProcessPoolExecutor(args.jobs) as pool:
+    with ProcessPoolExecutor(args.jobs, initializer=_one_thread) as pool:
         results = dict(pool.map(_f1, jobs))
     minutes = (time.perf_counter() - t0) / 60
 
