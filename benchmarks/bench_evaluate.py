@@ -94,7 +94,10 @@ def _finite(obj: object) -> object:
 
 def render(result: BenchmarkResult, command: str) -> str:
     env = result.environment
-    versions = ", ".join(f"{k} {v}" for k, v in env.items() if k not in ("date", "machine"))
+    skip = ("date", "machine", "threads")
+    versions = ", ".join(f"{k} {v}" for k, v in env.items() if k not in skip)
+    if "threads" in env:
+        versions += f"; {env['threads']}"
     lines = [
         "# Benchmarks: keymotion against baselines on real and simulated ground truth",
         "",
@@ -177,7 +180,9 @@ def merge(new: BenchmarkResult, old: dict) -> BenchmarkResult:
     rows.sort(key=lambda r: (place[r.benchmark], order.get((task[r.benchmark], r.method), last)))
     env = {**old["environment"]}
     base, _, merged = env["date"].partition(" (rows merged on ")
-    dates = {d for d in merged.rstrip(")").split(", ") if d} | {new.environment["date"]}
+    threads = new.environment.get("threads")
+    stamp = new.environment["date"] + (f" with {threads}" if threads else "")
+    dates = {d for d in merged.removesuffix(")").split(", ") if d} | {stamp}
     env["date"] = f"{base} (rows merged on {', '.join(sorted(dates))})"
     return BenchmarkResult(kept, rows, new.seeds, notes, refs, env, old["total_s"] + new.total_s)
 

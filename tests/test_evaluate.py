@@ -158,6 +158,16 @@ def test_bench_merge_replaces_only_the_rows_rerun():
     again = merge(BenchmarkResult([], [], [0, 1], {}, {}, {"date": "2026-03-03"}, 0.0),
                   json.loads(json.dumps(to_json(merged))))  # fmt: skip
     assert again.environment["date"] == "2026-01-01 (rows merged on 2026-02-02, 2026-03-03)"
+    # a merge records the threads its rows ran with, and a later merge keeps the note
+    threads = {"date": "2026-04-04", "threads": "1 numba threads and OMP_WAIT_POLICY=PASSIVE"}
+    third = merge(BenchmarkResult([], [], [0, 1], {}, {}, threads, 0.0),
+                  json.loads(json.dumps(to_json(again))))  # fmt: skip
+    fourth = merge(BenchmarkResult([], [], [0, 1], {}, {}, {"date": "2026-05-05"}, 0.0),
+                   json.loads(json.dumps(to_json(third))))  # fmt: skip
+    assert fourth.environment["date"] == (
+        "2026-01-01 (rows merged on 2026-02-02, 2026-03-03, 2026-04-04 with 1 numba threads "
+        "and OMP_WAIT_POLICY=PASSIVE, 2026-05-05)"
+    )
     assert len(again.rows) == len(merged.rows)
     md = to_markdown(merged)
     assert "| kmeans |" in md and "0.850 ± 0.071" in md and "protocol b" in md

@@ -1,5 +1,6 @@
 """The curated public API is importable and honest."""
 
+import os
 import subprocess
 import sys
 
@@ -29,3 +30,15 @@ def test_one_missing_dependency_error_for_every_extra():
     assert plotting.MissingDependencyError is baselines.MissingDependencyError
     assert plotting.MissingDependencyError is errors.MissingDependencyError
     assert issubclass(errors.MissingDependencyError, errors.KeymotionError)
+
+
+def test_openmp_workers_wait_passively_unless_the_user_says_otherwise():
+    # Spinning OpenMP workers stall numba's parallel E-step when other processes hold
+    # the cores (benchmarks/README.md, "Threads"); a value the user set is kept.
+    code = "import os, keymotion; print(os.environ['OMP_WAIT_POLICY'])"
+    env = {k: v for k, v in os.environ.items() if k != "OMP_WAIT_POLICY"}
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=env)
+    assert out.stdout.strip() == "PASSIVE"
+    env["OMP_WAIT_POLICY"] = "ACTIVE"
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=env)
+    assert out.stdout.strip() == "ACTIVE"

@@ -10,6 +10,15 @@ The pipeline of Taniguchi et al. (2008), as specified in SPEC.md:
 :class:`KeyMotionLearner` runs 1–4 in one call.
 """
 
+import os as _os
+
+# numba's OpenMP workers spin while they wait. When other processes hold every core
+# (parallel jobs, a CI runner), each parallel region of the E-step then waits for a
+# descheduled spinner, and EM runs several times slower than on one thread
+# (benchmarks/README.md, "Threads"). Workers that sleep while waiting avoid that. Set
+# before any OpenMP runtime starts; a value the user set is kept.
+_os.environ.setdefault("OMP_WAIT_POLICY", "PASSIVE")
+
 from .documents import Document, compress
 from .keywords import Extraction, ExtractorConfig, WordList, extract_keywords, segment
 from .motion import KeyMotion, keyword_motion, rollout

@@ -834,6 +834,13 @@ def _environment() -> dict[str, str]:
             env[mod] = str(__import__(mod).__version__)
         except Exception:  # noqa: BLE001 - any import failure means "not installed"
             env[mod] = "not installed"
+    import os
+
+    import numba
+
+    # Wall times depend on these (benchmarks/README.md, "Threads").
+    policy = os.environ.get("OMP_WAIT_POLICY", "unset")
+    env["threads"] = f"{numba.get_num_threads()} numba threads and OMP_WAIT_POLICY={policy}"
     return env
 
 
