@@ -56,7 +56,7 @@ RESTART_CRITERIA = ("likelihood", "description_length")
 #: the simulated tutor's hand, ``keymotion demo``): occurrences trimmed to the
 #: movement (:data:`keymotion.movement.POSITION_TRIM`), repeats without a rest
 #: joined, keywords one edit apart grouped as spellings of one key motion
-#: (``group_variants``; tutor F1 on the held-out vocabulary 0.38 -> 0.63, higher
+#: (``group_variants``; tutor F1 on the held-out vocabulary 0.38 -> 0.62, higher
 #: on all three vocabularies; physio-pted lower, so ``"keymotion"`` does not group;
 #: docs/demo.md, "Spelling variants"), key motions learned from what the person
 #: performs in one go (``joined_motions``: the held-out vocabulary's circle, read as
