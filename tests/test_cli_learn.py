@@ -761,6 +761,12 @@ def test_method_presets_and_transition_weight_reach_the_model(tmp_path, capsys, 
     names = ("default", "positions", "own", "apart", "whole")
     assert [stored[k].joined_motions for k in names] == [False, True, False, False, True]
     assert [stored[k].join_gap for k in ("default", "positions", "gap")] == [0, 0, 3]
+    # both keymotion presets number the letters by use; the paper's pipeline does not
+    assert [stored[k].sort_states for k in ("default", "positions", "paper")] == [
+        True, True, False
+    ]  # fmt: skip
+    weights = np.concatenate(stored["default"].model_.posterior(motif[:4])).sum(axis=0)
+    assert np.all(np.diff(weights) <= 1e-6 * weights.sum())  # letter 0 the most used
     ref = KeyMotionLearner.from_method(
         "keymotion", n_states=4, n_iter=3, n_init=1, random_state=0, group_variants=True
     ).fit(motif[:4])
