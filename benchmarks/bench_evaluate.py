@@ -187,6 +187,13 @@ def merge(new: BenchmarkResult, old: dict) -> BenchmarkResult:
     return BenchmarkResult(kept, rows, new.seeds, notes, refs, env, old["total_s"] + new.total_s)
 
 
+def _commands(before: str, command: str) -> str:
+    """The commands that regenerate the tables, in order, once each: rerunning a command
+    rewrites the same rows, so only its last run counts."""
+    lines = [c for c in before.splitlines() if c != command]
+    return "\n".join([*lines, command])
+
+
 def main(argv: list[str] | None = None) -> int:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("--seeds", type=int, default=5, help="seeds 0..N-1 (default 5)")
@@ -228,7 +235,7 @@ def main(argv: list[str] | None = None) -> int:
     if args.merge:
         old = json.loads((args.out / "benchmarks.json").read_text(encoding="utf-8"))
         result = merge(result, old)
-        command = f"{old['command']}\n{command}"
+        command = _commands(old["command"], command)
     text = render(result, command)
     data = to_json(result)
     data["command"] = command

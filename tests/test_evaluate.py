@@ -134,6 +134,12 @@ def _bench_script():
     return module
 
 
+def test_bench_commands_list_each_command_once_at_its_last_run():
+    commands = _bench_script()._commands
+    assert commands("full", "merge a") == "full\nmerge a"
+    assert commands("full\nmerge a\nmerge b", "merge a") == "full\nmerge b\nmerge a"
+
+
 def test_bench_merge_replaces_only_the_rows_rerun():
     merge = _bench_script().merge
     env = {"date": "2026-01-01", "machine": "m"}
