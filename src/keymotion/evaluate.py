@@ -27,6 +27,7 @@ from __future__ import annotations
 
 import json
 import math
+import os
 import platform
 import sys
 import time
@@ -36,6 +37,7 @@ from datetime import date
 from pathlib import Path
 from typing import Any, Literal
 
+import numba
 import numpy as np
 import typer
 
@@ -834,10 +836,6 @@ def _environment() -> dict[str, str]:
             env[mod] = str(__import__(mod).__version__)
         except Exception:  # noqa: BLE001 - any import failure means "not installed"
             env[mod] = "not installed"
-    import os
-
-    import numba
-
     # Wall times depend on these (benchmarks/README.md, "Threads").
     policy = os.environ.get("OMP_WAIT_POLICY", "unset")
     env["threads"] = f"{numba.get_num_threads()} numba threads and OMP_WAIT_POLICY={policy}"
@@ -845,8 +843,6 @@ def _environment() -> dict[str, str]:
 
 
 def _cpu_count() -> int:
-    import os
-
     return len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else os.cpu_count() or 1
 
 
