@@ -747,7 +747,9 @@ def test_method_presets_and_transition_weight_reach_the_model(tmp_path, capsys, 
                         ("whole", ["--trim", "0.05", "--join-repeats",
                                    "--joined-motions"]),
                         ("gap", ["--method", "keymotion-positions",
-                                 "--join-gap", "3"])):  # fmt: skip
+                                 "--join-gap", "3"]),
+                        ("rest", ["--method", "keymotion-positions",
+                                  "--join-gap", "3", "--split-rest", "4"])):  # fmt: skip
         code, _, err = run(capsys, "learn", *files, "--out", tmp_path / name, *args, *extra)
         assert code == 0, err
         stored[name] = load_model(tmp_path / name).learner
@@ -761,6 +763,7 @@ def test_method_presets_and_transition_weight_reach_the_model(tmp_path, capsys, 
     names = ("default", "positions", "own", "apart", "whole")
     assert [stored[k].joined_motions for k in names] == [False, True, False, False, True]
     assert [stored[k].join_gap for k in ("default", "positions", "gap")] == [0, 0, 3]
+    assert [stored[k].split_rest for k in ("default", "positions", "gap", "rest")] == [0, 0, 0, 4]
     # both keymotion presets number the letters by use; the paper's pipeline does not
     assert [stored[k].sort_states for k in ("default", "positions", "paper")] == [
         True, True, False

@@ -11,7 +11,7 @@ from keymotion import KeyMotionLearner
 from keymotion.datasets import make_motif_sessions
 from keymotion.errors import InvalidInputError, InvalidTypeError
 from keymotion.io import load_model, save_learner
-from keymotion.movement import movement_speed, trim_span
+from keymotion.movement import movement_speed, split_span, trim_span
 from keymotion.tutor import minimum_jerk
 
 
@@ -245,6 +245,117 @@ def test_learner_with_a_join_gap_recognizes_its_training_and_round_trips(
         KeyMotionLearner(join_gap=5, trim=0.05).fit(sessions[:2])
 
 
+def _rests_by_hand(speed, start, stop, fraction, rest):
+    """The still runs of at least ``rest`` frames strictly inside [start, stop), by a loop."""
+    peak = max(speed[start:stop])
+    runs, t = [], start
+    while t < stop:
+        if speed[t] < fraction * peak:
+            u = t
+            while u < stop and speed[u] < fraction * peak:
+                u += 1
+            if t > start and u < stop and u - t >= rest:
+                runs.append((t, u))
+            t = u
+        else:
+            t += 1
+    return runs
+
+
+@settings(max_examples=200, deadline=None)
+@given(
+    st.lists(st.sampled_from([0.0, 0.01, 0.5, 1.0, 3.0]), min_size=1, max_size=40),
+    st.integers(1, 6),
+    st.data(),
+)
+def test_split_span_drops_exactly_the_inner_rests(values, rest, data):
+    speed = np.array(values)
+    start = data.draw(st.integers(0, len(speed) - 1))
+    stop = data.draw(st.integers(start + 1, len(speed)))
+    pieces = split_span(speed, start, stop, 0.1, rest)
+    if not speed[start:stop].max() > 0:
+        assert pieces == [(start, stop)]
+        return
+    rests = _rests_by_hand(speed, start, stop, 0.1, rest)
+    # the pieces are what lies between the rests, in time order, none empty
+    bounds = [start, *[x for r in rests for x in r], stop]
+    assert pieces == list(zip(bounds[::2], bounds[1::2], strict=True))
+    assert all(a < b for a, b in pieces)
+    # only still frames are dropped, and each piece starts and ends moving unless at an end
+    peak = speed[start:stop].max()
+    kept = np.zeros(len(speed), dtype=bool)
+    for a, b in pieces:
+        kept[a:b] = True
+        assert a == start or speed[a] >= 0.1 * peak
+        assert b == stop or speed[b - 1] >= 0.1 * peak
+    assert np.all(speed[start:stop][~kept[start:stop]] < 0.1 * peak)
+
+
+def test_split_tokens_cut_at_rests_and_cover_the_letters_under_each_piece():
+    from keymotion.documents import Document
+    from keymotion.pipeline import Occurrence, Token, _split_tokens
+
+    # letters 0..4 with runs [0, 5), [5, 10), [10, 22), [22, 26), [26, 30)
+    doc = Document(letters=(1, 2, 0, 3, 4), durations=np.array([5, 5, 12, 4, 4]),
+                   starts=np.array([0, 5, 10, 22, 26]))  # fmt: skip
+    speed = np.r_[np.full(11, 2.0), np.zeros(10), np.full(9, 2.0)]  # still at 11-20
+    kw = (1, 2, 0, 3, 4)
+    token = Token(Occurrence(0, 0, 30, keyword=kw), 0, 5)
+    assert _split_tokens([token], [doc], [speed], 0.05, rest=11) == [token]  # a pause
+    pieces = _split_tokens([token], [doc], [speed], 0.05, rest=10)
+    spans = [(t.occurrence.start, t.occurrence.stop, t.first, t.stop, t.parts) for t in pieces]
+    # frames 0-10 are letters 0-2 (letter 2's run starts at 10); frames 21-29 letters 2-4
+    assert spans == [(0, 11, 0, 3, 1), (21, 30, 2, 5, 1)]
+    assert all(t.occurrence.keyword == kw for t in pieces)
+
+
+def test_learner_cut_at_rests_finds_each_repetition_recognizes_and_round_trips(
+    tmp_path, assert_recognizes_training
+):
+    from keymotion.pipeline import training_tokens
+    from keymotion.tutor import SimulatedTutor, held_out_vocabulary
+
+    # beckons: strokes through the rest posture, so a word can run over a rest
+    tutor = SimulatedTutor(vocabulary=held_out_vocabulary())
+    sessions = [r.X for r in tutor.record_sessions(np.random.default_rng(0), n_per_topic=3)]
+    kwargs = dict(random_state=0, n_init=1, join_gap=11)
+    whole = KeyMotionLearner.from_method("keymotion-positions", **kwargs).fit(sessions)
+    cut = KeyMotionLearner.from_method("keymotion-positions", **kwargs, split_rest=12)
+    cut.fit(sessions)
+    assert cut.keywords_ == whole.keywords_
+    speeds = [movement_speed(X, cut.trim_window) for X in sessions]
+
+    def pieces(rest):  # the trimmed occurrences before any joining
+        args = (cut.extraction_, cut.documents_, sessions, cut.trim, cut.trim_window)
+        toks = training_tokens(*args, False, cut.variants_, 0, rest)
+        return {kw: [t.occurrence for t in ts] for kw, ts in toks.items()}
+
+    uncut, split = pieces(0), pieces(12)
+    n_rests = 0
+    for kw in cut.keywords_:
+        for o in uncut[kw]:
+            n_rests += len(split_span(speeds[o.session], o.start, o.stop, cut.trim, 12)) - 1
+        for o in split[kw]:  # no piece holds a rest, and each lies in an uncut occurrence
+            assert split_span(speeds[o.session], o.start, o.stop, cut.trim, 12) == [
+                (o.start, o.stop)
+            ]
+            assert any(
+                p.session == o.session and p.start <= o.start < o.stop <= p.stop for p in uncut[kw]
+            )
+    assert n_rests > 0, "some occurrences here run over a rest"
+    assert sum(map(len, split.values())) == sum(map(len, uncut.values())) + n_rests
+    assert sum(map(len, cut.occurrences_.values())) > sum(map(len, whole.occurrences_.values()))
+    assert_recognizes_training(cut, sessions)
+    save_learner(cut, tmp_path / "s")
+    back = load_model(tmp_path / "s").learner
+    assert back.split_rest == 12 and back.occurrences_ == cut.occurrences_
+    for bad in (-1, 2.5, True, "12"):
+        with pytest.raises(InvalidInputError, match="split_rest must be an integer"):
+            KeyMotionLearner(split_rest=bad, trim=0.05).fit(sessions[:2])
+    with pytest.raises(InvalidInputError, match="split_rest=12 needs trim"):
+        KeyMotionLearner(split_rest=12).fit(sessions[:2])
+
+
 def test_joined_occurrences_are_runs_of_trimmed_ones_and_round_trip(
     tmp_path, forge_model, assert_recognizes_training
 ):
@@ -285,3 +396,18 @@ def test_joined_occurrences_are_runs_of_trimmed_ones_and_round_trip(
         load_model(tmp_path / "j")
     with pytest.raises(InvalidInputError, match="join_repeats=True needs trim"):
         KeyMotionLearner(n_states=4, n_iter=2, join_repeats=True).fit(sessions)
+
+
+def test_stored_pieces_must_lie_in_the_letters_spans_and_cover_each():
+    from keymotion.io import _pieces_fit
+    from keymotion.pipeline import Occurrence
+
+    kw = (1, 2)
+    whole = [Occurrence(0, 0, 30, kw), Occurrence(0, 40, 60, kw), Occurrence(1, 0, 9, kw)]
+    assert _pieces_fit([(0, 2, 10), (0, 15, 28), (0, 41, 59), (1, 1, 8)], whole, join=False)
+    assert _pieces_fit([(0, 2, 10), (0, 15, 55), (1, 1, 8)], whole, join=True)
+    assert not _pieces_fit([(0, 2, 10), (0, 15, 55), (1, 1, 8)], whole, join=False)
+    assert not _pieces_fit([(0, 2, 10), (1, 1, 8)], whole, join=False)  # 40-60 uncovered
+    assert not _pieces_fit([(0, 2, 10), (0, 8, 20), (0, 41, 59), (1, 1, 8)], whole, False)
+    assert not _pieces_fit([(0, 41, 59), (0, 2, 10), (1, 1, 8)], whole, join=False)  # order
+    assert not _pieces_fit([(0, 2, 10), (0, 41, 59), (1, 1, 12)], whole, join=False)  # outside

@@ -110,6 +110,7 @@ _LEARN_SETTINGS: dict[str, tuple[Any, str]] = {
     "trim": (None, "trim"),
     "join-repeats": (False, "bool"),
     "join-gap": (0, "int"),
+    "split-rest": (0, "int"),
     "group-variants": (False, "bool"),
     "joined-motions": (False, "bool"),
     "ub": (0.9, "float"),
@@ -638,6 +639,13 @@ def learn(
         help="With --join-repeats: also join occurrences of a keyword at most this many "
         "frames apart (a brief pause at a turning point). (default: 0, only touching ones)",
     ),
+    split_rest: int | None = typer.Option(
+        None,
+        "--split-rest",
+        help="With --trim: cut an occurrence where the hand is still inside it for at least "
+        "this many frames (a rest between two movements); with --join-gap one less, shorter "
+        "stills are pauses and longer ones rests. (default: 0, never cut)",
+    ),
     group_variants: bool | None = typer.Option(
         None,
         "--group-variants/--no-group-variants",
@@ -772,6 +780,7 @@ def learn(
         "trim": trim,
         "join-repeats": join_repeats,
         "join-gap": join_gap,
+        "split-rest": split_rest,
         "group-variants": group_variants,
         "joined-motions": joined_motions,
         "ub": ub,
@@ -838,6 +847,7 @@ def learn(
         trim=s["trim"],
         join_repeats=s["join-repeats"],
         join_gap=s["join-gap"],
+        split_rest=s["split-rest"],
         group_variants=s["group-variants"],
         joined_motions=s["joined-motions"],
         extractor=s["extractor"],

@@ -490,6 +490,7 @@ def _learner_settings(learner: KeyMotionLearner) -> dict[str, Any]:
         "trim_window": int(learner.trim_window),
         "join_repeats": bool(learner.join_repeats),
         "join_gap": int(learner.join_gap),
+        "split_rest": int(learner.split_rest),
         "group_variants": bool(learner.group_variants),
         "joined_motions": bool(learner.joined_motions),
         "restart_criterion": learner.restart_criterion,
@@ -806,18 +807,28 @@ def _occurrences(
     out: dict[Letters, list[Occurrence]] = {}
     for k, kw in enumerate(kws):
         rows = [tuple(r) for r in spans[offsets[k] : offsets[k + 1]].tolist()]
-        if not _spans_fit(rows, whole[kw], learner.trim is not None, learner.join_repeats):
+        trimmed, join = learner.trim is not None, learner.join_repeats
+        if not _spans_fit(rows, whole[kw], trimmed, join, bool(learner.split_rest)):
             raise ModelFileError(f"{npz}: an occurrence of {list(kw)} does not match its letters.")
         out[kw] = [Occurrence(d, start, stop, keyword=kw) for d, start, stop in rows]
     return out
 
 
 def _spans_fit(
-    rows: Sequence[tuple[int, int, int]], whole: Sequence[Occurrence], trim: bool, join: bool
+    rows: Sequence[tuple[int, int, int]],
+    whole: Sequence[Occurrence],
+    trim: bool,
+    join: bool,
+    split: bool = False,
 ) -> bool:
-    """Whether stored spans fit the letters' spans: equal, trimmed inside, or joined runs."""
+    """Whether stored spans fit the letters' spans: equal, trimmed inside, or joined runs.
+
+    With ``split`` a letters' span may hold several stored spans (cut at rests).
+    """
     if not trim:
         return rows == [(o.session, o.start, o.stop) for o in whole]
+    if split:
+        return _pieces_fit(rows, whole, join)
     if not join:
         return len(rows) == len(whole) and all(
             d == o.session and o.start <= a < b <= o.stop
@@ -834,6 +845,34 @@ def _spans_fit(
             return False
         i = j + 1
     return i == len(whole)
+
+
+def _pieces_fit(
+    rows: Sequence[tuple[int, int, int]], whole: Sequence[Occurrence], join: bool
+) -> bool:
+    """Whether rows, in time order, lie in the letters' spans and touch every one of them.
+
+    A row lies in one span, or (``join``) in a run of one session's spans from
+    the one it starts in; a span may hold several rows.
+    """
+    covered = np.zeros(len(whole), dtype=bool)
+    i, last = 0, (-1, -1)
+    for d, a, b in rows:
+        if (d, a) < last or not a < b:
+            return False
+        last = (d, b)
+        while i < len(whole) and covered[i] and (whole[i].session, whole[i].stop) <= (d, a):
+            i += 1
+        if i >= len(whole) or whole[i].session != d or not whole[i].start <= a < whole[i].stop:
+            return False
+        j = i
+        while join and j + 1 < len(whole) and whole[j + 1].session == d and whole[j + 1].start < b:
+            j += 1
+        if b > whole[j].stop:
+            return False
+        covered[i : j + 1] = True
+        i = j
+    return bool(covered.all())
 
 
 def _check_array(path: Path, name: str, arr: np.ndarray, kind: str, ndim: int) -> None:

@@ -8,7 +8,9 @@ movement starts and stops by its speed: onset is the first frame whose speed
 reaches a fixed fraction of the movement's peak speed (5 or 10 % is usual),
 offset the last. :func:`trim_span` does that at the two ends of one
 occurrence, after :func:`movement_speed` has smoothed the noise out of the
-speed.
+speed. :func:`split_span` cuts an occurrence where the hand rests inside it,
+still for at least a given number of frames: two movements with a rest
+between them, not a pause within one.
 
 The channels are compared in their own units (the speed is the Euclidean norm
 of the frame-to-frame change over all channels), which is right for
@@ -26,7 +28,7 @@ import numpy.typing as npt
 from ._types import FloatArray
 from .errors import InvalidInputError, InvalidTypeError
 
-__all__ = ["POSITION_TRIM", "movement_speed", "trim_span"]
+__all__ = ["POSITION_TRIM", "movement_speed", "split_span", "trim_span"]
 
 POSITION_TRIM = 0.05
 """Onset/offset fraction for position data (markers, keypoints): 5 % of the peak
@@ -141,6 +143,66 @@ def trim_span(
     if offset <= onset:
         return start, stop
     return onset, offset
+
+
+def split_span(
+    speed: FloatArray, start: int, stop: int, fraction: float, rest: int
+) -> list[tuple[int, int]]:
+    """The movements of the occurrence ``[start, stop)``, cut at the rests inside it.
+
+    A rest is a run of at least ``rest`` still frames (speed below
+    ``fraction`` of the occurrence's peak speed, as in :func:`trim_span`)
+    with moving frames on both sides. Shorter still runs are pauses within a
+    movement and stay inside it; still frames at the ends are left to
+    :func:`trim_span`. The rests are dropped and what lies between them is
+    returned.
+
+    Parameters
+    ----------
+    speed : ndarray, shape (T,)
+        From :func:`movement_speed`.
+    start, stop : int
+        The occurrence, frames ``start .. stop - 1``.
+    fraction : float in (0, 1)
+        Still means a speed below ``fraction * max(speed[start:stop])``.
+    rest : int >= 1
+        The shortest still run that separates two movements, in frames.
+
+    Returns
+    -------
+    list of (int, int)
+        ``[a, b)`` spans in time order, never empty, covering every frame of
+        ``[start, stop)`` but the rests; ``[(start, stop)]`` when there is no
+        rest inside.
+
+    Examples
+    --------
+    >>> v = np.array([1.0, 2.0, 0.0, 0.0, 3.0, 0.0, 0.0, 0.0, 2.0, 1.0])
+    >>> split_span(v, 0, 10, 0.1, rest=3)  # the pause at 2-3 is inside a movement
+    [(0, 5), (8, 10)]
+    >>> split_span(v, 0, 10, 0.1, rest=4)
+    [(0, 10)]
+    """
+    seg = speed[start:stop]
+    peak = float(seg.max()) if seg.size else 0.0
+    if not peak > 0.0:
+        return [(start, stop)]
+    still = np.r_[False, seg < fraction * peak, False]
+    edges = np.flatnonzero(np.diff(still.astype(np.int8)))
+    runs = edges.reshape(-1, 2)  # [first still, first moving again), relative to start
+    inner = runs[(runs[:, 0] > 0) & (runs[:, 1] < seg.size) & (runs[:, 1] - runs[:, 0] >= rest)]
+    bounds = [0, *inner.ravel().tolist(), seg.size]
+    return [(start + a, start + b) for a, b in zip(bounds[::2], bounds[1::2], strict=True)]
+
+
+def check_rest(rest: object, name: str = "split_rest") -> int:
+    """Validate a rest length: an integer number of frames >= 0 (0: never cut)."""
+    if isinstance(rest, bool) or not isinstance(rest, numbers.Integral) or rest < 0:
+        raise InvalidInputError(
+            f"{name} must be an integer number of frames >= 0 (0 never cuts), got {rest!r}; "
+            "e.g. 12, half a second at 25 Hz."
+        )
+    return int(rest)
 
 
 def check_window(window: object) -> int:

@@ -23,7 +23,15 @@ from .documents import Document, as_letters, compress
 from .errors import InvalidInputError, InvalidTypeError, NotFittedError
 from .keywords import Extraction, ExtractorConfig, extract_keywords
 from .motion import KeyMotion, keyword_motion
-from .movement import POSITION_TRIM, check_fraction, check_window, movement_speed, trim_span
+from .movement import (
+    POSITION_TRIM,
+    check_fraction,
+    check_rest,
+    check_window,
+    movement_speed,
+    split_span,
+    trim_span,
+)
 from .sarm import PAPER_CONSTANT, PAPER_SELF_TRANSITION, SARM
 
 __all__ = ["METHODS", "KeyMotionLearner", "Occurrence", "one_edit_apart", "variant_groups"]
@@ -191,6 +199,20 @@ class KeyMotionLearner:
         for; on the simulated tutor 10 frames (0.4 s) raise motif-set F1 on two
         of three vocabularies, but that is also the tutor's longest pause, so
         it is not a default (docs/demo.md, "Pauses inside a movement").
+    split_rest : int, default 0
+        With ``trim``: cut every occurrence (training and recognised) where
+        the hand is still inside it for at least this many frames, a rest
+        between two movements rather than a pause within one
+        (:func:`keymotion.movement.split_span`); each piece is an occurrence
+        of the keyword, covering the letters under it. 0 never cuts. It is
+        the other side of ``join_gap``: with ``join_gap = split_rest - 1``
+        still stretches shorter than ``split_rest`` frames are pauses (joined
+        across) and longer ones are rests (cut at). A keyword whose letters
+        run over a rest (a cycle of strokes through the rest posture, read
+        twice) then still finds each repetition. On the simulated tutor 12
+        frames (0.48 s, with ``join_gap=11``) raise motif-set F1 on all three
+        vocabularies, but 0.5 s is also where that tutor's rests begin, so it
+        is not a default (docs/demo.md, "Pauses inside a movement").
     group_variants : bool, default False
         Treat keywords one edit apart (a letter inserted, dropped or
         substituted, the edits the MDL chunker's recogniser forgives) as
@@ -298,6 +320,7 @@ class KeyMotionLearner:
         trim_window: int = 5,
         join_repeats: bool = False,
         join_gap: int = 0,
+        split_rest: int = 0,
         group_variants: bool = False,
         joined_motions: bool = False,
         restart_criterion: Literal["likelihood", "description_length"] = "likelihood",
@@ -332,6 +355,7 @@ class KeyMotionLearner:
         self.trim_window = trim_window
         self.join_repeats = join_repeats
         self.join_gap = join_gap
+        self.split_rest = split_rest
         self.group_variants = group_variants
         self.joined_motions = joined_motions
         self.restart_criterion = restart_criterion
@@ -470,6 +494,11 @@ class KeyMotionLearner:
                 f"join_gap={self.join_gap} needs join_repeats=True: it says how far apart "
                 "joined occurrences may be."
             )
+        if check_rest(self.split_rest) and self.trim is None:
+            raise InvalidInputError(
+                f"split_rest={self.split_rest} needs trim (e.g. trim=0.05): a frame is still "
+                "when its speed is below trim times the occurrence's peak speed."
+            )
         if not isinstance(self.group_variants, bool | np.bool_):
             raise InvalidTypeError(
                 f"group_variants must be True or False, got {self.group_variants!r}."
@@ -509,7 +538,7 @@ class KeyMotionLearner:
         self.keywords_ = tuple(self.variants_)
         tokens = training_tokens(
             self.extraction_, self.documents_, sessions, self.trim, self.trim_window,
-            self.join_repeats, self.variants_, int(self.join_gap),
+            self.join_repeats, self.variants_, int(self.join_gap), int(self.split_rest),
         )  # fmt: skip
         self.occurrences_ = {kw: [t.occurrence for t in toks] for kw, toks in tokens.items()}
         self.motions_ = {}
@@ -583,6 +612,8 @@ class KeyMotionLearner:
             Token(Occurrence(0, *_frames(doc, a, b, speed, self.trim), keyword=group[kw]), a, b)
             for kw, a, b in spans
         ]
+        if self.split_rest and speed is not None and self.trim is not None:
+            found = _split_tokens(found, [doc], [speed], self.trim, int(self.split_rest))
         if self.join_repeats:
             found = _join_tokens(found, int(self.join_gap))
         return [t.occurrence for t in found]
@@ -638,6 +669,7 @@ def training_tokens(
     join_repeats: bool = False,
     variants: Mapping[Letters, Sequence[Letters]] | None = None,
     join_gap: int = 0,
+    split_rest: int = 0,
 ) -> dict[Letters, list[Token]]:
     """:func:`training_occurrences` with the letters each occurrence covers."""
     speeds = [movement_speed(X, trim_window) for X in sessions] if trim is not None else None
@@ -659,6 +691,8 @@ def training_tokens(
             )
             for d, a, b in spans
         ]
+        if split_rest and speeds is not None and trim is not None:
+            out[kw] = _split_tokens(out[kw], documents, speeds, trim, split_rest)
     groups = {kw: (kw,) for kw in out} if variants is None else variants
     out = {
         rep: sorted(
@@ -685,6 +719,7 @@ def training_occurrences(
     join_repeats: bool = False,
     variants: Mapping[Letters, Sequence[Letters]] | None = None,
     join_gap: int = 0,
+    split_rest: int = 0,
 ) -> dict[Letters, list[Occurrence]]:
     """Every keyword's occurrences in the training sessions, as frame spans.
 
@@ -694,14 +729,16 @@ def training_occurrences(
     :func:`keyword_variants` gives) a keyword's occurrences are those of all its
     spellings, in time order (None: every keyword alone); and with
     ``join_repeats`` touching occurrences of a keyword (at most ``join_gap``
-    frames apart) become one.
+    frames apart) become one; with ``split_rest`` (and ``trim``) each span is
+    first cut at the rests inside it.
     Used by :meth:`KeyMotionLearner.fit` and by
     :func:`keymotion.io.load_learner`, so a loaded model has the same
     occurrences.
     """
     tokens = training_tokens(
-        extraction, documents, sessions, trim, trim_window, join_repeats, variants, join_gap
-    )
+        extraction, documents, sessions, trim, trim_window, join_repeats, variants, join_gap,
+        split_rest,
+    )  # fmt: skip
     return {kw: [t.occurrence for t in toks] for kw, toks in tokens.items()}
 
 
@@ -852,6 +889,34 @@ def keyword_variants(
     else:
         counts = [len(extraction.occurrences(kw)) for kw in keywords]
     return variant_groups(keywords, counts)
+
+
+def _split_tokens(
+    tokens: Sequence[Token],
+    documents: Sequence[Document],
+    speeds: Sequence[FloatArray],
+    trim: float,
+    rest: int,
+) -> list[Token]:
+    """Cut each token at the rests inside it (:func:`keymotion.movement.split_span`).
+
+    A piece covers the letters whose runs overlap its frames and counts as
+    one part; a token without a rest inside is kept as it is.
+    """
+    out: list[Token] = []
+    for t in tokens:
+        o = t.occurrence
+        pieces = split_span(speeds[o.session], o.start, o.stop, trim, rest)
+        if len(pieces) == 1:
+            out.append(t)
+            continue
+        doc = documents[o.session]
+        ends = doc.starts[t.first : t.stop] + doc.durations[t.first : t.stop]
+        for a, b in pieces:
+            first = t.first + int(np.searchsorted(ends, a, side="right"))
+            stop = t.first + int(np.searchsorted(doc.starts[t.first : t.stop], b, side="left"))
+            out.append(Token(dataclasses.replace(o, start=a, stop=b), first, max(stop, first + 1)))
+    return out
 
 
 def _join_tokens(tokens: Sequence[Token], gap: int = 0) -> list[Token]:
