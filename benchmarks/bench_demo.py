@@ -84,6 +84,10 @@ SETTINGS: dict[str, dict] = {
     "contingency": dict(**{**DEMO, "join_gap": 5}, **CONFIRMED),
     "keymotion, repeats joined across pauses of up to 10 frames (0.4 s, join_gap=10) + "
     "contingency": dict(**{**DEMO, "join_gap": 10}, **CONFIRMED),
+    "keymotion, stills under 12 frames joined across, from 12 frames cut at (0.48 s, "
+    "join_gap=11, split_rest=12) + contingency": dict(
+        **{**DEMO, "join_gap": 11, "split_rest": 12}, **CONFIRMED
+    ),
     "keymotion, no variant groups + contingency": dict(
         **{**DEMO, "group_variants": False}, **CONFIRMED
     ),
