@@ -916,3 +916,24 @@ def test_min_state_sets_viterbi_and_the_shortest_run_in_frames(tmp_path, capsys,
     code, _, err = run(capsys, "learn", *files, "--out", tmp_path / "n", "--rate", "25",
                        "--min-state", "0.3", "--decode", "map", *args)  # fmt: skip
     assert code == 2 and "drop --decode map" in err
+
+
+def test_rest_sets_the_cut_and_the_join_in_frames(tmp_path, capsys, motif):
+    files = [np.save(tmp_path / f"s{i}.npy", X) or tmp_path / f"s{i}.npy" for i, X in
+             enumerate(motif[:4])]  # fmt: skip
+    args = ["--states", "4", "--iters", "3", "--n-init", "1", "--quiet", "--no-report"]
+    pos = ["--method", "keymotion-positions", *args]
+    code, _, err = run(capsys, "learn", *files, "--out", tmp_path / "r", "--rate", "25",
+                       "--rest", "0.5", *pos)  # fmt: skip
+    assert code == 0, err
+    learner = load_model(tmp_path / "r").learner
+    assert (learner.split_rest, learner.join_gap) == (12, 11)  # round(0.5 * 25), one less
+    for extra, message in ((["--rate", "25", "--join-gap", "3"], "drop --join-gap or --rest"),
+                           ([], "--rest needs the frame rate"),
+                           (["--rate", "25", "--rest", "0"], "a time in seconds > 0")):  # fmt: skip
+        code, _, err = run(capsys, "learn", *files, "--out", tmp_path / "n", "--rest", "0.5",
+                           *extra, *pos)  # fmt: skip
+        assert code == 2 and message in err, err
+    code, _, err = run(capsys, "learn", *files, "--out", tmp_path / "n", "--rate", "25",
+                       "--rest", "0.5", *args)  # fmt: skip
+    assert code == 2 and "--rest needs --trim and --join-repeats" in err

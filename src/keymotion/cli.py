@@ -111,6 +111,7 @@ _LEARN_SETTINGS: dict[str, tuple[Any, str]] = {
     "join-repeats": (False, "bool"),
     "join-gap": (0, "int"),
     "split-rest": (0, "int"),
+    "rest": (None, "float"),
     "group-variants": (False, "bool"),
     "joined-motions": (False, "bool"),
     "ub": (0.9, "float"),
@@ -445,6 +446,27 @@ def _apply_min_state(s: dict[str, Any], rate: float | None, given: set[str]) -> 
     s["min-duration"] = min_duration_for(float(s["min-state"]), float(rate))
 
 
+def _apply_rest(s: dict[str, Any], rate: float | None, given: set[str]) -> None:
+    """``--rest SECONDS`` -> ``--split-rest`` frames and ``--join-gap`` one less."""
+    if rate is None:
+        raise InvalidInputError("--rest needs the frame rate; the files give none, so pass --rate.")
+    both = [f"--{k}" for k in ("split-rest", "join-gap") if k in given]
+    if both:
+        raise InvalidInputError(
+            f"--rest {s['rest']:g} sets --split-rest and --join-gap; drop {' and '.join(both)} "
+            "or --rest."
+        )
+    if not s["join-repeats"] or s["trim"] is None:
+        raise InvalidInputError(
+            "--rest needs --trim and --join-repeats (stillness is measured on the trimmed "
+            "occurrences); --method keymotion-positions has both."
+        )
+    if isinstance(s["rest"], bool) or not s["rest"] > 0:
+        raise InvalidInputError(f"--rest must be a time in seconds > 0, got {s['rest']!r}.")
+    frames = max(2, int(round(float(s["rest"]) * float(rate))))
+    s["split-rest"], s["join-gap"] = frames, frames - 1
+
+
 def _positions_method(recs: Sequence[Any]) -> str | None:
     """Why ``learn`` picks ``--method keymotion-positions``, or None to keep the default.
 
@@ -639,6 +661,14 @@ def learn(
         help="With --join-repeats: also join occurrences of a keyword at most this many "
         "frames apart (a brief pause at a turning point). (default: 0, only touching ones)",
     ),
+    rest: float | None = typer.Option(
+        None,
+        "--rest",
+        help="The shortest rest between two movements, in seconds: sets --split-rest to "
+        "round(seconds x rate) and --join-gap to one frame less, so shorter stills are pauses "
+        "inside a movement and longer ones rests. Needs the rate. Choose it above your "
+        "subjects' pauses (docs/demo.md, 'Cut at rests'). (default: unset)",
+    ),
     split_rest: int | None = typer.Option(
         None,
         "--split-rest",
@@ -781,6 +811,7 @@ def learn(
         "join-repeats": join_repeats,
         "join-gap": join_gap,
         "split-rest": split_rest,
+        "rest": rest,
         "group-variants": group_variants,
         "joined-motions": joined_motions,
         "ub": ub,
@@ -828,9 +859,11 @@ def learn(
                 "--mean-duration needs the frame rate; the files give none, so pass --rate."
             )
         s["self-transition"] = self_transition_for(s["mean-duration"], recs[0].rate)
+    given = {k for k, v in flags.items() if v is not None} | set(from_file)
     if s["min-state"] is not None:
-        given = {k for k, v in flags.items() if v is not None} | set(from_file)
         _apply_min_state(s, recs[0].rate, given)
+    if s["rest"] is not None:
+        _apply_rest(s, recs[0].rate, given)
     if s["states"] == "auto":
         s["states"] = _select_states(s, [r.X for r in recs], out_dir, console)
     learner = KeyMotionLearner(
