@@ -763,7 +763,11 @@ def test_method_presets_and_transition_weight_reach_the_model(tmp_path, capsys, 
     names = ("default", "positions", "own", "apart", "whole")
     assert [stored[k].joined_motions for k in names] == [False, True, False, False, True]
     assert [stored[k].join_gap for k in ("default", "positions", "gap")] == [0, 0, 3]
-    assert [stored[k].split_rest for k in ("default", "positions", "gap", "rest")] == [0, 0, 0, 4]
+    # the positions preset chooses the rest; a --join-gap given by hand replaces it
+    assert [stored[k].split_rest for k in ("default", "positions", "gap", "rest")] == [
+        0, "auto", 0, 4
+    ]  # fmt: skip
+    assert stored["positions"].rest_curve_ is not None and stored["gap"].rest_curve_ is None
     # both keymotion presets number the letters by use; the paper's pipeline does not
     assert [stored[k].sort_states for k in ("default", "positions", "paper")] == [
         True, True, False
@@ -928,9 +932,17 @@ def test_rest_sets_the_cut_and_the_join_in_frames(tmp_path, capsys, motif):
     assert code == 0, err
     learner = load_model(tmp_path / "r").learner
     assert (learner.split_rest, learner.join_gap) == (12, 11)  # round(0.5 * 25), one less
+    loud = [a for a in pos if a != "--quiet"]
+    code, out, err = run(capsys, "learn", *files, "--out", tmp_path / "a", "--rest", "auto", *loud)
+    assert code == 0, err  # no rate needed: chosen in frames
+    assert "rest chosen from the data" in out
+    chosen = load_model(tmp_path / "a").learner
+    assert chosen.split_rest == "auto" and chosen.rest_curve_ is not None
+    assert chosen.join_gap_ == max(chosen.split_rest_ - 1, 0)
     for extra, message in ((["--rate", "25", "--join-gap", "3"], "drop --join-gap or --rest"),
                            ([], "--rest needs the frame rate"),
-                           (["--rate", "25", "--rest", "0"], "a time in seconds > 0")):  # fmt: skip
+                           (["--rate", "25", "--rest", "0"], "a time in seconds > 0"),
+                           (["--rest", "soon"], "seconds or 'auto'")):  # fmt: skip
         code, _, err = run(capsys, "learn", *files, "--out", tmp_path / "n", "--rest", "0.5",
                            *extra, *pos)  # fmt: skip
         assert code == 2 and message in err, err

@@ -216,7 +216,7 @@ def test_learner_with_a_join_gap_recognizes_its_training_and_round_trips(
 
     tutor = SimulatedTutor(vocabulary=alternative_vocabulary())
     sessions = [r.X for r in tutor.record_sessions(np.random.default_rng(1), n_per_topic=3)]
-    kwargs = dict(random_state=1, n_init=1)
+    kwargs = dict(random_state=1, n_init=1, split_rest=0)  # joining alone, no rest chosen
     touching = KeyMotionLearner.from_method("keymotion-positions", **kwargs).fit(sessions)
     paused = KeyMotionLearner.from_method("keymotion-positions", **kwargs, join_gap=10)
     paused.fit(sessions)
@@ -319,7 +319,8 @@ def test_learner_cut_at_rests_finds_each_repetition_recognizes_and_round_trips(
     tutor = SimulatedTutor(vocabulary=held_out_vocabulary())
     sessions = [r.X for r in tutor.record_sessions(np.random.default_rng(0), n_per_topic=3)]
     kwargs = dict(random_state=0, n_init=1, join_gap=11)
-    whole = KeyMotionLearner.from_method("keymotion-positions", **kwargs).fit(sessions)
+    whole = KeyMotionLearner.from_method("keymotion-positions", **kwargs, split_rest=0)
+    whole.fit(sessions)
     cut = KeyMotionLearner.from_method("keymotion-positions", **kwargs, split_rest=12)
     cut.fit(sessions)
     assert cut.keywords_ == whole.keywords_
@@ -365,7 +366,7 @@ def test_joined_occurrences_are_runs_of_trimmed_ones_and_round_trip(
     # waves: the person's side-to-side cycles follow each other without a rest
     tutor = SimulatedTutor(vocabulary=alternative_vocabulary())
     sessions = [r.X for r in tutor.record_sessions(np.random.default_rng(1), n_per_topic=3)]
-    kwargs = dict(random_state=1, n_init=1)  # keymotion's method for positions
+    kwargs = dict(random_state=1, n_init=1, split_rest=0)  # for positions, never cut at rests
     cut = KeyMotionLearner.from_method("keymotion-positions", **kwargs, join_repeats=False)
     cut.fit(sessions)
     joined = KeyMotionLearner.from_method("keymotion-positions", **kwargs).fit(sessions)
@@ -411,3 +412,63 @@ def test_stored_pieces_must_lie_in_the_letters_spans_and_cover_each():
     assert not _pieces_fit([(0, 2, 10), (0, 8, 20), (0, 41, 59), (1, 1, 8)], whole, False)
     assert not _pieces_fit([(0, 41, 59), (0, 2, 10), (1, 1, 8)], whole, join=False)  # order
     assert not _pieces_fit([(0, 2, 10), (0, 41, 59), (1, 1, 12)], whole, join=False)  # outside
+
+
+def test_duration_spread_is_the_mean_sd_of_log_lengths_over_repeated_keywords():
+    from keymotion.pipeline import Occurrence, duration_spread
+
+    occ = {
+        (1, 2): [Occurrence(0, 0, 10, (1, 2)), Occurrence(0, 20, 40, (1, 2))],
+        (3, 4): [Occurrence(0, 0, 5, (3, 4))] * 3,  # alike: spread 0
+        (5, 6): [Occurrence(0, 0, 7, (5, 6))],  # once: left out
+    }
+    assert duration_spread(occ) == pytest.approx(np.mean([np.log(2) / 2, 0.0]))
+    assert np.isnan(duration_spread({(5, 6): occ[(5, 6)]}))
+
+
+def test_auto_rest_picks_the_candidate_with_the_most_alike_occurrences(
+    tmp_path, assert_recognizes_training
+):
+    import json
+
+    from keymotion.io import ModelFileError
+    from keymotion.pipeline import duration_spread, training_occurrences
+    from keymotion.tutor import SimulatedTutor, held_out_vocabulary
+
+    tutor = SimulatedTutor(vocabulary=held_out_vocabulary())
+    sessions = [r.X for r in tutor.record_sessions(np.random.default_rng(0), n_per_topic=3)]
+    auto = KeyMotionLearner.from_method(
+        "keymotion-positions", random_state=0, n_init=1, split_rest="auto"
+    ).fit(sessions)
+    curve = auto.rest_curve_
+    assert curve.shape[1] == 2 and np.all(np.diff(curve[:, 0]) > 0) and curve[0, 0] == 2
+    best = int(np.nanargmin(curve[:, 1]))
+    assert (auto.split_rest_, auto.join_gap_) == (int(curve[best, 0]), int(curve[best, 0]) - 1)
+    assert np.all(curve[:best, 1] > curve[best, 1])  # ties go to the shortest rest
+
+    def occurrences(n):  # the public path, computed afresh for one candidate
+        args = (auto.extraction_, auto.documents_, sessions, auto.trim, auto.trim_window, True)
+        return training_occurrences(*args, auto.variants_, n - 1, n)
+
+    assert auto.occurrences_ == occurrences(auto.split_rest_)
+    for i in np.linspace(0, len(curve) - 1, 8).astype(int):  # the fast search agrees with it
+        n = int(curve[i, 0])
+        assert curve[i, 1] == pytest.approx(duration_spread(occurrences(n)))
+    assert_recognizes_training(auto, sessions)
+    save_learner(auto, tmp_path / "a")
+    back = load_model(tmp_path / "a").learner
+    assert back.split_rest == "auto" and back.occurrences_ == auto.occurrences_
+    assert (back.split_rest_, back.join_gap_) == (auto.split_rest_, auto.join_gap_)
+    np.testing.assert_array_equal(back.rest_curve_, curve)
+    meta = json.loads((tmp_path / "a" / "model.json").read_text())
+    assert meta["learner"]["split_rest"] == "auto"
+    meta["fit"]["join_gap"] = auto.join_gap_ + 3  # an edited file
+    (tmp_path / "a" / "model.json").write_text(json.dumps(meta))
+    with pytest.raises(ModelFileError, match="fit.split_rest and fit.join_gap"):
+        load_model(tmp_path / "a")
+    unjoined = KeyMotionLearner(split_rest="auto", trim=0.05).fit(sessions[:2])
+    assert (unjoined.split_rest_, unjoined.rest_curve_) == (0, None)  # nothing to choose
+    with pytest.raises(InvalidInputError, match="Pass split_rest=0 to join across"):
+        KeyMotionLearner(split_rest="auto", trim=0.05, join_repeats=True, join_gap=4).fit(
+            sessions[:2]
+        )

@@ -184,6 +184,8 @@ def test_named_methods():
     assert METHODS["keymotion"]["group_variants"] is METHODS["paper"]["group_variants"] is False
     assert pos.pop("joined_motions") is True
     assert METHODS["keymotion"]["joined_motions"] is METHODS["paper"]["joined_motions"] is False
+    assert pos.pop("split_rest") == "auto"  # the rest between movements chosen from the data
+    assert METHODS["keymotion"]["split_rest"] == METHODS["paper"]["split_rest"] == 0
     apart = KeyMotionLearner.from_method("keymotion-positions", join_repeats=False)
     assert not apart.joined_motions  # they are learned from joined occurrences
     assert pos == {k: v for k, v in METHODS["keymotion"].items() if k in pos}
@@ -426,7 +428,7 @@ def test_joined_motions_perform_what_the_person_does_in_one_go():
     # Here a keyword is mostly performed twice without a rest (found by trying seeds).
     tutor = SimulatedTutor(vocabulary=held_out_vocabulary())
     sessions = [r.X for r in tutor.record_sessions(np.random.default_rng(0), n_per_topic=4)]
-    kwargs = dict(random_state=0, n_init=1)
+    kwargs = dict(random_state=0, n_init=1, split_rest=0)  # joined, never cut at rests
     whole = KeyMotionLearner.from_method("keymotion-positions", **kwargs).fit(sessions)
     own = KeyMotionLearner.from_method("keymotion-positions", **kwargs, joined_motions=False)
     own.fit(sessions)

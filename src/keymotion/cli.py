@@ -110,8 +110,8 @@ _LEARN_SETTINGS: dict[str, tuple[Any, str]] = {
     "trim": (None, "trim"),
     "join-repeats": (False, "bool"),
     "join-gap": (0, "int"),
-    "split-rest": (0, "int"),
-    "rest": (None, "float"),
+    "split-rest": (0, "split"),
+    "rest": (None, "rest"),
     "group-variants": (False, "bool"),
     "joined-motions": (False, "bool"),
     "ub": (0.9, "float"),
@@ -165,6 +165,18 @@ def _states(text: str | None) -> int | str | None:
         ) from None
 
 
+def _rest(text: str | None) -> float | str | None:
+    """``--rest``: seconds or 'auto'."""
+    if text is None or text == "auto":
+        return text
+    try:
+        return float(text)
+    except ValueError:
+        raise InvalidInputError(
+            f"--rest {text!r} should be a time in seconds or 'auto' (chosen from the data)."
+        ) from None
+
+
 def _coerce(key: str, value: Any, kind: str, where: str) -> Any:
     """Check a config-file value against the setting's kind."""
 
@@ -199,6 +211,18 @@ def _coerce(key: str, value: Any, kind: str, where: str) -> Any:
         if value not in choices:
             raise bad(" or ".join(repr(c) for c in choices))
         return value
+    if kind == "split":
+        if value == "auto":
+            return value
+        if isinstance(value, bool) or not isinstance(value, int):
+            raise bad("a whole number of frames, or 'auto' to choose it")
+        return value
+    if kind == "rest":
+        if value == "auto":
+            return value
+        if isinstance(value, bool) or not isinstance(value, int | float):
+            raise bad("a time in seconds, or 'auto' to choose it")
+        return float(value)
     if kind == "states":
         if value == "auto":
             return value
@@ -301,6 +325,7 @@ _PRESET_KEYS = {
     "joined_motions": "joined-motions",
     "restart_criterion": "restart-criterion",
     "sort_states": "sort-states",
+    "split_rest": "split-rest",
 }
 
 
@@ -447,13 +472,14 @@ def _apply_min_state(s: dict[str, Any], rate: float | None, given: set[str]) -> 
 
 
 def _apply_rest(s: dict[str, Any], rate: float | None, given: set[str]) -> None:
-    """``--rest SECONDS`` -> ``--split-rest`` frames and ``--join-gap`` one less."""
-    if rate is None:
+    """``--rest SECONDS`` -> ``--split-rest`` frames and ``--join-gap`` one less; or 'auto'."""
+    auto = s["rest"] == "auto"
+    if rate is None and not auto:
         raise InvalidInputError("--rest needs the frame rate; the files give none, so pass --rate.")
     both = [f"--{k}" for k in ("split-rest", "join-gap") if k in given]
     if both:
         raise InvalidInputError(
-            f"--rest {s['rest']:g} sets --split-rest and --join-gap; drop {' and '.join(both)} "
+            f"--rest {s['rest']} sets --split-rest and --join-gap; drop {' and '.join(both)} "
             "or --rest."
         )
     if not s["join-repeats"] or s["trim"] is None:
@@ -461,6 +487,9 @@ def _apply_rest(s: dict[str, Any], rate: float | None, given: set[str]) -> None:
             "--rest needs --trim and --join-repeats (stillness is measured on the trimmed "
             "occurrences); --method keymotion-positions has both."
         )
+    if auto or rate is None:
+        s["split-rest"], s["join-gap"] = "auto", 0
+        return
     if isinstance(s["rest"], bool) or not s["rest"] > 0:
         raise InvalidInputError(f"--rest must be a time in seconds > 0, got {s['rest']!r}.")
     frames = max(2, int(round(float(s["rest"]) * float(rate))))
@@ -483,8 +512,8 @@ def _positions_method(recs: Sequence[Any]) -> str | None:
         return None
     return (
         f"{' and '.join(formats)} files hold point positions, so --method keymotion-positions "
-        "is used (occurrences trimmed to the movement, repeats joined); pass --method "
-        "keymotion to use the default for other signals."
+        "is used (occurrences trimmed to the movement, repeats joined, cut at rests); pass "
+        "--method keymotion to use the default for other signals."
     )
 
 
@@ -659,22 +688,27 @@ def learn(
         None,
         "--join-gap",
         help="With --join-repeats: also join occurrences of a keyword at most this many "
-        "frames apart (a brief pause at a turning point). (default: 0, only touching ones)",
+        "frames apart (a brief pause at a turning point); with --method "
+        "keymotion-positions it replaces the chosen rest. (default: 0, only touching ones; "
+        "chosen from the data with --method keymotion-positions)",
     ),
-    rest: float | None = typer.Option(
+    rest: str | None = typer.Option(
         None,
         "--rest",
         help="The shortest rest between two movements, in seconds: sets --split-rest to "
         "round(seconds x rate) and --join-gap to one frame less, so shorter stills are pauses "
         "inside a movement and longer ones rests. Needs the rate. Choose it above your "
-        "subjects' pauses (docs/demo.md, 'Cut at rests'). (default: unset)",
+        "subjects' pauses; 'auto' chooses it from the data, the rest at which each keyword's "
+        "occurrences are most alike in length (docs/demo.md, 'Cut at rests'). "
+        "(default: unset)",
     ),
     split_rest: int | None = typer.Option(
         None,
         "--split-rest",
         help="With --trim: cut an occurrence where the hand is still inside it for at least "
         "this many frames (a rest between two movements); with --join-gap one less, shorter "
-        "stills are pauses and longer ones rests. (default: 0, never cut)",
+        "stills are pauses and longer ones rests. (default: 0, never cut; chosen from the "
+        "data with --method keymotion-positions, as --rest auto)",
     ),
     group_variants: bool | None = typer.Option(
         None,
@@ -811,7 +845,7 @@ def learn(
         "join-repeats": join_repeats,
         "join-gap": join_gap,
         "split-rest": split_rest,
-        "rest": rest,
+        "rest": _rest(rest),
         "group-variants": group_variants,
         "joined-motions": joined_motions,
         "ub": ub,
@@ -860,6 +894,8 @@ def learn(
             )
         s["self-transition"] = self_transition_for(s["mean-duration"], recs[0].rate)
     given = {k for k, v in flags.items() if v is not None} | set(from_file)
+    if "join-gap" in given and s["split-rest"] == "auto" and not {"split-rest", "rest"} & given:
+        s["split-rest"] = 0  # a gap given by hand replaces the preset's chosen rest
     if s["min-state"] is not None:
         _apply_min_state(s, recs[0].rate, given)
     if s["rest"] is not None:
@@ -913,6 +949,7 @@ def learn(
         f"log-likelihood {learner.model_.loglik_history_[-1]:.6g}; "
         f"{len(learner.keywords_)} keywords"
     )
+    _rest_line(console, learner, rate_used)
     _keyword_table(console, learner, rate_used)
     if s["report"]:
         _report(out_dir, s["session"], s["max-keywords"], console, quiet, paths)
@@ -1050,6 +1087,19 @@ def _report(
             paths.append(write_report(out_dir, session=session, max_keywords=max_keywords))
     except MissingDependencyError as exc:
         _note(f"report.html not written: {exc}")
+
+
+def _rest_line(console: Console, learner: KeyMotionLearner, rate: float | None) -> None:
+    """With ``split_rest="auto"``: which rest was chosen, and from how many candidates."""
+    if learner.rest_curve_ is None:
+        return
+    n = learner.split_rest_
+    secs = f" ({n / rate:.2f} s)" if rate else ""
+    console.print(
+        f"rest chosen from the data: {n} frames{secs}, the most alike occurrence lengths of "
+        f"{len(learner.rest_curve_)} candidates; occurrences cut at stills that long, joined "
+        "across shorter ones."
+    )
 
 
 def _keyword_table(console: Console, learner: KeyMotionLearner, rate: float | None) -> None:
@@ -1499,6 +1549,7 @@ def demo(
         f"{len(res.learner.keywords_)} keywords; {demos} demonstrations each"
         f"{f', {confirm} more for each kept one' if confirm else ''}; {elapsed:.1f} s"
     )
+    _rest_line(console, res.learner, tutor.rate)
     table = Table(title="Keywords and the person's reactions")
     for col in (
         "keyword",

@@ -448,7 +448,8 @@ METHODS: list[Method] = [
         f"keymotion's method for positions (``keymotion-positions``, ``keymotion demo``): "
         f"no prior on Z, no phrases, occurrences trimmed to the movement "
         f"(trim {POSITION_TRIM:g}), "
-        "repeats without a rest joined, spelling variants grouped",
+        "repeats without a rest joined, cut at rests (the rest chosen from the data), "
+        "spelling variants grouped",
         "motif",
         "nothing (unsupervised)",
         lambda unit, seed: _keymotion_motifs(unit, seed, "keymotion-positions"),
@@ -1219,7 +1220,7 @@ def evaluate(
         help="Method to run (repeat for several): keymotion (the paper's settings), "
         "keymotion-60, keymotion-learned and keymotion-mdl (keymotion's method), "
         "keymotion-learned-long and keymotion-mdl-long (the same, states at least 0.5 s long), "
-        "keymotion-trim (for positions: trimmed, repeats joined), keymotion-hdp (sticky "
+        "keymotion-trim (for positions: trimmed, joined, cut at rests), keymotion-hdp (sticky "
         "HDP-AR-HMM, infers the number of states), kmeans, gaussian_hmm, ar_hmm, "
         "change_points, change_points_oracle, matrix_profile. "
         "Default: all (baselines whose library is missing are skipped).",

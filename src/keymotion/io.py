@@ -490,7 +490,7 @@ def _learner_settings(learner: KeyMotionLearner) -> dict[str, Any]:
         "trim_window": int(learner.trim_window),
         "join_repeats": bool(learner.join_repeats),
         "join_gap": int(learner.join_gap),
-        "split_rest": int(learner.split_rest),
+        "split_rest": "auto" if learner.split_rest == "auto" else int(learner.split_rest),
         "group_variants": bool(learner.group_variants),
         "joined_motions": bool(learner.joined_motions),
         "restart_criterion": learner.restart_criterion,
@@ -641,6 +641,11 @@ def save_learner(
             "converged": bool(learner.model_.converged_),
             "restart": int(learner.model_.restart_),
             "restart_description_lengths": _floats_or_none(learner.restart_description_lengths_),
+            "split_rest": int(learner.split_rest_),
+            "join_gap": int(learner.join_gap_),
+            "rest_curve": None
+            if learner.rest_curve_ is None
+            else [[int(n), float(v)] for n, v in learner.rest_curve_],
         },
         "n_channels": D,
         "channels": list(names),
@@ -808,10 +813,38 @@ def _occurrences(
     for k, kw in enumerate(kws):
         rows = [tuple(r) for r in spans[offsets[k] : offsets[k + 1]].tolist()]
         trimmed, join = learner.trim is not None, learner.join_repeats
-        if not _spans_fit(rows, whole[kw], trimmed, join, bool(learner.split_rest)):
+        if not _spans_fit(rows, whole[kw], trimmed, join, bool(learner.split_rest_)):
             raise ModelFileError(f"{npz}: an occurrence of {list(kw)} does not match its letters.")
         out[kw] = [Occurrence(d, start, stop, keyword=kw) for d, start, stop in rows]
     return out
+
+
+def _fitted_rest(root: Path, learner: KeyMotionLearner, fit: dict[str, Any]) -> None:
+    """``split_rest_``, ``join_gap_`` and ``rest_curve_`` from the fit record (or the settings)."""
+    auto = learner.split_rest == "auto"
+    rest: Any = fit.get("split_rest")
+    gap: Any = fit.get("join_gap")
+    if rest is None and gap is None and not auto:  # written before split_rest_ was stored
+        rest, gap = learner.split_rest, learner.join_gap
+    counts = all(isinstance(v, int) and not isinstance(v, bool) and v >= 0 for v in (rest, gap))
+    if not counts or (
+        (gap != max(rest - 1, 0))
+        if auto
+        else ((rest, gap) != (learner.split_rest, learner.join_gap))
+    ):
+        raise ModelFileError(
+            f"{root}: fit.split_rest and fit.join_gap in {MODEL_JSON} ({rest!r}, {gap!r}) do not "
+            "fit the learner's settings; the file was edited."
+        )
+    curve = fit.get("rest_curve")
+    try:
+        arr = None if curve is None else np.asarray(curve, dtype=np.float64).reshape(-1, 2)
+    except (TypeError, ValueError):
+        arr = np.zeros((0, 3))
+    chosen = auto and learner.trim is not None and learner.join_repeats  # a curve was made
+    if (arr is not None and arr.shape[1] != 2) or (arr is None) == chosen:
+        raise ModelFileError(f"{root}: fit.rest_curve in {MODEL_JSON} is invalid.")
+    learner.split_rest_, learner.join_gap_, learner.rest_curve_ = int(rest), int(gap), arr
 
 
 def _spans_fit(
@@ -1097,6 +1130,7 @@ def _build(root: Path, meta: dict[str, Any]) -> SavedModel:
             f"{root}: fit.restart_description_lengths in {MODEL_JSON} is not a list of numbers."
         )
     learner.restart_description_lengths_ = None if lengths is None else np.asarray(lengths, float)
+    _fitted_rest(root, learner, fit)
     learner.keywords_ = tuple(kws)
     learner.variants_ = variants
     learner.motions_ = motions

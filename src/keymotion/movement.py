@@ -28,7 +28,7 @@ import numpy.typing as npt
 from ._types import FloatArray
 from .errors import InvalidInputError, InvalidTypeError
 
-__all__ = ["POSITION_TRIM", "movement_speed", "split_span", "trim_span"]
+__all__ = ["POSITION_TRIM", "inner_stills", "movement_speed", "split_span", "trim_span"]
 
 POSITION_TRIM = 0.05
 """Onset/offset fraction for position data (markers, keypoints): 5 % of the peak
@@ -183,16 +183,33 @@ def split_span(
     >>> split_span(v, 0, 10, 0.1, rest=4)
     [(0, 10)]
     """
+    runs = inner_stills(speed, start, stop, fraction)
+    rests = [x for a, b in runs if b - a >= rest for x in (a, b)]
+    bounds = [start, *rests, stop]
+    return list(zip(bounds[::2], bounds[1::2], strict=True))
+
+
+def inner_stills(
+    speed: FloatArray, start: int, stop: int, fraction: float
+) -> list[tuple[int, int]]:
+    """The still runs ``[a, b)`` of the occurrence ``[start, stop)``, moving frames on both sides.
+
+    Still as in :func:`split_span`; in time order; none when nothing moves.
+
+    Examples
+    --------
+    >>> v = np.array([0.0, 2.0, 0.0, 0.0, 3.0, 0.1, 2.0, 0.0])
+    >>> inner_stills(v, 0, 8, 0.1)
+    [(2, 4), (5, 6)]
+    """
     seg = speed[start:stop]
     peak = float(seg.max()) if seg.size else 0.0
     if not peak > 0.0:
-        return [(start, stop)]
+        return []
     still = np.r_[False, seg < fraction * peak, False]
-    edges = np.flatnonzero(np.diff(still.astype(np.int8)))
-    runs = edges.reshape(-1, 2)  # [first still, first moving again), relative to start
-    inner = runs[(runs[:, 0] > 0) & (runs[:, 1] < seg.size) & (runs[:, 1] - runs[:, 0] >= rest)]
-    bounds = [0, *inner.ravel().tolist(), seg.size]
-    return [(start + a, start + b) for a, b in zip(bounds[::2], bounds[1::2], strict=True)]
+    edges = np.flatnonzero(np.diff(still.astype(np.int8))).reshape(-1, 2)
+    inner = edges[(edges[:, 0] > 0) & (edges[:, 1] < seg.size)]
+    return [(start + int(a), start + int(b)) for a, b in inner]
 
 
 def check_rest(rest: object, name: str = "split_rest") -> int:

@@ -28,13 +28,22 @@ from .movement import (
     check_fraction,
     check_rest,
     check_window,
+    inner_stills,
     movement_speed,
     split_span,
     trim_span,
 )
 from .sarm import PAPER_CONSTANT, PAPER_SELF_TRANSITION, SARM
 
-__all__ = ["METHODS", "KeyMotionLearner", "Occurrence", "one_edit_apart", "variant_groups"]
+__all__ = [
+    "METHODS",
+    "KeyMotionLearner",
+    "Occurrence",
+    "choose_rest",
+    "duration_spread",
+    "one_edit_apart",
+    "variant_groups",
+]
 
 #: Values of ``KeyMotionLearner(restart_criterion=...)``.
 RESTART_CRITERIA = ("likelihood", "description_length")
@@ -63,7 +72,11 @@ RESTART_CRITERIA = ("likelihood", "description_length")
 #: ``"keymotion-positions"`` is ``"keymotion"`` for positions (markers, keypoints,
 #: the simulated tutor's hand, ``keymotion demo``): occurrences trimmed to the
 #: movement (:data:`keymotion.movement.POSITION_TRIM`), repeats without a rest
-#: joined, keywords one edit apart grouped as spellings of one key motion
+#: joined, occurrences cut at rests and joined across pauses, the rest chosen from
+#: the data (``split_rest="auto"``: tutor F1 0.89 -> 0.95 and 0.62 -> 0.73 on the
+#: alternative and held-out vocabularies, never lower on 40 unseen seeds or with a
+#: person who pauses and rests twice as long or half as long; docs/demo.md, "Cut at
+#: rests"), keywords one edit apart grouped as spellings of one key motion
 #: (``group_variants``; tutor F1 on the held-out vocabulary 0.38 -> 0.62, higher
 #: on all three vocabularies; physio-pted lower, so ``"keymotion"`` does not group;
 #: docs/demo.md, "Spelling variants"), key motions learned from what the person
@@ -87,6 +100,7 @@ METHODS: Mapping[str, Mapping[str, Any]] = {
         "join_repeats": False,
         "group_variants": False,
         "joined_motions": False,
+        "split_rest": 0,
         "restart_criterion": "likelihood",
         "sort_states": False,
     },
@@ -103,6 +117,7 @@ METHODS: Mapping[str, Mapping[str, Any]] = {
         "join_repeats": False,
         "group_variants": False,
         "joined_motions": False,
+        "split_rest": 0,
         "restart_criterion": "description_length",
         "sort_states": True,
     },
@@ -119,6 +134,7 @@ METHODS: Mapping[str, Mapping[str, Any]] = {
         "join_repeats": True,
         "group_variants": True,
         "joined_motions": True,
+        "split_rest": "auto",
         "restart_criterion": "description_length",
         "sort_states": True,
     },
@@ -197,9 +213,10 @@ class KeyMotionLearner:
         trimming treats as still). 0 joins only occurrences that touch. A
         pause shorter than the person's rests between motions is what this is
         for; on the simulated tutor 10 frames (0.4 s) raise motif-set F1 on two
-        of three vocabularies, but that is also the tutor's longest pause, so
-        it is not a default (docs/demo.md, "Pauses inside a movement").
-    split_rest : int, default 0
+        of three vocabularies, but that is also the tutor's longest pause
+        (docs/demo.md, "Pauses inside a movement"). ``split_rest="auto"``
+        chooses it from the data.
+    split_rest : int or "auto", default 0
         With ``trim``: cut every occurrence (training and recognised) where
         the hand is still inside it for at least this many frames, a rest
         between two movements rather than a pause within one
@@ -211,8 +228,12 @@ class KeyMotionLearner:
         run over a rest (a cycle of strokes through the rest posture, read
         twice) then still finds each repetition. On the simulated tutor 12
         frames (0.48 s, with ``join_gap=11``) raise motif-set F1 on all three
-        vocabularies, but 0.5 s is also where that tutor's rests begin, so it
-        is not a default (docs/demo.md, "Pauses inside a movement").
+        vocabularies, but 0.5 s is also where that tutor's rests begin.
+        ``"auto"`` (``"keymotion-positions"``; ``join_gap`` left at 0) chooses
+        ``N`` from the data, the one that makes each keyword's occurrences most
+        alike in length (:func:`choose_rest`), and sets ``join_gap = N - 1``;
+        ``rest_curve_`` holds what it chose from (docs/demo.md, "Cut at
+        rests"). Without ``trim`` or ``join_repeats``, ``"auto"`` cuts nothing.
     group_variants : bool, default False
         Treat keywords one edit apart (a letter inserted, dropped or
         substituted, the edits the MDL chunker's recogniser forgives) as
@@ -279,6 +300,13 @@ class KeyMotionLearner:
         ``extractor="mdl"`` this includes repetitions read with one edit
         (:meth:`ChunkExtraction.occurrence_spans`), while ``motions_`` are
         learned from the exact repetitions only.
+    split_rest_, join_gap_ : int
+        The rest (frames) at which occurrences are cut and the gap they are
+        joined across, in training and in recognition: ``split_rest`` and
+        ``join_gap`` as given, or as chosen with ``split_rest="auto"``.
+    rest_curve_ : ndarray, shape (n_candidates, 2) or None
+        With ``split_rest="auto"``: every candidate rest and the spread of
+        occurrence lengths it gives (:func:`choose_rest`); None otherwise.
 
     Examples
     --------
@@ -320,7 +348,7 @@ class KeyMotionLearner:
         trim_window: int = 5,
         join_repeats: bool = False,
         join_gap: int = 0,
-        split_rest: int = 0,
+        split_rest: int | Literal["auto"] = 0,
         group_variants: bool = False,
         joined_motions: bool = False,
         restart_criterion: Literal["likelihood", "description_length"] = "likelihood",
@@ -494,7 +522,17 @@ class KeyMotionLearner:
                 f"join_gap={self.join_gap} needs join_repeats=True: it says how far apart "
                 "joined occurrences may be."
             )
-        if check_rest(self.split_rest) and self.trim is None:
+        wants_auto = isinstance(self.split_rest, str) and self.split_rest == "auto"
+        auto_rest = wants_auto
+        if auto_rest:
+            if self.join_gap:
+                raise InvalidInputError(
+                    f"split_rest='auto' sets join_gap to the chosen rest minus one; got "
+                    f"join_gap={self.join_gap!r} too. Pass split_rest=0 to join across "
+                    "join_gap frames without cutting, or split_rest in frames."
+                )
+            auto_rest = self.trim is not None and bool(self.join_repeats)
+        elif check_rest(self.split_rest) and self.trim is None:
             raise InvalidInputError(
                 f"split_rest={self.split_rest} needs trim (e.g. trim=0.05): a frame is still "
                 "when its speed is below trim times the occurrence's peak speed."
@@ -536,9 +574,19 @@ class KeyMotionLearner:
         self.model_, self.documents_, self.extraction_ = fits[0]
         self.variants_ = keyword_variants(self.extraction_, self.group_variants)
         self.keywords_ = tuple(self.variants_)
+        self.rest_curve_ = None
+        if auto_rest:
+            rest, self.rest_curve_ = choose_rest(
+                self.extraction_, self.documents_, sessions, float(self.trim),  # type: ignore[arg-type]
+                self.trim_window, self.variants_,
+            )  # fmt: skip
+            self.split_rest_, self.join_gap_ = rest, max(rest - 1, 0)
+        else:
+            rest = 0 if wants_auto else int(self.split_rest)  # "auto" without trim or join
+            self.split_rest_, self.join_gap_ = rest, int(self.join_gap)
         tokens = training_tokens(
             self.extraction_, self.documents_, sessions, self.trim, self.trim_window,
-            self.join_repeats, self.variants_, int(self.join_gap), int(self.split_rest),
+            self.join_repeats, self.variants_, self.join_gap_, self.split_rest_,
         )  # fmt: skip
         self.occurrences_ = {kw: [t.occurrence for t in toks] for kw, toks in tokens.items()}
         self.motions_ = {}
@@ -612,10 +660,10 @@ class KeyMotionLearner:
             Token(Occurrence(0, *_frames(doc, a, b, speed, self.trim), keyword=group[kw]), a, b)
             for kw, a, b in spans
         ]
-        if self.split_rest and speed is not None and self.trim is not None:
-            found = _split_tokens(found, [doc], [speed], self.trim, int(self.split_rest))
+        if self.split_rest_ and speed is not None and self.trim is not None:
+            found = _split_tokens(found, [doc], [speed], self.trim, self.split_rest_)
         if self.join_repeats:
-            found = _join_tokens(found, int(self.join_gap))
+            found = _join_tokens(found, self.join_gap_)
         return [t.occurrence for t in found]
 
     def _check_fitted(self) -> None:
@@ -673,6 +721,17 @@ def training_tokens(
 ) -> dict[Letters, list[Token]]:
     """:func:`training_occurrences` with the letters each occurrence covers."""
     speeds = [movement_speed(X, trim_window) for X in sessions] if trim is not None else None
+    spelled = _spelling_tokens(extraction, documents, speeds, trim)
+    return _assemble(spelled, documents, speeds, trim, variants, join_repeats, join_gap, split_rest)
+
+
+def _spelling_tokens(
+    extraction: Extraction | ChunkExtraction,
+    documents: Sequence[Document],
+    speeds: Sequence[FloatArray] | None,
+    trim: float | None,
+) -> dict[Letters, list[Token]]:
+    """Every keyword's training occurrences, each spelling alone, trimmed with ``trim``."""
     out: dict[Letters, list[Token]] = {}
     for kw in extraction.keywords:
         if isinstance(extraction, ChunkExtraction):
@@ -691,10 +750,25 @@ def training_tokens(
             )
             for d, a, b in spans
         ]
-        if split_rest and speeds is not None and trim is not None:
-            out[kw] = _split_tokens(out[kw], documents, speeds, trim, split_rest)
+    return out
+
+
+def _assemble(
+    spelled: Mapping[Letters, Sequence[Token]],
+    documents: Sequence[Document],
+    speeds: Sequence[FloatArray] | None,
+    trim: float | None,
+    variants: Mapping[Letters, Sequence[Letters]] | None,
+    join_repeats: bool,
+    join_gap: int,
+    split_rest: int,
+) -> dict[Letters, list[Token]]:
+    """Cut each spelling's tokens at rests, group the spellings, then join repeats."""
+    out = dict(spelled)
+    if split_rest and speeds is not None and trim is not None:
+        out = {kw: _split_tokens(t, documents, speeds, trim, split_rest) for kw, t in out.items()}
     groups = {kw: (kw,) for kw in out} if variants is None else variants
-    out = {
+    grouped = {
         rep: sorted(
             (
                 dataclasses.replace(t, occurrence=dataclasses.replace(t.occurrence, keyword=rep))
@@ -706,8 +780,105 @@ def training_tokens(
         for rep, spellings in groups.items()
     }
     if join_repeats:
-        out = {rep: _join_tokens(toks, join_gap) for rep, toks in out.items()}
-    return out
+        grouped = {rep: _join_tokens(toks, join_gap) for rep, toks in grouped.items()}
+    return grouped
+
+
+def duration_spread(tokens: Mapping[Letters, Sequence[Token | Occurrence]]) -> float:
+    """How unlike in length each keyword's occurrences are: the criterion of ``split_rest="auto"``.
+
+    The mean over keywords with at least two occurrences of the standard
+    deviation of their occurrences' log lengths (frames). NaN with no such
+    keyword.
+    """
+    spreads = []
+    for toks in tokens.values():
+        if len(toks) >= 2:
+            n = [(t.occurrence if isinstance(t, Token) else t).n_frames for t in toks]
+            spreads.append(float(np.std(np.log(n))))
+    return float(np.mean(spreads)) if spreads else float("nan")
+
+
+def choose_rest(
+    extraction: Extraction | ChunkExtraction,
+    documents: Sequence[Document],
+    sessions: Sequence[FloatArray],
+    trim: float,
+    trim_window: int,
+    variants: Mapping[Letters, Sequence[Letters]] | None = None,
+) -> tuple[int, FloatArray]:
+    """The shortest rest, in frames, that makes each keyword's occurrences most alike in length.
+
+    Repetitions of a key motion take about as long as each other. A rest
+    threshold ``N`` below the person's pauses cuts motions into strokes at
+    their turning points; one above their rests joins repetitions into runs of
+    two or three. Each of the candidates ``N >= 2`` is tried (occurrences cut
+    at still runs of ``N`` frames or more and joined across ``N - 1`` or fewer,
+    as ``split_rest=N, join_gap=N - 1``), and the one with the smallest
+    :func:`duration_spread` is kept (ties: the shortest). The candidates are
+    2 and the values at which the occurrences can change: one more than the
+    length of a still run inside a trimmed occurrence (from there on it is not
+    cut) and one more than the gap between a keyword's consecutive occurrences
+    (from there on they are joined). No time scale is assumed.
+
+    Parameters
+    ----------
+    extraction, documents :
+        A fitted learner's ``extraction_`` and ``documents_``.
+    sessions : list of ndarray, each (T_i, D)
+        The training sessions.
+    trim : float in (0, 1)
+        Still means slower than ``trim`` times the occurrence's peak speed.
+    trim_window : int
+        Frames of the moving average before the speed is taken.
+    variants : dict keyword -> spellings, optional
+        As :func:`keyword_variants` gives (``variants_``); None: every keyword alone.
+
+    Returns
+    -------
+    rest : int
+        The chosen ``split_rest`` (0 when no keyword has two occurrences).
+    curve : ndarray, shape (n_candidates, 2)
+        Every candidate and its spread, in increasing order of the candidate.
+    """
+    speeds = [movement_speed(X, trim_window) for X in sessions]
+    spelled = _spelling_tokens(extraction, documents, speeds, trim)
+    stills = {
+        kw: [inner_stills(speeds[t.occurrence.session], t.occurrence.start, t.occurrence.stop,
+                          trim) for t in toks]
+        for kw, toks in spelled.items()
+    }  # fmt: skip
+    # the occurrences change where a still run stops being cut (its length + 1) or a gap
+    # starts being joined (the gap + 1)
+    candidates = {2} | {b - a + 1 for runs in stills.values() for r in runs for a, b in r}
+    for toks in _assemble(spelled, documents, speeds, trim, variants, False, 0, 0).values():
+        for prev, nxt in zip(toks, toks[1:], strict=False):
+            if prev.occurrence.session == nxt.occurrence.session:
+                candidates.add(nxt.occurrence.start - prev.occurrence.stop + 1)
+    grid = sorted(c for c in candidates if c >= 2)
+
+    def cut(n: int) -> dict[Letters, list[Token]]:
+        out: dict[Letters, list[Token]] = {}
+        for kw, toks in spelled.items():
+            out[kw] = []
+            for t, runs in zip(toks, stills[kw], strict=True):
+                o = t.occurrence
+                rests = [x for a, b in runs if b - a >= n for x in (a, b)]
+                bounds = [o.start, *rests, o.stop]
+                pieces = list(zip(bounds[::2], bounds[1::2], strict=True))
+                out[kw].extend(_cut(t, documents[o.session], pieces))
+        return out
+
+    spread = [
+        duration_spread(_assemble(cut(n), documents, speeds, trim, variants, True, n - 1, 0))
+        for n in grid
+    ]
+    curve = np.array([grid, spread], dtype=np.float64).T.reshape(-1, 2)
+    finite = np.isfinite(curve[:, 1]) if curve.size else np.zeros(0, bool)
+    if not finite.any():
+        return 0, curve
+    best = int(np.argmin(np.where(finite, curve[:, 1], np.inf)))
+    return int(curve[best, 0]), curve
 
 
 def training_occurrences(
@@ -906,16 +1077,24 @@ def _split_tokens(
     out: list[Token] = []
     for t in tokens:
         o = t.occurrence
-        pieces = split_span(speeds[o.session], o.start, o.stop, trim, rest)
-        if len(pieces) == 1:
-            out.append(t)
-            continue
-        doc = documents[o.session]
-        ends = doc.starts[t.first : t.stop] + doc.durations[t.first : t.stop]
-        for a, b in pieces:
-            first = t.first + int(np.searchsorted(ends, a, side="right"))
-            stop = t.first + int(np.searchsorted(doc.starts[t.first : t.stop], b, side="left"))
-            out.append(Token(dataclasses.replace(o, start=a, stop=b), first, max(stop, first + 1)))
+        out.extend(
+            _cut(
+                t, documents[o.session], split_span(speeds[o.session], o.start, o.stop, trim, rest)
+            )
+        )
+    return out
+
+
+def _cut(t: Token, doc: Document, pieces: Sequence[tuple[int, int]]) -> list[Token]:
+    """``t`` as the frame spans ``pieces``, each with the letters whose runs overlap it."""
+    if len(pieces) == 1:
+        return [t]
+    o, out = t.occurrence, []
+    ends = doc.starts[t.first : t.stop] + doc.durations[t.first : t.stop]
+    for a, b in pieces:
+        first = t.first + int(np.searchsorted(ends, a, side="right"))
+        stop = t.first + int(np.searchsorted(doc.starts[t.first : t.stop], b, side="left"))
+        out.append(Token(dataclasses.replace(o, start=a, stop=b), first, max(stop, first + 1)))
     return out
 
 
