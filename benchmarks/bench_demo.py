@@ -5,6 +5,7 @@
     python benchmarks/bench_demo.py --vocabulary alternative
     python benchmarks/bench_demo.py --first-seed 100 --seeds 40 --out /tmp/fresh  # unseen seeds
     python benchmarks/bench_demo.py --seeds 20 --merge --only "SETTING"  # rerun one row
+    python benchmarks/bench_demo.py --dwell-s 0.2 0.8 --rest-s 1 4 --out /tmp/slow  # slower person
 
 For every setting and seed: record 21 sessions from the simulated tutor, learn,
 demonstrate every keyword 5 times, filter (SPEC R3), and score against the
@@ -74,6 +75,8 @@ SETTINGS: dict[str, dict] = {
     # the filter's rule, which have one round).
     "keymotion (learned Z, 50 it., 3 restarts, MDL gain, trim, join, variants, joined "
     "motions) + contingency, confirmed": dict(**DEMO, **CONFIRMED),
+    "keymotion, repeats joined only where they touch (split_rest=0, the method before the "
+    "rest was chosen) + contingency": dict(**{**DEMO, "split_rest": 0}, **CONFIRMED),
     "keymotion, one round of demonstrations (no confirmation) + contingency": dict(
         **DEMO, **CONTINGENCY
     ),
@@ -81,9 +84,9 @@ SETTINGS: dict[str, dict] = {
         **{**DEMO, "joined_motions": False}, **CONFIRMED
     ),
     "keymotion, repeats joined across pauses of up to 5 frames (0.2 s, join_gap=5) + "
-    "contingency": dict(**{**DEMO, "join_gap": 5}, **CONFIRMED),
+    "contingency": dict(**{**DEMO, "join_gap": 5, "split_rest": 0}, **CONFIRMED),
     "keymotion, repeats joined across pauses of up to 10 frames (0.4 s, join_gap=10) + "
-    "contingency": dict(**{**DEMO, "join_gap": 10}, **CONFIRMED),
+    "contingency": dict(**{**DEMO, "join_gap": 10, "split_rest": 0}, **CONFIRMED),
     "keymotion, stills under 12 frames joined across, from 12 frames cut at (0.48 s, "
     "join_gap=11, split_rest=12) + contingency": dict(
         **{**DEMO, "join_gap": 11, "split_rest": 12}, **CONFIRMED
@@ -123,11 +126,13 @@ SETTINGS: dict[str, dict] = {
 }
 
 
-def run(name: str, kwargs: dict, seeds: list[int], vocabulary: str) -> dict:
+def run(
+    name: str, kwargs: dict, seeds: list[int], vocabulary: str, person: dict | None = None
+) -> dict:
     rows = []
     for seed in seeds:
         vocab = VOCABULARIES[vocabulary]()
-        tutor = SimulatedTutor(vocabulary=vocab)
+        tutor = SimulatedTutor(vocabulary=vocab, **(person or {}))
         t0 = time.perf_counter()
         res = run_experiment(seed=seed, tutor=tutor, **kwargs)
         rows.append(
@@ -140,6 +145,7 @@ def run(name: str, kwargs: dict, seeds: list[int], vocabulary: str) -> dict:
                 exact=res.kept_exactly_meaningful,
                 all_motions_kept=set(res.motions_kept) == set(tutor.vocabulary.meaningful_names),
                 seconds=time.perf_counter() - t0,
+                **({"rest": int(res.learner.split_rest_)} if kwargs.get("split_rest") else {}),
             )
         )
     shown = {k: (type(v).__name__ if k == "rule" else v) for k, v in kwargs.items()}
@@ -177,6 +183,20 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--vocabulary", choices=list(VOCABULARIES), default="paper")
     parser.add_argument("--out", type=Path, default=Path("docs"))
     parser.add_argument(
+        "--dwell-s",
+        type=float,
+        nargs=2,
+        metavar=("MIN", "MAX"),
+        help="the simulated person's pauses at via points, in seconds (default 0.1 0.4)",
+    )
+    parser.add_argument(
+        "--rest-s",
+        type=float,
+        nargs=2,
+        metavar=("MIN", "MAX"),
+        help="the simulated person's rests between gestures, in seconds (default 0.5 2.5)",
+    )
+    parser.add_argument(
         "--merge",
         action="store_true",
         help="replace only the settings run in --out's existing JSON, keep the others",
@@ -184,10 +204,13 @@ def main(argv: list[str] | None = None) -> int:
     args = parser.parse_args(argv)
     seeds = list(range(args.first_seed, args.first_seed + args.seeds))
     names = args.only or list(SETTINGS)
+    person = {k: tuple(v) for k, v in (("dwell_s", args.dwell_s), ("rest_s", args.rest_s)) if v}
+    if person and args.out == Path("docs"):
+        parser.error("--dwell-s/--rest-s: give --out, the committed tables use the default person")
     results = []
     print(HEADER)
     for name in names:
-        result = run(name, SETTINGS[name], seeds, args.vocabulary)
+        result = run(name, SETTINGS[name], seeds, args.vocabulary, person)
         results.append(result)
         print(summarise(result), flush=True)
     args.out.mkdir(parents=True, exist_ok=True)

@@ -5,7 +5,8 @@
     python benchmarks/bench_variants.py --vocabulary held-out --seeds 3
 
 For every vocabulary and seed: record the simulated tutor's 21 sessions, fit
-``METHODS["keymotion-positions"]`` without grouping, then score the keyword
+``METHODS["keymotion-positions"]`` without grouping (and without its cut at
+rests, ``split_rest=0``), then score the keyword
 occurrences (trimmed to the movement) as motif sets, grouped by each rule: a
 group's occurrences are those of all its keywords, joined where they touch
 (as ``join_repeats`` does), and the Hungarian matching picks one group per
@@ -114,7 +115,8 @@ def run_seed(vocabulary: str, seed: int) -> dict[str, float]:
     tutor = SimulatedTutor(vocabulary=VOCABULARIES[vocabulary]())
     recordings = tutor.record_sessions(np.random.default_rng(seed), n_per_topic=7, duration_s=20.0)
     sessions = [r.X for r in recordings]
-    settings = {**METHODS["keymotion-positions"], "group_variants": False}
+    # the rules are scored with touching occurrences joined, so the fit cuts nothing at rests
+    settings = {**METHODS["keymotion-positions"], "group_variants": False, "split_rest": 0}
     learner = KeyMotionLearner(random_state=seed, **settings).fit(sessions)
     truth = true_spans(recordings, tutor)
     occ = learner.occurrences_
