@@ -75,7 +75,7 @@ RESTART_CRITERIA = ("likelihood", "description_length")
 #: joined, occurrences cut at rests and joined across pauses, the rest chosen from
 #: the data (``split_rest="auto"``: tutor F1 0.89 -> 0.95 and 0.62 -> 0.73 on the
 #: alternative and held-out vocabularies, never lower on 40 unseen seeds or with a
-#: person who pauses and rests twice as long or half as long; docs/demo.md, "Cut at
+#: person who pauses and rests about twice or half as long; docs/demo.md, "Cut at
 #: rests"), keywords one edit apart grouped as spellings of one key motion
 #: (``group_variants``; tutor F1 on the held-out vocabulary 0.38 -> 0.62, higher
 #: on all three vocabularies; physio-pted lower, so ``"keymotion"`` does not group;
