@@ -139,6 +139,18 @@ def test_report_says_what_a_joined_motion_performs(tmp_path):
     text = render_report(load_model(tmp_path / "m"), max_keywords=len(learner.keywords_))
     assert text.count("Performed as") == len(changed)
     assert f"Performed as {list(learner.motions_[changed[0]].letters)}" in text
+    # the positions method chose its rest between movements: the report shows the curve
+    assert "rest choice curve" in [alt for alt, _ in _images(text)]
+
+
+def test_rest_choice_figure_marks_the_chosen_rest():
+    curve = np.array([[2, 0.5], [5, 0.3], [12, 0.1], [30, 0.4]])
+    fig = plotting.plot_rest_choice(curve, 12, rate=25.0)
+    assert "0.48 s" in fig.axes[0].get_title() and "(s)" in fig.axes[0].get_xlabel()
+    assert fig.axes[0].get_xscale() == "log"
+    marks = [ln.get_xdata()[0] for ln in fig.axes[0].lines if len(set(ln.get_xdata())) == 1]
+    assert marks == [pytest.approx(12 / 25.0)]
+    assert "12 frames" in plotting.plot_rest_choice(curve, 12).axes[0].get_title()
 
 
 # --------------------------------------------------------------------------- figures

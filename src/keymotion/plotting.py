@@ -27,6 +27,7 @@ from collections.abc import Sequence
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
+import numpy.typing as npt
 
 from ._types import FloatArray, IntArray
 from .documents import Document
@@ -565,6 +566,35 @@ def plot_state_selection(
     ax.grid(alpha=0.3)
     ax.legend(lines, [str(ln.get_label()) for ln in lines], fontsize="small", loc="best")
     ax.set_title(f"Number of states: M = {best} by {criterion}", fontsize="medium")
+    return fig
+
+
+def plot_rest_choice(curve: npt.ArrayLike, chosen: int, *, rate: float | None = None) -> Figure:
+    """The curve the rest between movements was chosen from (``split_rest="auto"``).
+
+    Parameters
+    ----------
+    curve : array_like, shape (n_candidates, 2)
+        ``KeyMotionLearner.rest_curve_``: each candidate rest in frames and the
+        spread of occurrence lengths it gives (lower: more alike).
+    chosen : int
+        ``split_rest_``, marked on the curve.
+    rate : float, optional
+        Frames per second; the axis is then in seconds.
+    """
+    c = np.asarray(curve, dtype=np.float64).reshape(-1, 2)
+    scale, unit = (1.0 / rate, "s") if rate else (1.0, "frames")
+    fig = _figure(6.0, 3.4)
+    ax = fig.subplots()
+    ax.step(c[:, 0] * scale, c[:, 1], where="post", color="#1f77b4")
+    ax.plot(c[:, 0] * scale, c[:, 1], ".", color="#1f77b4", ms=3)
+    ax.axvline(chosen * scale, color="0.3", ls=":", lw=1.2)
+    ax.set_xscale("log")
+    ax.set_xlabel(f"shortest rest ({unit}): stills this long cut, shorter ones joined across")
+    ax.set_ylabel("spread of occurrence lengths")
+    ax.grid(alpha=0.3)
+    shown = f"{chosen * scale:.2f} s" if rate else f"{chosen} frames"
+    ax.set_title(f"Rest between movements: {shown} (most alike lengths)", fontsize="medium")
     return fig
 
 

@@ -512,6 +512,19 @@ def render_report(
                 "number-of-states selection curve",
             )
         )
+    if learner.rest_curve_ is not None and len(learner.rest_curve_):
+        add(
+            '<div class="explain">Where a movement ends: still stretches at least as long as '
+            "the chosen rest cut a keyword's occurrences, shorter ones (pauses) are joined "
+            "across. The rest was chosen as the one at which each keyword's occurrences are "
+            'most alike in length (<code>split_rest="auto"</code>).</div>'
+        )
+        add(
+            _img(
+                plotting.plot_rest_choice(learner.rest_curve_, learner.split_rest_, rate=rate),
+                "rest choice curve",
+            )
+        )
     add(_img(plotting.plot_durations(learner.documents_, M, rate=rate), "state durations"))
     add(
         "<p>Files in this folder: <code>model.json</code> + <code>model.npz</code> (the model), "
