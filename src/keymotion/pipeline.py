@@ -857,22 +857,45 @@ def choose_rest(
                 candidates.add(nxt.occurrence.start - prev.occurrence.stop + 1)
     grid = sorted(c for c in candidates if c >= 2)
 
-    def cut(n: int) -> dict[Letters, list[Token]]:
-        out: dict[Letters, list[Token]] = {}
-        for kw, toks in spelled.items():
-            out[kw] = []
-            for t, runs in zip(toks, stills[kw], strict=True):
-                o = t.occurrence
-                rests = [x for a, b in runs if b - a >= n for x in (a, b)]
-                bounds = [o.start, *rests, o.stop]
-                pieces = list(zip(bounds[::2], bounds[1::2], strict=True))
-                out[kw].extend(_cut(t, documents[o.session], pieces))
-        return out
-
-    spread = [
-        duration_spread(_assemble(cut(n), documents, speeds, trim, variants, True, n - 1, 0))
-        for n in grid
+    # The spread needs only the frame spans: each keyword's tokens with their still runs,
+    # grouped and in time order as _assemble puts them, then cut and joined per candidate
+    # exactly as _split_tokens and _join_tokens would (a test checks it against them).
+    groups = {kw: (kw,) for kw in spelled} if variants is None else variants
+    base = [
+        sorted(
+            (
+                (t.occurrence.session, t.occurrence.start, t.occurrence.stop, runs)
+                for kw in spellings
+                for t, runs in zip(spelled[kw], stills[kw], strict=True)
+            ),
+            key=lambda item: item[:3],
+        )
+        for spellings in groups.values()
     ]
+
+    def spread_at(n: int) -> float:
+        spreads = []
+        for items in base:
+            pieces: list[tuple[int, int, int]] = []
+            for d, a, b, runs in items:
+                bounds = [a, *(x for p, q in runs if q - p >= n for x in (p, q)), b]
+                pieces.extend((d, bounds[i], bounds[i + 1]) for i in range(0, len(bounds), 2))
+            pieces.sort()
+            lengths, last = [], None
+            for d, a, b in pieces:
+                if last is not None and d == last[0] and a <= last[2] + n - 1:
+                    last[2] = max(last[2], b)
+                    continue
+                if last is not None:
+                    lengths.append(last[2] - last[1])
+                last = [d, a, b]
+            if last is not None:
+                lengths.append(last[2] - last[1])
+            if len(lengths) >= 2:
+                spreads.append(float(np.std(np.log(lengths))))
+        return float(np.mean(spreads)) if spreads else float("nan")
+
+    spread = [spread_at(n) for n in grid]
     curve = np.array([grid, spread], dtype=np.float64).T.reshape(-1, 2)
     finite = np.isfinite(curve[:, 1]) if curve.size else np.zeros(0, bool)
     if not finite.any():
