@@ -20,6 +20,7 @@ per-seed JSON to ``--out`` (default ``docs/``).
 from __future__ import annotations
 
 import argparse
+import inspect
 import json
 import time
 from pathlib import Path
@@ -182,20 +183,16 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--only", nargs="*", help="setting names (default: all)")
     parser.add_argument("--vocabulary", choices=list(VOCABULARIES), default="paper")
     parser.add_argument("--out", type=Path, default=Path("docs"))
-    parser.add_argument(
-        "--dwell-s",
-        type=float,
-        nargs=2,
-        metavar=("MIN", "MAX"),
-        help="the simulated person's pauses at via points, in seconds (default 0.1 0.4)",
-    )
-    parser.add_argument(
-        "--rest-s",
-        type=float,
-        nargs=2,
-        metavar=("MIN", "MAX"),
-        help="the simulated person's rests between gestures, in seconds (default 0.5 2.5)",
-    )
+    person_defaults = inspect.signature(SimulatedTutor).parameters
+    for name, what in (("dwell_s", "pauses at via points"), ("rest_s", "rests between gestures")):
+        low, high = person_defaults[name].default
+        parser.add_argument(
+            f"--{name.replace('_', '-')}",
+            type=float,
+            nargs=2,
+            metavar=("MIN", "MAX"),
+            help=f"the simulated person's {what}, in seconds (default {low:g} {high:g})",
+        )
     parser.add_argument(
         "--merge",
         action="store_true",

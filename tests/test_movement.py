@@ -466,6 +466,12 @@ def test_auto_rest_picks_the_candidate_with_the_most_alike_occurrences(
     (tmp_path / "a" / "model.json").write_text(json.dumps(meta))
     with pytest.raises(ModelFileError, match="fit.split_rest and fit.join_gap"):
         load_model(tmp_path / "a")
+    meta["fit"]["join_gap"] = auto.join_gap_
+    for curve in ([[2, 0.5, 1.0], [3, 0.4, 1.0]], None, "flat"):  # not (n, 2); missing; text
+        meta["fit"]["rest_curve"] = curve
+        (tmp_path / "a" / "model.json").write_text(json.dumps(meta))
+        with pytest.raises(ModelFileError, match="fit.rest_curve"):
+            load_model(tmp_path / "a")
     unjoined = KeyMotionLearner(split_rest="auto", trim=0.05).fit(sessions[:2])
     assert (unjoined.split_rest_, unjoined.rest_curve_) == (0, None)  # nothing to choose
     with pytest.raises(InvalidInputError, match="Pass split_rest=0 to join across"):

@@ -473,9 +473,6 @@ def _apply_min_state(s: dict[str, Any], rate: float | None, given: set[str]) -> 
 
 def _apply_rest(s: dict[str, Any], rate: float | None, given: set[str]) -> None:
     """``--rest SECONDS`` -> ``--split-rest`` frames and ``--join-gap`` one less; or 'auto'."""
-    auto = s["rest"] == "auto"
-    if rate is None and not auto:
-        raise InvalidInputError("--rest needs the frame rate; the files give none, so pass --rate.")
     both = [f"--{k}" for k in ("split-rest", "join-gap") if k in given]
     if both:
         raise InvalidInputError(
@@ -487,10 +484,12 @@ def _apply_rest(s: dict[str, Any], rate: float | None, given: set[str]) -> None:
             "--rest needs --trim and --join-repeats (stillness is measured on the trimmed "
             "occurrences); --method keymotion-positions has both."
         )
-    if auto or rate is None:
+    if s["rest"] == "auto":
         s["split-rest"], s["join-gap"] = "auto", 0
         return
-    if isinstance(s["rest"], bool) or not s["rest"] > 0:
+    if rate is None:
+        raise InvalidInputError("--rest needs the frame rate; the files give none, so pass --rate.")
+    if not s["rest"] > 0:
         raise InvalidInputError(f"--rest must be a time in seconds > 0, got {s['rest']!r}.")
     frames = max(2, int(round(float(s["rest"]) * float(rate))))
     s["split-rest"], s["join-gap"] = frames, frames - 1

@@ -837,13 +837,18 @@ def _fitted_rest(root: Path, learner: KeyMotionLearner, fit: dict[str, Any]) -> 
             "fit the learner's settings; the file was edited."
         )
     curve = fit.get("rest_curve")
-    try:
-        arr = None if curve is None else np.asarray(curve, dtype=np.float64).reshape(-1, 2)
-    except (TypeError, ValueError):
-        arr = np.zeros((0, 3))
-    chosen = auto and learner.trim is not None and learner.join_repeats  # a curve was made
-    if (arr is not None and arr.shape[1] != 2) or (arr is None) == chosen:
-        raise ModelFileError(f"{root}: fit.rest_curve in {MODEL_JSON} is invalid.")
+    bad = ModelFileError(f"{root}: fit.rest_curve in {MODEL_JSON} is invalid.")
+    arr = None
+    if curve is not None:
+        try:
+            arr = np.asarray(curve, dtype=np.float64)
+        except (TypeError, ValueError):
+            raise bad from None
+        arr = arr.reshape(0, 2) if arr.size == 0 else arr  # [] is no candidate
+        if arr.ndim != 2 or arr.shape[1] != 2:
+            raise bad
+    if (arr is None) == learner._chooses_rest():  # a curve exactly when fit made one
+        raise bad
     learner.split_rest_, learner.join_gap_, learner.rest_curve_ = int(rest), int(gap), arr
 
 

@@ -21,6 +21,7 @@ kind would dominate.
 from __future__ import annotations
 
 import numbers
+from collections.abc import Sequence
 
 import numpy as np
 import numpy.typing as npt
@@ -28,7 +29,14 @@ import numpy.typing as npt
 from ._types import FloatArray
 from .errors import InvalidInputError, InvalidTypeError
 
-__all__ = ["POSITION_TRIM", "inner_stills", "movement_speed", "split_span", "trim_span"]
+__all__ = [
+    "POSITION_TRIM",
+    "cut_at_rests",
+    "inner_stills",
+    "movement_speed",
+    "split_span",
+    "trim_span",
+]
 
 POSITION_TRIM = 0.05
 """Onset/offset fraction for position data (markers, keypoints): 5 % of the peak
@@ -183,8 +191,23 @@ def split_span(
     >>> split_span(v, 0, 10, 0.1, rest=4)
     [(0, 10)]
     """
-    runs = inner_stills(speed, start, stop, fraction)
-    rests = [x for a, b in runs if b - a >= rest for x in (a, b)]
+    return cut_at_rests(start, stop, inner_stills(speed, start, stop, fraction), rest)
+
+
+def cut_at_rests(
+    start: int, stop: int, stills: Sequence[tuple[int, int]], rest: int
+) -> list[tuple[int, int]]:
+    """``[start, stop)`` without the still runs ``stills`` that last ``rest`` frames or more.
+
+    ``stills`` are in time order and inside the span (:func:`inner_stills`),
+    so the pieces are never empty.
+
+    Examples
+    --------
+    >>> cut_at_rests(0, 10, [(2, 4), (5, 8)], rest=3)
+    [(0, 5), (8, 10)]
+    """
+    rests = [x for a, b in stills if b - a >= rest for x in (a, b)]
     bounds = [start, *rests, stop]
     return list(zip(bounds[::2], bounds[1::2], strict=True))
 
@@ -216,8 +239,8 @@ def check_rest(rest: object, name: str = "split_rest") -> int:
     """Validate a rest length: an integer number of frames >= 0 (0: never cut)."""
     if isinstance(rest, bool) or not isinstance(rest, numbers.Integral) or rest < 0:
         raise InvalidInputError(
-            f"{name} must be an integer number of frames >= 0 (0 never cuts), got {rest!r}; "
-            "e.g. 12, half a second at 25 Hz."
+            f"{name} must be an integer number of frames >= 0 (0 never cuts) or 'auto' (chosen "
+            f"from the data), got {rest!r}; e.g. 12, half a second at 25 Hz."
         )
     return int(rest)
 

@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import dataclasses
 from collections import Counter
-from collections.abc import Mapping, Sequence
+from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass
 from typing import Any, Literal
 
@@ -28,6 +28,7 @@ from .movement import (
     check_fraction,
     check_rest,
     check_window,
+    cut_at_rests,
     inner_stills,
     movement_speed,
     split_span,
@@ -523,16 +524,13 @@ class KeyMotionLearner:
                 "joined occurrences may be."
             )
         wants_auto = isinstance(self.split_rest, str) and self.split_rest == "auto"
-        auto_rest = wants_auto
-        if auto_rest:
-            if self.join_gap:
-                raise InvalidInputError(
-                    f"split_rest='auto' sets join_gap to the chosen rest minus one; got "
-                    f"join_gap={self.join_gap!r} too. Pass split_rest=0 to join across "
-                    "join_gap frames without cutting, or split_rest in frames."
-                )
-            auto_rest = self.trim is not None and bool(self.join_repeats)
-        elif check_rest(self.split_rest) and self.trim is None:
+        if wants_auto and self.join_gap:
+            raise InvalidInputError(
+                f"split_rest='auto' sets join_gap to the chosen rest minus one; got "
+                f"join_gap={self.join_gap!r} too. Pass split_rest=0 to join across "
+                "join_gap frames without cutting, or split_rest in frames."
+            )
+        if not wants_auto and check_rest(self.split_rest) and self.trim is None:
             raise InvalidInputError(
                 f"split_rest={self.split_rest} needs trim (e.g. trim=0.05): a frame is still "
                 "when its speed is below trim times the occurrence's peak speed."
@@ -575,7 +573,7 @@ class KeyMotionLearner:
         self.variants_ = keyword_variants(self.extraction_, self.group_variants)
         self.keywords_ = tuple(self.variants_)
         self.rest_curve_ = None
-        if auto_rest:
+        if self._chooses_rest():
             rest, self.rest_curve_ = choose_rest(
                 self.extraction_, self.documents_, sessions, float(self.trim),  # type: ignore[arg-type]
                 self.trim_window, self.variants_,
@@ -665,6 +663,10 @@ class KeyMotionLearner:
         if self.join_repeats:
             found = _join_tokens(found, self.join_gap_)
         return [t.occurrence for t in found]
+
+    def _chooses_rest(self) -> bool:
+        """Whether ``fit`` chooses the rest (``split_rest="auto"``, trimmed and joined)."""
+        return self.split_rest == "auto" and self.trim is not None and bool(self.join_repeats)
 
     def _check_fitted(self) -> None:
         if not hasattr(self, "extraction_"):
@@ -791,11 +793,15 @@ def duration_spread(tokens: Mapping[Letters, Sequence[Token | Occurrence]]) -> f
     deviation of their occurrences' log lengths (frames). NaN with no such
     keyword.
     """
-    spreads = []
-    for toks in tokens.values():
-        if len(toks) >= 2:
-            n = [(t.occurrence if isinstance(t, Token) else t).n_frames for t in toks]
-            spreads.append(float(np.std(np.log(n))))
+    return _log_spread(
+        [(t.occurrence if isinstance(t, Token) else t).n_frames for t in toks]
+        for toks in tokens.values()
+    )
+
+
+def _log_spread(lengths: Iterable[Sequence[int]]) -> float:
+    """Mean over the length lists with two or more entries of their log lengths' sd."""
+    spreads = [float(np.std(np.log(n))) for n in lengths if len(n) >= 2]
     return float(np.mean(spreads)) if spreads else float("nan")
 
 
@@ -843,57 +849,48 @@ def choose_rest(
     """
     speeds = [movement_speed(X, trim_window) for X in sessions]
     spelled = _spelling_tokens(extraction, documents, speeds, trim)
-    stills = {
-        kw: [inner_stills(speeds[t.occurrence.session], t.occurrence.start, t.occurrence.stop,
-                          trim) for t in toks]
-        for kw, toks in spelled.items()
-    }  # fmt: skip
-    # the occurrences change where a still run stops being cut (its length + 1) or a gap
-    # starts being joined (the gap + 1)
-    candidates = {2} | {b - a + 1 for runs in stills.values() for r in runs for a, b in r}
-    for toks in _assemble(spelled, documents, speeds, trim, variants, False, 0, 0).values():
-        for prev, nxt in zip(toks, toks[1:], strict=False):
-            if prev.occurrence.session == nxt.occurrence.session:
-                candidates.add(nxt.occurrence.start - prev.occurrence.stop + 1)
-    grid = sorted(c for c in candidates if c >= 2)
-
-    # The spread needs only the frame spans: each keyword's tokens with their still runs,
-    # grouped and in time order as _assemble puts them, then cut and joined per candidate
-    # exactly as _split_tokens and _join_tokens would (a test checks it against them).
+    # The spread needs only frame spans: each keyword's tokens, grouped and in time order
+    # as _assemble puts them, with their still runs; each candidate then cuts and joins
+    # them as _split_tokens and _join_tokens would (a test checks it against them).
     groups = {kw: (kw,) for kw in spelled} if variants is None else variants
     base = [
         sorted(
             (
-                (t.occurrence.session, t.occurrence.start, t.occurrence.stop, runs)
+                (o.session, o.start, o.stop, inner_stills(speeds[o.session], o.start, o.stop, trim))
                 for kw in spellings
-                for t, runs in zip(spelled[kw], stills[kw], strict=True)
+                for o in (t.occurrence for t in spelled[kw])
             ),
             key=lambda item: item[:3],
         )
         for spellings in groups.values()
     ]
+    # the occurrences change where a still run stops being cut (its length + 1) or a gap
+    # starts being joined (the gap + 1)
+    candidates = {2} | {q - p + 1 for items in base for *_, runs in items for p, q in runs}
+    for items in base:
+        for (d, _, stop, _), (e, start, _, _) in zip(items, items[1:], strict=False):
+            if d == e:
+                candidates.add(start - stop + 1)
+    grid = sorted(c for c in candidates if c >= 2)
 
-    def spread_at(n: int) -> float:
-        spreads = []
-        for items in base:
-            pieces: list[tuple[int, int, int]] = []
-            for d, a, b, runs in items:
-                bounds = [a, *(x for p, q in runs if q - p >= n for x in (p, q)), b]
-                pieces.extend((d, bounds[i], bounds[i + 1]) for i in range(0, len(bounds), 2))
-            pieces.sort()
-            lengths, last = [], None
-            for d, a, b in pieces:
-                if last is not None and d == last[0] and a <= last[2] + n - 1:
-                    last[2] = max(last[2], b)
-                    continue
-                if last is not None:
-                    lengths.append(last[2] - last[1])
-                last = [d, a, b]
+    def joined_lengths(
+        items: list[tuple[int, int, int, list[tuple[int, int]]]], n: int
+    ) -> list[int]:
+        pieces = sorted(
+            (d, a, b) for d, s, e, runs in items for a, b in cut_at_rests(s, e, runs, n)
+        )
+        lengths, last = [], None
+        for d, a, b in pieces:
+            if last is not None and d == last[0] and a <= last[2] + n - 1:
+                last[2] = max(last[2], b)
+                continue
             if last is not None:
                 lengths.append(last[2] - last[1])
-            if len(lengths) >= 2:
-                spreads.append(float(np.std(np.log(lengths))))
-        return float(np.mean(spreads)) if spreads else float("nan")
+            last = [d, a, b]
+        return lengths if last is None else [*lengths, last[2] - last[1]]
+
+    def spread_at(n: int) -> float:
+        return _log_spread(joined_lengths(items, n) for items in base)
 
     spread = [spread_at(n) for n in grid]
     curve = np.array([grid, spread], dtype=np.float64).T.reshape(-1, 2)
