@@ -28,7 +28,7 @@ from pathlib import Path
 import numpy as np
 
 from keymotion.experiment import run_experiment
-from keymotion.pipeline import METHODS
+from keymotion.pipeline import method_settings
 from keymotion.reactions import ContingencyRule
 from keymotion.tutor import (
     SimulatedTutor,
@@ -48,7 +48,7 @@ CONTINGENCY = dict(rule=ContingencyRule(), n_baseline=10)
 # with new idle windows (a confirmation round); kept only if kept twice.
 CONFIRMED = dict(**CONTINGENCY, n_confirm=5)
 # keymotion's learner as ``keymotion demo`` runs it on the tutor's hand positions.
-DEMO = dict(METHODS["keymotion-positions"])
+DEMO = method_settings("keymotion-positions")
 SETTINGS: dict[str, dict] = {
     "paper": dict(n_states=10, n_iter=5),
     "paper, 50 EM iterations": dict(n_states=10, n_iter=50),

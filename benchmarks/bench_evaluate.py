@@ -2,7 +2,7 @@
 
     python benchmarks/bench_evaluate.py                    # the committed tables, 5 seeds
     python benchmarks/bench_evaluate.py --quick --seeds 2 --out /tmp/smoke
-    python benchmarks/bench_evaluate.py --merge --dataset physio --method keymotion-mdl-long
+    python benchmarks/bench_evaluate.py --merge --dataset physio --method keymotion-mdl-argmax
 
 Runs :func:`keymotion.evaluate.run_benchmarks` (the same harness as
 ``keymotion evaluate``) over the datasets mocap6, cmu86_4d, physio-pted and the
@@ -146,8 +146,9 @@ def _row_from_json(r: dict) -> Row:
 def merge(new: BenchmarkResult, old: dict) -> BenchmarkResult:
     """``new``'s rows in place of the same (benchmark, method) rows of ``old`` (a JSON dump).
 
-    Every other row and benchmark of ``old`` is kept as it was; rows go by
-    benchmark, then in the order of :data:`keymotion.evaluate.METHODS`. Both runs
+    Every other row and benchmark of ``old`` is kept as it was, except rows of a
+    method no longer in :data:`keymotion.evaluate.METHODS` (removed or renamed),
+    which are dropped; rows go by benchmark, then in the order of ``METHODS``. Both runs
     must use the same seeds.
     """
     if list(old["seeds"]) != list(new.seeds):
@@ -156,7 +157,12 @@ def merge(new: BenchmarkResult, old: dict) -> BenchmarkResult:
             f"{list(new.seeds)}; pass --seeds {len(old['seeds'])} or rerun everything."
         )
     fresh = {(r.benchmark, r.method) for r in new.rows}
-    rows = [_row_from_json(r) for r in old["rows"] if (r["benchmark"], r["method"]) not in fresh]
+    known = {m.key for m in METHODS}  # a row of a method since removed or renamed is dropped
+    rows = [
+        _row_from_json(r)
+        for r in old["rows"]
+        if (r["benchmark"], r["method"]) not in fresh and r["method"] in known
+    ]
     rows += new.rows
     benches = {b.key: b for b in new.benchmarks}
     notes, refs = dict(new.notes), dict(new.references)
@@ -176,8 +182,7 @@ def merge(new: BenchmarkResult, old: dict) -> BenchmarkResult:
     order = {(m.task, m.key): i for i, m in enumerate(METHODS)}
     task = {b.key: b.task for b in kept}
     place = {b.key: i for i, b in enumerate(kept)}
-    last = len(order)  # a method no longer in METHODS goes after the others
-    rows.sort(key=lambda r: (place[r.benchmark], order.get((task[r.benchmark], r.method), last)))
+    rows.sort(key=lambda r: (place[r.benchmark], order[task[r.benchmark], r.method]))
     env = {**old["environment"]}
     base, _, merged = env["date"].partition(" (rows merged on ")
     threads = new.environment.get("threads")

@@ -13,7 +13,9 @@ harness of ``bench_evaluate.py`` (same units, same TSMD scoring):
   25 Hz, strokes of 0.15-0.8 s), with ``METHODS["keymotion"]`` and with
   ``METHODS["keymotion-positions"]`` (the tutor's own method).
 
-``0`` in the first column is the method's own decoding (per-frame argmax).
+``0`` in the first column is the per-frame argmax (``min_state=0``); the rows
+pass ``min_state`` to :meth:`keymotion.KeyMotionLearner.from_method`, so they do not
+depend on the method's own default (0.5 s for ``keymotion``, 0 for positions).
 Writes ``OUT/min_state.md`` and ``OUT/min_state.json``.
 """
 
@@ -36,7 +38,6 @@ from keymotion.evaluate import (
     _score_motif,
     _tutor_motif_benchmark,
 )
-from keymotion.sarm import min_duration_for
 
 SECONDS = (0.0, 0.1, 0.2, 0.3, 0.5, 0.75, 1.0)
 NOISES = (1.0, 5.0, 15.0)
@@ -56,10 +57,7 @@ def _f1(job: tuple[str, str, float | None, float, int]) -> tuple[tuple, float]:
         units = _tutor_motif_benchmark(float(noise), 7).make_units(seed)  # type: ignore[arg-type]
     scores = []
     for unit in units:
-        over = {}
-        if seconds > 0:
-            over = dict(decode="viterbi", min_duration=min_duration_for(seconds, unit.rate))
-        out = _keymotion_motifs(unit, seed, method, **over)
+        out = _keymotion_motifs(unit, seed, method, min_state=seconds)  # 0: per-frame argmax
         scores += [s["f1"] for s in _score_motif(unit, out)]
     return job, float(np.mean(scores))
 
@@ -128,8 +126,9 @@ def main(argv: list[str] | None = None) -> int:
         "",
         f"Mean ± sd of motif-set F1 over seeds 0–{args.seeds - 1} (TSMD protocol, tau = 0.5, "
         "as in [benchmarks.md](benchmarks.md)). Rows: the shortest time in one state "
-        "(Viterbi with a minimum run of round(seconds × 25 Hz) frames); 0 is the method's own "
-        "per-frame argmax. Columns: physio-pted (real IMU, repetitions of 2–10 s) with "
+        "(Viterbi with a minimum run of round(seconds × 25 Hz) frames); 0 is the per-frame "
+        "argmax. `--method keymotion` uses 0.5 s by default, `keymotion-positions` 0. "
+        "Columns: physio-pted (real IMU, repetitions of 2–10 s) with "
         "`--method keymotion`, and the simulated tutor's motif task (hand positions, strokes "
         "of 0.15–0.8 s) with `keymotion` and with `keymotion-positions`. Best of each "
         f"column in bold. The {'last merge' if args.merge else 'run'} took {minutes:.1f} min "

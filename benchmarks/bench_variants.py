@@ -41,10 +41,10 @@ from diagnose_letters import levenshtein
 from keymotion.evaluation import Span, motif_set_score
 from keymotion.experiment import true_spans
 from keymotion.pipeline import (
-    METHODS,
     KeyMotionLearner,
     Occurrence,
     keyword_variants,
+    method_settings,
     training_occurrences,
 )
 from keymotion.tutor import SimulatedTutor
@@ -116,7 +116,7 @@ def run_seed(vocabulary: str, seed: int) -> dict[str, float]:
     recordings = tutor.record_sessions(np.random.default_rng(seed), n_per_topic=7, duration_s=20.0)
     sessions = [r.X for r in recordings]
     # the rules are scored with touching occurrences joined, so the fit cuts nothing at rests
-    settings = {**METHODS["keymotion-positions"], "group_variants": False, "split_rest": 0}
+    settings = method_settings("keymotion-positions", group_variants=False, split_rest=0)
     learner = KeyMotionLearner(random_state=seed, **settings).fit(sessions)
     truth = true_spans(recordings, tutor)
     occ = learner.occurrences_

@@ -26,7 +26,7 @@ def test_evaluate_is_a_command(tmp_path, capsys):
     assert code == 0
     assert (
         "keymotion's method (learned Z with a sticky prior, windowed start, 50 EM it., "
-        "3 restarts, MDL chunker with phrases)" in out
+        "3 restarts, every state at least 0.5 s long, MDL chunker with phrases)" in out
     )
     assert (tmp_path / "evaluation.md").read_text().strip() in out
     assert main(["evaluate", "-d", "nosuch", "--quick"]) == 2

@@ -688,7 +688,7 @@ def test_default_method_is_the_keymotion_preset_and_flags_override_it(tmp_path, 
     code, _, err = run(capsys, "learn", *files, "--out", out, "--states", "6", "--iters", "10",
                        "--seed", "0", "--quiet", "--no-report")  # fmt: skip
     assert code == 0, err
-    learner = KeyMotionLearner.from_method("keymotion", **FAST).fit(motif)
+    learner = KeyMotionLearner.from_method("keymotion", min_state=0, **FAST).fit(motif)
     assert learner.keywords_, "the test data must give MDL keywords"
     saved = check_learn_outputs(out, [str(f) for f in files], motif, learner)
     assert saved.learner.n_init == 3 and saved.learner.extractor == "mdl"
@@ -721,7 +721,7 @@ def test_mean_duration_and_transition_prior_reach_the_model(tmp_path, capsys, mo
     assert learner.transition_prior == 200.0 and learner.fit_transitions
     assert learner.transition_weight == 0.0  # the pseudo-counts replace the preset's weight
     ref = KeyMotionLearner.from_method(
-        "keymotion", n_states=4, n_iter=5, random_state=0,
+        "keymotion", rate=25.0, n_states=4, n_iter=5, random_state=0,
         self_transition=self_transition_for(0.5, 25.0), transition_prior=200.0,
     ).fit(motif[:4])  # fmt: skip
     np.testing.assert_allclose(learner.model_.params_.Z, ref.model_.params_.Z)
@@ -775,12 +775,24 @@ def test_method_presets_and_transition_weight_reach_the_model(tmp_path, capsys, 
     weights = np.concatenate(stored["default"].model_.posterior(motif[:4])).sum(axis=0)
     assert np.all(np.diff(weights) <= 1e-6 * weights.sum())  # letter 0 the most used
     ref = KeyMotionLearner.from_method(
-        "keymotion", n_states=4, n_iter=3, n_init=1, random_state=0, group_variants=True
+        "keymotion",
+        min_state=0,
+        n_states=4,
+        n_iter=3,
+        n_init=1,
+        random_state=0,
+        group_variants=True,
     ).fit(motif[:4])
     assert stored["grouped"].variants_ == ref.variants_
     assert stored["grouped"].occurrences_ == ref.occurrences_
     ref = KeyMotionLearner.from_method(
-        "keymotion", n_states=4, n_iter=3, n_init=1, random_state=0, transition_weight=2.0
+        "keymotion",
+        min_state=0,
+        n_states=4,
+        n_iter=3,
+        n_init=1,
+        random_state=0,
+        transition_weight=2.0,
     ).fit(motif[:4])
     np.testing.assert_allclose(stored["weight"].model_.params_.Z, ref.model_.params_.Z)
     assert [stored[k].init for k in ("default", "positions", "random", "paper")] == [
@@ -792,7 +804,7 @@ def test_method_presets_and_transition_weight_reach_the_model(tmp_path, capsys, 
         "description_length", "description_length", "likelihood", "likelihood", "likelihood"
     ]  # fmt: skip
     ref = KeyMotionLearner.from_method(
-        "keymotion", n_states=4, n_iter=3, n_init=1, random_state=0,
+        "keymotion", min_state=0, n_states=4, n_iter=3, n_init=1, random_state=0,
         restart_criterion="likelihood",
     ).fit(motif[:4])  # fmt: skip
     assert stored["ll"].keywords_ == ref.keywords_
@@ -803,14 +815,14 @@ def test_method_presets_and_transition_weight_reach_the_model(tmp_path, capsys, 
         {"criterion": "gain", "phrases": p} for p in (True, False, False)
     ]  # fmt: skip
     ref = KeyMotionLearner.from_method(
-        "keymotion", n_states=4, n_iter=3, n_init=1, random_state=0,
+        "keymotion", min_state=0, n_states=4, n_iter=3, n_init=1, random_state=0,
         chunker={"criterion": "gain", "phrases": False},
     ).fit(motif[:4])  # fmt: skip
     assert stored["words"].keywords_ == ref.keywords_
     assert stored["words"].occurrences_ == ref.occurrences_
     for name, kwargs in (("random", {"init": "random"}), ("window", {"init_window": 7})):
         ref = KeyMotionLearner.from_method(
-            "keymotion", n_states=4, n_iter=3, n_init=1, random_state=0, **kwargs
+            "keymotion", min_state=0, n_states=4, n_iter=3, n_init=1, random_state=0, **kwargs
         ).fit(motif[:4])
         np.testing.assert_allclose(stored[name].model_.params_.A, ref.model_.params_.A)
     assert not np.allclose(stored["random"].model_.params_.A, stored["default"].model_.params_.A)
@@ -920,6 +932,42 @@ def test_min_state_sets_viterbi_and_the_shortest_run_in_frames(tmp_path, capsys,
     code, _, err = run(capsys, "learn", *files, "--out", tmp_path / "n", "--rate", "25",
                        "--min-state", "0.3", "--decode", "map", *args)  # fmt: skip
     assert code == 2 and "drop --decode map" in err
+
+
+def test_the_keymotion_presets_shortest_state_needs_the_rate_and_yields_to_frames(
+    tmp_path, capsys, motif
+):
+    files = [np.save(tmp_path / f"s{i}.npy", X) or tmp_path / f"s{i}.npy" for i, X in
+             enumerate(motif[:4])]  # fmt: skip
+    args = ["--states", "4", "--iters", "3", "--n-init", "1", "--quiet", "--no-report"]
+    decoded = {}
+    for name, extra in (("default", ["--rate", "25"]), ("slow", ["--rate", "10"]),
+                        ("no-rate", []), ("off", ["--rate", "25", "--min-state", "0"]),
+                        ("map", ["--rate", "25", "--decode", "map"]),
+                        ("frames", ["--rate", "25", "--decode", "viterbi", "--min-duration", "4"]),
+                        ("positions", ["--rate", "25", "--method", "keymotion-positions"]),
+                        ("paper", ["--rate", "25", "--method", "paper"])):  # fmt: skip
+        code, _, err = run(capsys, "learn", *files, "--out", tmp_path / name, *args, *extra)
+        assert code == 0, err
+        learner = load_model(tmp_path / name).learner
+        decoded[name] = (learner.decode, learner.min_duration)
+        assert ("shortest state (0.5 s) is not applied" in err) == (name == "no-rate"), err
+    assert decoded == {
+        "default": ("viterbi", 12), "slow": ("viterbi", 5), "no-rate": ("map", 1),
+        "off": ("map", 1), "map": ("map", 1), "frames": ("viterbi", 4),
+        "positions": ("map", 1), "paper": ("map", 1),
+    }  # fmt: skip
+    ref = KeyMotionLearner.from_method(
+        "keymotion", rate=25.0, n_states=4, n_iter=3, n_init=1, random_state=0
+    ).fit(motif[:4])
+    assert load_model(tmp_path / "default").learner.keywords_ == ref.keywords_
+    loud = [a for a in args if a != "--quiet"]
+    code, out, err = run(capsys, "learn", *files, "--out", tmp_path / "v", "--rate", "25", *loud)
+    assert code == 0, err
+    assert "4 states (each at least 12 frames (0.48 s))" in " ".join(out.split())
+    code, _, err = run(capsys, "learn", *files, "--out", tmp_path / "x", "--rate", "25",
+                       "--min-state", "-1", *args)  # fmt: skip
+    assert code == 2 and "--min-state must be a number of seconds >= 0" in err and "-1" in err
 
 
 def test_rest_sets_the_cut_and_the_join_in_frames(tmp_path, capsys, motif):

@@ -146,7 +146,8 @@ def test_bench_merge_replaces_only_the_rows_rerun():
     a = Benchmark("a", "first", "segment", "protocol a", lambda seed: [], tolerance=3)
     b = Benchmark("b", "second", "segment", "protocol b", lambda seed: [])
     old_rows = [_row("a", "keymotion", [0.4, 0.5], paper=True), _row("a", "kmeans", [0.3, 0.3]),
-                _row("b", "keymotion", [0.2, 0.2], paper=True)]  # fmt: skip
+                _row("b", "keymotion", [0.2, 0.2], paper=True),
+                _row("b", "keymotion-renamed", [0.1, 0.1])]  # fmt: skip
     old = to_json(BenchmarkResult([a, b], old_rows, [0, 1], {"a": ["note a"]}, {}, env, 60.0))
     old = json.loads(json.dumps(old))  # as read back from the file
     new_rows = [_row("a", "kmeans", [0.9, 0.8]), _row("a", "keymotion-60", [0.1, 0.2])]
@@ -154,6 +155,7 @@ def test_bench_merge_replaces_only_the_rows_rerun():
     merged = merge(new, old)
     assert [b.key for b in merged.benchmarks] == ["a", "b"]
     got = {(r.benchmark, r.method): r.values["hamming"] for r in merged.rows}
+    # the row of a method no longer in METHODS is dropped, not kept under its old name
     assert got == {("a", "keymotion"): [0.4, 0.5], ("a", "kmeans"): [0.9, 0.8],
                    ("a", "keymotion-60"): [0.1, 0.2], ("b", "keymotion"): [0.2, 0.2]}  # fmt: skip
     # table order: the paper's row, then keymotion-60, then kmeans (METHODS order)
@@ -181,21 +183,26 @@ def test_bench_merge_replaces_only_the_rows_rerun():
         merge(BenchmarkResult([a], new_rows, [0, 1, 2], {}, {}, env, 1.0), old)
 
 
-def test_long_state_rows_decode_with_a_minimum_run_of_half_a_second():
+def test_keymotion_rows_decode_with_a_minimum_run_of_half_a_second_and_argmax_rows_do_not():
     from keymotion.datasets import make_switching_ar
     from keymotion.evaluate import METHODS
 
     rows = {(m.task, m.key): m for m in METHODS}
     data = make_switching_ar(n_sessions=2, n_frames=200, n_regimes=2, random_state=3)
+    shortest = {}
     for rate, frames in ((10.0, 5), (25.0, 12)):
         unit = SegmentUnit("u", data.sessions, data.states, 2, [1, 1], rate=rate)
-        for path in rows[("segment", "keymotion-learned-long")].run(unit, 0):
-            change = np.flatnonzero(np.diff(path)) + 1
-            inner = np.diff(change)  # runs cut by neither end of the recording
-            assert inner.size == 0 or inner.min() >= frames
+        for key in ("keymotion-learned", "keymotion-learned-argmax"):
+            runs = []
+            for path in rows[("segment", key)].run(unit, 0):
+                change = np.flatnonzero(np.diff(path)) + 1
+                runs += np.diff(change).tolist()  # runs cut by neither end of the recording
+            shortest[key, rate] = min(runs, default=frames)
+        assert shortest["keymotion-learned", rate] >= frames
+    assert min(shortest["keymotion-learned-argmax", r] for r in (10.0, 25.0)) < 5
     d = tutor_dataset(0, n_per_topic=1)
     unit = MotifUnit("m", d.sessions, d.spans, [[0, 1, 2]], rate=float(d.rate))
-    out = rows[("motif", "keymotion-mdl-long")].run(unit, 0)
+    out = rows[("motif", "keymotion-mdl")].run(unit, 0)
     for spans in out.spans.values():  # an occurrence holds at least one 12-frame run
         assert all(b - a >= 12 for _, a, b in spans)
 

@@ -58,7 +58,7 @@ def test_keymotion_method_finds_the_motions_far_better_than_the_paper():
 
     Over four seeds, because one seed can fail either way (per-seed sd of F1 about 0.2).
     """
-    from keymotion.pipeline import METHODS
+    from keymotion.pipeline import method_settings
     from keymotion.reactions import ContingencyRule
 
     paper_f1, ours_f1, up_down_found, meaningful_kept, meaningless_kept = [], [], 0, 0, 0
@@ -66,7 +66,7 @@ def test_keymotion_method_finds_the_motions_far_better_than_the_paper():
         paper = run_experiment(seed=seed, n_demos=2)
         ours = run_experiment(
             seed=seed, n_demos=2, rule=ContingencyRule(), n_baseline=5,
-            **METHODS["keymotion-positions"],
+            **method_settings("keymotion-positions"),
         )  # fmt: skip
         paper_f1.append(paper.motif.f1)
         ours_f1.append(ours.motif.f1)
@@ -89,11 +89,11 @@ def test_keymotion_method_seeded_run_finds_and_keeps_both_motions():
     miss the square), so this is not a claim about every seed; it fails if the
     method regresses here.
     """
-    from keymotion.pipeline import METHODS
+    from keymotion.pipeline import method_settings
     from keymotion.reactions import ContingencyRule
 
     res = run_experiment(
-        seed=5, rule=ContingencyRule(), n_baseline=10, **METHODS["keymotion-positions"]
+        seed=5, rule=ContingencyRule(), n_baseline=10, **method_settings("keymotion-positions")
     )
     assert set(res.motions_kept) == {"up-down", "square"}
     assert res.kept_exactly_meaningful

@@ -155,9 +155,11 @@ def test_named_methods():
     from keymotion.pipeline import METHODS
 
     paper, default = KeyMotionLearner.from_method("paper"), KeyMotionLearner()
-    for key in METHODS["paper"]:
+    assert METHODS["paper"]["min_state"] is None  # per-frame argmax, as the class default
+    for key in set(METHODS["paper"]) - {"min_state"}:
         assert getattr(paper, key) == getattr(default, key), key  # the class defaults are SPEC's
-    km = KeyMotionLearner.from_method("keymotion", random_state=3, n_states=7)
+    assert (paper.decode, paper.min_duration) == (default.decode, default.min_duration)
+    km = KeyMotionLearner.from_method("keymotion", rate=25.0, random_state=3, n_states=7)
     assert (km.extractor, km.fit_transitions, km.n_states, km.random_state) == ("mdl", True, 7, 3)
     km.chunker["criterion"] = "topical"  # a copy: the table itself is not changed
     assert METHODS["keymotion"]["chunker"] == {"criterion": "gain", "phrases": True}
@@ -165,10 +167,10 @@ def test_named_methods():
     assert (km.init, km.sarm.init, paper.sarm.init) == ("windows", "windows", "random")
     assert (km.restart_criterion, paper.restart_criterion) == ("description_length", "likelihood")
     # Umemura's extractor has no code length: asking for it brings the likelihood's choice.
-    um = KeyMotionLearner.from_method("keymotion", extractor="umemura")
+    um = KeyMotionLearner.from_method("keymotion", rate=25.0, extractor="umemura")
     assert um.restart_criterion == "likelihood"
     um = KeyMotionLearner.from_method(
-        "keymotion", extractor="umemura", restart_criterion="description_length"
+        "keymotion", rate=25.0, extractor="umemura", restart_criterion="description_length"
     )
     with pytest.raises(InvalidInputError, match="needs extractor='mdl'"):
         um.fit(make_motif_sessions(random_state=0).sessions[:3])
@@ -186,12 +188,51 @@ def test_named_methods():
     assert METHODS["keymotion"]["joined_motions"] is METHODS["paper"]["joined_motions"] is False
     assert pos.pop("split_rest") == "auto"  # the rest between movements chosen from the data
     assert METHODS["keymotion"]["split_rest"] == METHODS["paper"]["split_rest"] == 0
+    assert pos.pop("min_state") is None  # the tutor's strokes are shorter than 0.5 s
+    assert METHODS["keymotion"]["min_state"] == 0.5
     apart = KeyMotionLearner.from_method("keymotion-positions", join_repeats=False)
     assert not apart.joined_motions  # they are learned from joined occurrences
     assert pos == {k: v for k, v in METHODS["keymotion"].items() if k in pos}
     assert set(METHODS["keymotion-positions"]) == set(METHODS["keymotion"])
     with pytest.raises(InvalidInputError, match="method must be one of"):
         KeyMotionLearner.from_method("best")
+
+
+def test_a_methods_shortest_state_in_seconds_becomes_viterbi_frames_at_the_rate():
+    from keymotion.pipeline import METHODS, method_settings
+
+    for rate, frames in ((25.0, 12), (10.0, 5), (120.0, 60)):  # round(0.5 s x rate)
+        km = KeyMotionLearner.from_method("keymotion", rate=rate)
+        assert (km.decode, km.min_duration) == ("viterbi", frames)
+    assert "min_state" in METHODS["keymotion"]  # the table itself keeps the seconds
+    assert "min_state" not in method_settings("keymotion", rate=25.0)  # no constructor argument
+    # The positions method and the paper decode per frame and need no rate.
+    for method in ("keymotion-positions", "paper"):
+        learner = KeyMotionLearner.from_method(method)
+        assert (learner.decode, learner.min_duration) == ("map", 1)
+    # Overrides: seconds of one's own, none, or decoding in frames instead.
+    assert KeyMotionLearner.from_method("paper", rate=10.0, min_state=1.0).min_duration == 10
+    for off in ({"min_state": 0}, {"min_state": None}):
+        learner = KeyMotionLearner.from_method("keymotion", **off)  # no rate needed then
+        assert (learner.decode, learner.min_duration) == ("map", 1)
+    learner = KeyMotionLearner.from_method("keymotion", decode="viterbi", min_duration=3)
+    assert (learner.decode, learner.min_duration) == ("viterbi", 3)
+    assert KeyMotionLearner.from_method("keymotion", decode="map").decode == "map"
+    # Asked for without the rate, or together with frames, it is refused with the fix.
+    with pytest.raises(InvalidInputError, match=r"method 'keymotion' keeps every state at least "
+                       r"0.5 s .* needs the frame rate: pass rate="):  # fmt: skip
+        KeyMotionLearner.from_method("keymotion")
+    with pytest.raises(InvalidInputError, match=r"min_state=0.3 needs the frame rate"):
+        KeyMotionLearner.from_method("paper", min_state=0.3)
+    with pytest.raises(InvalidInputError, match="both set the shortest state"):
+        KeyMotionLearner.from_method("keymotion", rate=25.0, min_state=0.5, min_duration=3)
+    with pytest.raises(InvalidInputError, match="drop decode='map'"):
+        KeyMotionLearner.from_method("keymotion", rate=25.0, min_state=0.5, decode="map")
+    for bad in (-0.5, "0.5", True):
+        with pytest.raises(InvalidInputError, match=f"min_state must be .* got {bad!r}"):
+            KeyMotionLearner.from_method("keymotion", rate=25.0, min_state=bad)
+    with pytest.raises(InvalidInputError, match="rate must be a positive number"):
+        KeyMotionLearner.from_method("keymotion", rate=0.0)
 
 
 def test_sort_states_numbers_the_learners_letters_by_use():

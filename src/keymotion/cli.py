@@ -28,7 +28,7 @@ from .datasets import make_motif_sessions
 from .errors import InvalidInputError, KeymotionError, MissingDependencyError
 from .interaction import RoleReversalResult
 from .io import letters_key
-from .pipeline import METHODS, RESTART_CRITERIA, KeyMotionLearner
+from .pipeline import METHODS, RESTART_CRITERIA, KeyMotionLearner, method_settings
 from .sarm import INITS
 
 app = typer.Typer(
@@ -326,6 +326,7 @@ _PRESET_KEYS = {
     "restart_criterion": "restart-criterion",
     "sort_states": "sort-states",
     "split_rest": "split-rest",
+    "min_state": "min-state",
 }
 
 
@@ -657,9 +658,11 @@ def learn(
         None,
         "--min-state",
         help="Shortest time in one state, in seconds: decodes with Viterbi and sets "
-        "--min-duration to round(seconds x rate). Needs the rate. For slow movements, e.g. "
-        "exercise repetitions of seconds (0.5 on physio-pted); it hurts on quick gestures "
-        "(docs/demo.md, 'The shortest state'). (default: unset)",
+        "--min-duration to round(seconds x rate); 0 decodes per frame. Needs the rate. It "
+        "removes the chatter that spells one repetition many ways (physio-pted motif F1 "
+        "0.37 -> 0.51 at 0.5 s); on quick gestures recorded as positions it hurts "
+        "(docs/min_state.md). --decode or --min-duration replace the preset's. "
+        "(default: 0.5 with --method keymotion; 0 with paper and keymotion-positions)",
     ),
     sort_states: bool | None = typer.Option(
         None,
@@ -895,7 +898,22 @@ def learn(
     given = {k for k, v in flags.items() if v is not None} | set(from_file)
     if "join-gap" in given and s["split-rest"] == "auto" and not {"split-rest", "rest"} & given:
         s["split-rest"] = 0  # a gap given by hand replaces the preset's chosen rest
-    if s["min-state"] is not None:
+    if s["min-state"] is not None and not s["min-state"] >= 0:
+        raise InvalidInputError(
+            f"--min-state must be a number of seconds >= 0 (0 decodes per frame), got "
+            f"{s['min-state']:g}."
+        )
+    if "min-state" not in given and s["min-state"]:
+        if {"decode", "min-duration"} & given:
+            s["min-state"] = None  # decoding given in frames replaces the preset's seconds
+        elif recs[0].rate is None:
+            _note(
+                f"the files give no frame rate, so --method {s['method']}'s shortest state "
+                f"({s['min-state']:g} s) is not applied and states are decoded per frame; "
+                "pass --rate to apply it (or --min-state 0 to say so)."
+            )
+            s["min-state"] = None
+    if s["min-state"]:
         _apply_min_state(s, recs[0].rate, given)
     if s["rest"] is not None:
         _apply_rest(s, recs[0].rate, given)
@@ -941,10 +959,15 @@ def learn(
         reader={k: v for k, v in reader.items() if k != "format"},
     )
     n_frames = sum(r.n_frames for r in recs)
+    shortest = ""
+    if learner.decode == "viterbi" and learner.min_duration > 1:
+        secs = f" ({learner.min_duration / rate_used:.2f} s)" if rate_used else ""
+        shortest = f" (each at least {learner.min_duration} frames{secs})"
     console.print(
         f"[bold]keymotion learn[/]: {len(recs)} sessions, {n_frames} frames "
         f"({len(first.channels)} channels{f' at {rate_used:g} Hz' if rate_used else ''}); "
-        f"{learner.n_states} states, {learner.model_.n_iter_} EM iterations in {elapsed:.1f} s, "
+        f"{learner.n_states} states{shortest}, {learner.model_.n_iter_} EM iterations in "
+        f"{elapsed:.1f} s, "
         f"log-likelihood {learner.model_.loglik_history_[-1]:.6g}; "
         f"{len(learner.keywords_)} keywords"
     )
@@ -1486,7 +1509,7 @@ def demo(
         )
     # The tutor's data are hand positions: keymotion's method for positions (occurrences
     # trimmed to the movement, repetitions that are one movement joined).
-    settings = _method_settings("keymotion-positions" if method == "keymotion" else method)
+    settings = method_settings("keymotion-positions" if method == "keymotion" else method)
     given = {"n_states": states, "n_iter": iters, "n_init": n_init}
     settings.update({k: v for k, v in given.items() if v is not None})
     states, iters = settings["n_states"], settings["n_iter"]

@@ -66,7 +66,7 @@ from .hdp import StickyHDPARHMM
 from .movement import POSITION_TRIM
 from .pipeline import KeyMotionLearner
 from .realdata import LabelledDataset, load_cmu86, load_mocap6, load_physio_pted
-from .sarm import SARM, min_duration_for
+from .sarm import SARM
 from .tutor import SimulatedTutor
 
 __all__ = [
@@ -97,8 +97,6 @@ PAPER_ITERATIONS = 5
 LONG_ITERATIONS = 60
 #: Repetitions a generated motion is compared with by DTW (per class, per seed).
 MAX_DTW_REPS = 20
-#: Shortest state of the row ``keymotion-mdl-long`` (seconds; Viterbi with a minimum run).
-LONG_STATE_S = 0.5
 
 
 # --------------------------------------------------------------------------- units of work
@@ -240,19 +238,18 @@ def _fit_sarm(sessions: list[FloatArray], n_states: int, n_iter: int, seed: int)
     return SARM(n_states=n_states, n_iter=n_iter, random_state=seed).fit(sessions)
 
 
-def _keymotion_method_segment(
-    unit: SegmentUnit, seed: int, min_state_s: float | None = None
-) -> list[IntArray]:
-    """keymotion's method (``METHODS["keymotion"]``): sticky-prior Z, windowed start, 3 restarts.
-
-    With ``min_state_s``: decoded by Viterbi with every state at least that long.
-    """
-    learner = KeyMotionLearner.from_method("keymotion", n_states=unit.n_states, random_state=seed)
+def _keymotion_method_segment(unit: SegmentUnit, seed: int, **overrides: Any) -> list[IntArray]:
+    """keymotion's method (``METHODS["keymotion"]``): sticky-prior Z, windowed start, 3 restarts,
+    every state at least 0.5 s long (Viterbi with a minimum run); ``overrides`` as in
+    :meth:`KeyMotionLearner.from_method` (``min_state=0``: per-frame argmax)."""
+    learner = KeyMotionLearner.from_method(
+        "keymotion", rate=unit.rate, n_states=unit.n_states, random_state=seed, **overrides
+    )
     model = learner.sarm.fit(unit.sessions)
-    if min_state_s is None:
-        return [model.decode(X) for X in unit.sessions]
-    frames = min_duration_for(min_state_s, unit.rate)
-    return [model.decode(X, algorithm="viterbi", min_duration=frames) for X in unit.sessions]
+    return [
+        model.decode(X, algorithm=learner.decode, min_duration=learner.min_duration)
+        for X in unit.sessions
+    ]
 
 
 def _hdp_segment(unit: SegmentUnit, seed: int) -> list[IntArray]:
@@ -292,7 +289,9 @@ def _keymotion_motifs(
     unit: MotifUnit, seed: int, method: str = "paper", **overrides: Any
 ) -> MotifOutput:
     docs, where = _documents(unit.sessions, unit.document_frames)
-    learner = KeyMotionLearner.from_method(method, random_state=seed, **overrides).fit(docs)
+    learner = KeyMotionLearner.from_method(
+        method, rate=unit.rate, random_state=seed, **overrides
+    ).fit(docs)
     spans: dict[Any, list[Span]] = {}
     for kw, occ in learner.occurrences_.items():
         spans[kw] = [
@@ -361,18 +360,19 @@ METHODS: list[Method] = [
     ),
     Method(
         "keymotion-learned",
-        "keymotion's method (learned Z with a sticky prior, windowed start, 50 EM it., 3 restarts)",
+        "keymotion's method (learned Z with a sticky prior, windowed start, 50 EM it., "
+        "3 restarts, every state at least 0.5 s long: Viterbi with a minimum run)",
         "segment",
         _GIVEN,
         _keymotion_method_segment,
     ),
     Method(
-        "keymotion-learned-long",
-        f"keymotion's method as above, every state at least {LONG_STATE_S:g} s long "
-        "(Viterbi with a minimum run, ``--min-state``)",
+        "keymotion-learned-argmax",
+        "keymotion's method as above, decoded per frame (argmax, ``--min-state 0``; "
+        "the default until 0.5 s became one)",
         "segment",
         _GIVEN,
-        lambda unit, seed: _keymotion_method_segment(unit, seed, LONG_STATE_S),
+        lambda unit, seed: _keymotion_method_segment(unit, seed, min_state=0),
     ),
     Method(
         "keymotion-hdp",
@@ -424,24 +424,18 @@ METHODS: list[Method] = [
     Method(
         "keymotion-mdl",
         "keymotion's method (learned Z with a sticky prior, windowed start, 50 EM it., "
-        "3 restarts, MDL chunker with phrases)",
+        "3 restarts, every state at least 0.5 s long, MDL chunker with phrases)",
         "motif",
         "nothing (unsupervised)",
         lambda unit, seed: _keymotion_motifs(unit, seed, "keymotion"),
     ),
     Method(
-        "keymotion-mdl-long",
-        f"keymotion's method as above, every state at least {LONG_STATE_S:g} s long "
-        "(Viterbi with a minimum run, ``--min-state``)",
+        "keymotion-mdl-argmax",
+        "keymotion's method as above, decoded per frame (argmax, ``--min-state 0``; "
+        "the default until 0.5 s became one)",
         "motif",
         "nothing (unsupervised)",
-        lambda unit, seed: _keymotion_motifs(
-            unit,
-            seed,
-            "keymotion",
-            decode="viterbi",
-            min_duration=min_duration_for(LONG_STATE_S, unit.rate),
-        ),
+        lambda unit, seed: _keymotion_motifs(unit, seed, "keymotion", min_state=0),
     ),
     Method(
         "keymotion-trim",
@@ -1219,7 +1213,7 @@ def evaluate(
         "-m",
         help="Method to run (repeat for several): keymotion (the paper's settings), "
         "keymotion-60, keymotion-learned and keymotion-mdl (keymotion's method), "
-        "keymotion-learned-long and keymotion-mdl-long (the same, states at least 0.5 s long), "
+        "keymotion-learned-argmax and keymotion-mdl-argmax (the same, decoded per frame), "
         "keymotion-trim (for positions: trimmed, joined, cut at rests), keymotion-hdp (sticky "
         "HDP-AR-HMM, infers the number of states), kmeans, gaussian_hmm, ar_hmm, "
         "change_points, change_points_oracle, matrix_profile. "

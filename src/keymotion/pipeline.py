@@ -34,7 +34,7 @@ from .movement import (
     split_span,
     trim_span,
 )
-from .sarm import PAPER_CONSTANT, PAPER_SELF_TRANSITION, SARM
+from .sarm import PAPER_CONSTANT, PAPER_SELF_TRANSITION, SARM, min_duration_for
 
 __all__ = [
     "METHODS",
@@ -70,6 +70,15 @@ RESTART_CRITERIA = ("likelihood", "description_length")
 #: use (``sort_states``: letter 0 is the most used state, usually the rest, so
 #: letters compare across runs); the chunker's result does not depend on the
 #: letters' names, so this renames and changes nothing else.
+#: ``"keymotion"`` also decodes with Viterbi and every state at least 0.5 s long
+#: (``min_state``, in seconds, which :meth:`KeyMotionLearner.from_method` turns
+#: into ``decode="viterbi"`` and ``min_duration`` frames at the ``rate`` it is
+#: given): the chatter between two states that spells one repetition many ways is
+#: gone (physio-pted motif F1 0.369 -> 0.512, above the matrix profile's 0.410,
+#: with every shortest state from 0.3 to 1 s above it; mocap6 and cmu86, not
+#: looked at when choosing it, Hamming 0.254 -> 0.251 and 0.295 -> 0.291;
+#: docs/min_state.md). Positions keep the per-frame argmax: the tutor's strokes
+#: last 0.15-0.8 s and its F1 falls with a shortest state over 0.2 s.
 #: ``"keymotion-positions"`` is ``"keymotion"`` for positions (markers, keypoints,
 #: the simulated tutor's hand, ``keymotion demo``): occurrences trimmed to the
 #: movement (:data:`keymotion.movement.POSITION_TRIM`), repeats without a rest
@@ -104,6 +113,7 @@ METHODS: Mapping[str, Mapping[str, Any]] = {
         "split_rest": 0,
         "restart_criterion": "likelihood",
         "sort_states": False,
+        "min_state": None,
     },
     "keymotion": {
         "n_states": 10,
@@ -121,6 +131,7 @@ METHODS: Mapping[str, Mapping[str, Any]] = {
         "split_rest": 0,
         "restart_criterion": "description_length",
         "sort_states": True,
+        "min_state": 0.5,
     },
     "keymotion-positions": {
         "n_states": 10,
@@ -138,6 +149,7 @@ METHODS: Mapping[str, Mapping[str, Any]] = {
         "split_rest": "auto",
         "restart_criterion": "description_length",
         "sort_states": True,
+        "min_state": None,
     },
 }
 
@@ -392,7 +404,9 @@ class KeyMotionLearner:
         self.progress = progress
 
     @classmethod
-    def from_method(cls, method: str = "keymotion", **overrides: Any) -> KeyMotionLearner:
+    def from_method(
+        cls, method: str = "keymotion", *, rate: float | None = None, **overrides: Any
+    ) -> KeyMotionLearner:
         """A learner with the settings of a named method (:data:`METHODS`), then ``overrides``.
 
         Parameters
@@ -401,35 +415,36 @@ class KeyMotionLearner:
             ``"paper"`` reproduces the paper's pipeline (SPEC); ``"keymotion"``
             is the improved default of the command line; ``"keymotion-positions"``
             is that method for position data (markers, keypoints).
+        rate : float, optional
+            Frames per second of the sessions. Needed by a method with a shortest
+            state in seconds (``"keymotion"``: 0.5 s), which becomes
+            ``decode="viterbi"`` with ``min_duration=round(min_state * rate)``
+            frames (:func:`keymotion.sarm.min_duration_for`).
         **overrides
-            Any constructor argument, e.g. ``random_state=0`` or ``n_states=8``.
-            A ``transition_prior`` (pseudo-counts) replaces the method's
-            ``transition_weight`` unless that is given too; ``extractor="umemura"``
-            sets ``restart_criterion="likelihood"`` and ``join_repeats=False`` sets
+            Any constructor argument, e.g. ``random_state=0`` or ``n_states=8``,
+            and ``min_state`` (seconds; 0 or None decodes per frame, the paper's
+            Eq. 11). ``decode`` or ``min_duration`` given without ``min_state``
+            replace the method's shortest state. A ``transition_prior``
+            (pseudo-counts) replaces the method's ``transition_weight`` unless
+            that is given too; ``extractor="umemura"`` sets
+            ``restart_criterion="likelihood"`` and ``join_repeats=False`` sets
             ``joined_motions=False`` unless those are given too.
+
+        Raises
+        ------
+        InvalidInputError
+            If the method or ``min_state`` asks for a shortest state in seconds
+            and no ``rate`` is given.
 
         Examples
         --------
         >>> KeyMotionLearner.from_method("paper").n_iter
         5
+        >>> learner = KeyMotionLearner.from_method("keymotion", rate=25.0)
+        >>> learner.decode, learner.min_duration
+        ('viterbi', 12)
         """
-        if method not in METHODS:
-            raise InvalidInputError(
-                f"method must be one of {sorted(METHODS)}, got {method!r}; 'paper' is the "
-                "paper's pipeline, 'keymotion' the improved one ('keymotion-positions' for "
-                "marker or keypoint positions)."
-            )
-        settings: dict[str, Any] = {
-            k: (dict(v) if isinstance(v, Mapping) else v) for k, v in METHODS[method].items()
-        }
-        if overrides.get("transition_prior") and "transition_weight" not in overrides:
-            settings["transition_weight"] = 0.0  # a prior given in pseudo-counts replaces it
-        if overrides.get("extractor") == "umemura" and "restart_criterion" not in overrides:
-            settings["restart_criterion"] = "likelihood"  # Umemura's extractor has no code length
-        if overrides.get("join_repeats") is False and "joined_motions" not in overrides:
-            settings["joined_motions"] = False  # learned from joined occurrences
-        settings.update(overrides)
-        return cls(**settings)
+        return cls(**method_settings(method, rate=rate, **overrides))
 
     @property
     def sarm(self) -> SARM:
@@ -673,6 +688,71 @@ class KeyMotionLearner:
             raise NotFittedError(
                 "This KeyMotionLearner is not fitted yet; call fit(sessions) first."
             )
+
+
+def method_settings(
+    method: str = "keymotion", *, rate: float | None = None, **overrides: Any
+) -> dict[str, Any]:
+    """The :class:`KeyMotionLearner` arguments of a named method, then ``overrides``.
+
+    What :meth:`KeyMotionLearner.from_method` passes to the constructor (a new
+    dict, safe to change): :data:`METHODS` ``[method]`` with its shortest state
+    in seconds (``min_state``) turned into ``decode`` and ``min_duration``
+    frames at ``rate``. Parameters and errors as there.
+    """
+    if method not in METHODS:
+        raise InvalidInputError(
+            f"method must be one of {sorted(METHODS)}, got {method!r}; 'paper' is the "
+            "paper's pipeline, 'keymotion' the improved one ('keymotion-positions' for "
+            "marker or keypoint positions)."
+        )
+    settings: dict[str, Any] = {
+        k: (dict(v) if isinstance(v, Mapping) else v) for k, v in METHODS[method].items()
+    }
+    if overrides.get("transition_prior") and "transition_weight" not in overrides:
+        settings["transition_weight"] = 0.0  # a prior given in pseudo-counts replaces it
+    if overrides.get("extractor") == "umemura" and "restart_criterion" not in overrides:
+        settings["restart_criterion"] = "likelihood"  # Umemura's extractor has no code length
+    if overrides.get("join_repeats") is False and "joined_motions" not in overrides:
+        settings["joined_motions"] = False  # learned from joined occurrences
+    min_state = settings.pop("min_state", None)
+    whose = f"method {method!r} keeps every state at least {min_state} s (min_state), which"
+    if "min_state" in overrides:
+        min_state = overrides.pop("min_state")
+        whose = f"min_state={min_state!r}"
+        if not (min_state is None or _is_number(min_state) and min_state >= 0):
+            raise InvalidInputError(
+                f"min_state must be a number of seconds >= 0 (0 or None: per frame), "
+                f"got {min_state!r}."
+            )
+    elif "decode" in overrides or "min_duration" in overrides:
+        min_state = None  # decoding given in frames replaces the method's seconds
+    settings.update(overrides)
+    if min_state:
+        if rate is None:
+            raise InvalidInputError(
+                f"{whose} needs the frame rate: pass rate=<frames per second>, or "
+                "min_state=0 to decode per frame."
+            )
+        if "min_duration" in overrides:
+            raise InvalidInputError(
+                f"min_state={min_state:g} and min_duration={overrides['min_duration']!r} "
+                "both set the shortest state; give one of them."
+            )
+        if settings.get("decode", "map") == "map" and "decode" in overrides:
+            raise InvalidInputError(
+                f"min_state={min_state:g} needs decode='viterbi' (a per-frame argmax "
+                "cannot enforce run lengths); drop decode='map'."
+            )
+        settings["decode"] = "viterbi"
+        settings["min_duration"] = min_duration_for(float(min_state), float(rate))
+    return settings
+
+
+def _is_number(value: object) -> bool:
+    return isinstance(value, int | float | np.integer | np.floating) and not isinstance(
+        value, bool | np.bool_
+    )
 
 
 def _frames(
