@@ -967,7 +967,7 @@ def test_the_keymotion_presets_shortest_state_needs_the_rate_and_yields_to_frame
     assert "4 states (each at least 12 frames (0.48 s))" in " ".join(out.split())
     code, _, err = run(capsys, "learn", *files, "--out", tmp_path / "x", "--rate", "25",
                        "--min-state", "-1", *args)  # fmt: skip
-    assert code == 2 and "--min-state must be a number of seconds >= 0" in err and "-1" in err
+    assert code == 2 and "--min-state must be a finite number of seconds" in err and "-1" in err
 
 
 def test_rest_sets_the_cut_and_the_join_in_frames(tmp_path, capsys, motif):

@@ -228,7 +228,7 @@ def test_a_methods_shortest_state_in_seconds_becomes_viterbi_frames_at_the_rate(
         KeyMotionLearner.from_method("keymotion", rate=25.0, min_state=0.5, min_duration=3)
     with pytest.raises(InvalidInputError, match="drop decode='map'"):
         KeyMotionLearner.from_method("keymotion", rate=25.0, min_state=0.5, decode="map")
-    for bad in (-0.5, "0.5", True):
+    for bad in (-0.5, "0.5", True, float("inf"), float("nan")):
         with pytest.raises(InvalidInputError, match=f"min_state must be .* got {bad!r}"):
             KeyMotionLearner.from_method("keymotion", rate=25.0, min_state=bad)
     with pytest.raises(InvalidInputError, match="rate must be a positive number"):

@@ -898,9 +898,9 @@ def learn(
     given = {k for k, v in flags.items() if v is not None} | set(from_file)
     if "join-gap" in given and s["split-rest"] == "auto" and not {"split-rest", "rest"} & given:
         s["split-rest"] = 0  # a gap given by hand replaces the preset's chosen rest
-    if s["min-state"] is not None and not s["min-state"] >= 0:
+    if s["min-state"] is not None and not 0 <= s["min-state"] < math.inf:
         raise InvalidInputError(
-            f"--min-state must be a number of seconds >= 0 (0 decodes per frame), got "
+            f"--min-state must be a finite number of seconds >= 0 (0 decodes per frame), got "
             f"{s['min-state']:g}."
         )
     if "min-state" not in given and s["min-state"]:

@@ -720,9 +720,9 @@ def method_settings(
     if "min_state" in overrides:
         min_state = overrides.pop("min_state")
         whose = f"min_state={min_state!r}"
-        if not (min_state is None or _is_number(min_state) and min_state >= 0):
+        if not (min_state is None or _is_number(min_state) and 0 <= min_state < np.inf):
             raise InvalidInputError(
-                f"min_state must be a number of seconds >= 0 (0 or None: per frame), "
+                f"min_state must be a finite number of seconds >= 0 (0 or None: per frame), "
                 f"got {min_state!r}."
             )
     elif "decode" in overrides or "min_duration" in overrides:
