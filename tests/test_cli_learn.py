@@ -964,7 +964,7 @@ def test_the_keymotion_presets_shortest_state_needs_the_rate_and_yields_to_frame
     loud = [a for a in args if a != "--quiet"]
     code, out, err = run(capsys, "learn", *files, "--out", tmp_path / "v", "--rate", "25", *loud)
     assert code == 0, err
-    assert "4 states (each at least 12 frames (0.48 s))" in " ".join(out.split())
+    assert "4 states (each at least 12 frames, 0.48 s)" in " ".join(out.split())
     code, _, err = run(capsys, "learn", *files, "--out", tmp_path / "x", "--rate", "25",
                        "--min-state", "-1", *args)  # fmt: skip
     assert code == 2 and "--min-state must be a finite number of seconds" in err and "-1" in err

@@ -961,7 +961,7 @@ def learn(
     n_frames = sum(r.n_frames for r in recs)
     shortest = ""
     if learner.decode == "viterbi" and learner.min_duration > 1:
-        secs = f" ({learner.min_duration / rate_used:.2f} s)" if rate_used else ""
+        secs = f", {learner.min_duration / rate_used:.2f} s" if rate_used else ""
         shortest = f" (each at least {learner.min_duration} frames{secs})"
     console.print(
         f"[bold]keymotion learn[/]: {len(recs)} sessions, {n_frames} frames "
