@@ -733,6 +733,12 @@ def test_method_presets_and_transition_weight_reach_the_model(tmp_path, capsys, 
     files = [np.save(tmp_path / f"s{i}.npy", X) or tmp_path / f"s{i}.npy" for i, X in
              enumerate(motif[:4])]  # fmt: skip
     args = ["--states", "4", "--iters", "3", "--n-init", "1", "--quiet", "--no-report"]
+
+    def reference(**kwargs):  # the library with the flags above; .npy files give no rate
+        return KeyMotionLearner.from_method(
+            "keymotion", min_state=0, n_states=4, n_iter=3, n_init=1, random_state=0, **kwargs
+        ).fit(motif[:4])
+
     stored = {}
     for name, extra in (("default", []), ("positions", ["--method", "keymotion-positions"]),
                         ("weight", ["--transition-weight", "2"]),
@@ -774,26 +780,10 @@ def test_method_presets_and_transition_weight_reach_the_model(tmp_path, capsys, 
     ]  # fmt: skip
     weights = np.concatenate(stored["default"].model_.posterior(motif[:4])).sum(axis=0)
     assert np.all(np.diff(weights) <= 1e-6 * weights.sum())  # letter 0 the most used
-    ref = KeyMotionLearner.from_method(
-        "keymotion",
-        min_state=0,
-        n_states=4,
-        n_iter=3,
-        n_init=1,
-        random_state=0,
-        group_variants=True,
-    ).fit(motif[:4])
+    ref = reference(group_variants=True)
     assert stored["grouped"].variants_ == ref.variants_
     assert stored["grouped"].occurrences_ == ref.occurrences_
-    ref = KeyMotionLearner.from_method(
-        "keymotion",
-        min_state=0,
-        n_states=4,
-        n_iter=3,
-        n_init=1,
-        random_state=0,
-        transition_weight=2.0,
-    ).fit(motif[:4])
+    ref = reference(transition_weight=2.0)
     np.testing.assert_allclose(stored["weight"].model_.params_.Z, ref.model_.params_.Z)
     assert [stored[k].init for k in ("default", "positions", "random", "paper")] == [
         "windows", "windows", "random", "random"
@@ -803,10 +793,7 @@ def test_method_presets_and_transition_weight_reach_the_model(tmp_path, capsys, 
                                                    "umemura")] == [
         "description_length", "description_length", "likelihood", "likelihood", "likelihood"
     ]  # fmt: skip
-    ref = KeyMotionLearner.from_method(
-        "keymotion", min_state=0, n_states=4, n_iter=3, n_init=1, random_state=0,
-        restart_criterion="likelihood",
-    ).fit(motif[:4])  # fmt: skip
+    ref = reference(restart_criterion="likelihood")
     assert stored["ll"].keywords_ == ref.keywords_
     code, _, err = run(capsys, "learn", *files, "--out", tmp_path / "x", *args,
                        "--restart-criterion", "aic")  # fmt: skip
@@ -814,16 +801,11 @@ def test_method_presets_and_transition_weight_reach_the_model(tmp_path, capsys, 
     assert [stored[k].chunker for k in ("default", "positions", "words")] == [
         {"criterion": "gain", "phrases": p} for p in (True, False, False)
     ]  # fmt: skip
-    ref = KeyMotionLearner.from_method(
-        "keymotion", min_state=0, n_states=4, n_iter=3, n_init=1, random_state=0,
-        chunker={"criterion": "gain", "phrases": False},
-    ).fit(motif[:4])  # fmt: skip
+    ref = reference(chunker={"criterion": "gain", "phrases": False})
     assert stored["words"].keywords_ == ref.keywords_
     assert stored["words"].occurrences_ == ref.occurrences_
     for name, kwargs in (("random", {"init": "random"}), ("window", {"init_window": 7})):
-        ref = KeyMotionLearner.from_method(
-            "keymotion", min_state=0, n_states=4, n_iter=3, n_init=1, random_state=0, **kwargs
-        ).fit(motif[:4])
+        ref = reference(**kwargs)
         np.testing.assert_allclose(stored[name].model_.params_.A, ref.model_.params_.A)
     assert not np.allclose(stored["random"].model_.params_.A, stored["default"].model_.params_.A)
     code, _, err = run(capsys, "learn", *files, "--out", tmp_path / "x", *args, "--init", "pca")

@@ -64,6 +64,7 @@ from .evaluation import (
 )
 from .hdp import StickyHDPARHMM
 from .movement import POSITION_TRIM
+from .pipeline import METHODS as LEARNER_METHODS
 from .pipeline import KeyMotionLearner
 from .realdata import LabelledDataset, load_cmu86, load_mocap6, load_physio_pted
 from .sarm import SARM
@@ -97,6 +98,8 @@ PAPER_ITERATIONS = 5
 LONG_ITERATIONS = 60
 #: Repetitions a generated motion is compared with by DTW (per class, per seed).
 MAX_DTW_REPS = 20
+#: keymotion's shortest state (seconds), as its rows' labels state it.
+_MIN_STATE_S = LEARNER_METHODS["keymotion"]["min_state"]
 
 
 # --------------------------------------------------------------------------- units of work
@@ -240,7 +243,7 @@ def _fit_sarm(sessions: list[FloatArray], n_states: int, n_iter: int, seed: int)
 
 def _keymotion_method_segment(unit: SegmentUnit, seed: int, **overrides: Any) -> list[IntArray]:
     """keymotion's method (``METHODS["keymotion"]``): sticky-prior Z, windowed start, 3 restarts,
-    every state at least 0.5 s long (Viterbi with a minimum run); ``overrides`` as in
+    its shortest state (Viterbi with a minimum run); ``overrides`` as in
     :meth:`KeyMotionLearner.from_method` (``min_state=0``: per-frame argmax)."""
     learner = KeyMotionLearner.from_method(
         "keymotion", rate=unit.rate, n_states=unit.n_states, random_state=seed, **overrides
@@ -361,7 +364,7 @@ METHODS: list[Method] = [
     Method(
         "keymotion-learned",
         "keymotion's method (learned Z with a sticky prior, windowed start, 50 EM it., "
-        "3 restarts, every state at least 0.5 s long: Viterbi with a minimum run)",
+        f"3 restarts, every state at least {_MIN_STATE_S:g} s long: Viterbi with a minimum run)",
         "segment",
         _GIVEN,
         _keymotion_method_segment,
@@ -369,7 +372,7 @@ METHODS: list[Method] = [
     Method(
         "keymotion-learned-argmax",
         "keymotion's method as above, decoded per frame (argmax, ``--min-state 0``; "
-        "the default until 0.5 s became one)",
+        f"the default until {_MIN_STATE_S:g} s became one)",
         "segment",
         _GIVEN,
         lambda unit, seed: _keymotion_method_segment(unit, seed, min_state=0),
@@ -424,7 +427,7 @@ METHODS: list[Method] = [
     Method(
         "keymotion-mdl",
         "keymotion's method (learned Z with a sticky prior, windowed start, 50 EM it., "
-        "3 restarts, every state at least 0.5 s long, MDL chunker with phrases)",
+        f"3 restarts, every state at least {_MIN_STATE_S:g} s long, MDL chunker with phrases)",
         "motif",
         "nothing (unsupervised)",
         lambda unit, seed: _keymotion_motifs(unit, seed, "keymotion"),
@@ -432,7 +435,7 @@ METHODS: list[Method] = [
     Method(
         "keymotion-mdl-argmax",
         "keymotion's method as above, decoded per frame (argmax, ``--min-state 0``; "
-        "the default until 0.5 s became one)",
+        f"the default until {_MIN_STATE_S:g} s became one)",
         "motif",
         "nothing (unsupervised)",
         lambda unit, seed: _keymotion_motifs(unit, seed, "keymotion", min_state=0),
