@@ -260,3 +260,56 @@ def test_evaluate_command_registered_with_typer(tmp_path):
     assert data["seeds"] == [0, 1]
     bad = CliRunner().invoke(app, ["evaluate", "--dataset", "nowhere"])
     assert isinstance(bad.exception, InvalidInputError)
+
+
+def _diagnose_mocap6():
+    import importlib.util
+    from pathlib import Path
+
+    path = Path(__file__).resolve().parents[1] / "benchmarks" / "diagnose_mocap6.py"
+    if not path.exists():
+        pytest.skip("benchmarks/diagnose_mocap6.py is not in this checkout")
+    spec = importlib.util.spec_from_file_location("diagnose_mocap6", path)
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+def _two_people():
+    from keymotion.realdata import LabelledDataset
+
+    rng = np.random.default_rng(0)
+    labels = [np.repeat([0, 1], 30) for _ in range(4)]
+    # person 13 moves channel 0 three times as much as person 14 in behaviour 0
+    sessions = [
+        np.c_[
+            rng.normal(size=60) * np.where(y == 0, 3.0 if i < 2 else 1.0, 1.0), rng.normal(size=60)
+        ]
+        for i, y in enumerate(labels)
+    ]
+    return LabelledDataset(
+        name="two-people",
+        sessions=sessions,
+        labels=labels,
+        label_names=("a", "b"),
+        rate=10.0,
+        channel_names=("x", "y"),
+        session_names=("13_01", "13_02", "14_01", "14_02"),
+        spans={},
+    )
+
+
+def test_mocap6_diagnosis_finds_a_behaviour_split_by_person():
+    diag = _diagnose_mocap6()
+    data = _two_people()
+    assert diag.subjects(data) == ["13", "13", "14", "14"]
+    # behaviour "a": state 0 in person 13's sequences, state 2 in person 14's; "b": state 1
+    states = [np.where(y == 0, 0 if i < 2 else 2, 1) for i, y in enumerate(data.labels)]
+    assert diag.split_by_person(data, states) == ["a"]
+    assert diag.split_by_person(data, [np.where(y == 0, 0, 1) for y in data.labels]) == []
+    # a person with too few frames of a behaviour does not count
+    assert diag.split_by_person(data, states, min_frames=100) == []
+    table = diag.spread_table(data, "a", n_channels=1)
+    assert table.splitlines()[2].startswith("| x |")  # the channel that differs most
+    ratio = float(table.splitlines()[2].split("|")[-2])
+    assert 2.0 < ratio < 4.5  # about 3, sampled

@@ -1,0 +1,301 @@
+"""Why keymotion's segmentation of mocap6 stops near Hamming 0.27 (issue 6).
+
+    python benchmarks/diagnose_mocap6.py                  # seeds 0-9, 10 restarts each
+    python benchmarks/diagnose_mocap6.py --seeds 20 --out docs/mocap6_diagnosis.md \
+        --figure docs/figures/mocap6_states.png
+
+mocap6's six routines come from two people, CMU subjects 13 (sequences 13_29,
+13_30, 13_31) and 14 (14_06, 14_14, 14_20). For every seed this fits the SARM of
+``METHODS["keymotion"]`` (told the 12 behaviours, as in the benchmark table)
+with ``--restarts`` EM restarts, decodes every restart as the method does
+(Viterbi, every state at least 0.5 s), and scores each restart as the
+benchmark does (normalised Hamming distance after one-to-one matching,
+first frame of each sequence dropped). For every restart it also counts the
+behaviours that both people perform and that the restart **splits by
+person**: the state that labels most of the behaviour's frames in subject
+13's sequences is not the one that does in subject 14's. Both states then
+compete for one behaviour in the matching, so one of them counts as error,
+and with 12 states some other pair of behaviours has to share one.
+
+Reported:
+
+- per number of split behaviours, how many restarts and their mean Hamming;
+- the rank correlation, over the restarts of each seed, of log-likelihood
+  with Hamming and with the number of splits (negative: the higher the
+  likelihood, the better);
+- what the restart choice gives: the highest log-likelihood of the first 3
+  restarts (the method's ``n_init=3``), of all restarts, the mean restart and
+  the best one (an oracle that reads the labels);
+- how much the two people differ in the behaviours split most often: the
+  standard deviation of a channel over the behaviour's frames, per person, for
+  the channels where the two differ most.
+
+With ``--figure``: the true behaviours and the decoded states of seed 0's kept
+restart (``n_init=3``), states coloured by the behaviour they are matched to.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import time
+from collections import Counter
+from pathlib import Path
+
+import numpy as np
+from scipy.stats import spearmanr
+
+from keymotion.evaluation import frame_scores, match_states
+from keymotion.pipeline import KeyMotionLearner
+from keymotion.realdata import LabelledDataset, load_mocap6
+
+N_INIT = 3  # METHODS["keymotion"]'s restarts
+
+
+def subjects(data: LabelledDataset) -> list[str]:
+    """The CMU subject of every sequence, from its name (``"13_29"`` -> ``"13"``)."""
+    return [name.split("_")[0] for name in data.session_names]
+
+
+def split_by_person(
+    data: LabelledDataset, states: list[np.ndarray], min_frames: int = 20
+) -> list[str]:
+    """Behaviours whose dominant state differs between the people who perform them."""
+    who = subjects(data)
+    split = []
+    for b, name in enumerate(data.label_names):
+        dominant = set()
+        for person in sorted(set(who)):
+            frames = np.concatenate(
+                [
+                    z[1:][y[1:] == b]
+                    for z, y, w in zip(states, data.labels, who, strict=True)
+                    if w == person
+                ]
+            )
+            if frames.size >= min_frames:
+                dominant.add(int(np.bincount(frames).argmax()))
+        if len(dominant) > 1:
+            split.append(name)
+    return split
+
+
+def restarts(data: LabelledDataset, seed: int, n_init: int) -> list[dict]:
+    """Log-likelihood, Hamming and split behaviours of every restart of one seed."""
+    learner = KeyMotionLearner.from_method(
+        "keymotion",
+        rate=data.rate,
+        n_states=len(data.label_names),
+        random_state=seed,
+        n_init=n_init,
+    )
+    model = learner.sarm.fit(data.sessions)
+    rows = []
+    for i, loglik in enumerate(model.restart_logliks_):
+        kept = model.restart(i)
+        states = [
+            kept.decode(X, algorithm=learner.decode, min_duration=learner.min_duration)
+            for X in data.sessions
+        ]
+        rows.append(
+            dict(
+                seed=seed,
+                restart=i,
+                loglik=float(loglik),
+                hamming=frame_scores(data.labels, states, skip_first=1).hamming,
+                split=split_by_person(data, states),
+                states=states,
+            )
+        )
+    return rows
+
+
+def spread_table(data: LabelledDataset, behaviour: str, n_channels: int = 5) -> str:
+    """Standard deviation of one behaviour's frames, per person: the channels that differ most."""
+    b = data.label_names.index(behaviour)
+    who = subjects(data)
+    people = sorted(set(who))
+    sd = {}
+    for p in people:
+        frames = [
+            X[y == b] for X, y, w in zip(data.sessions, data.labels, who, strict=True) if w == p
+        ]
+        sd[p] = np.vstack(frames).std(axis=0)
+    lines = [
+        "| channel | " + " | ".join(f"subject {p}" for p in people) + " | ratio |",
+        "|---" * (len(people) + 2) + "|",
+    ]
+    ratio = sd[people[0]] / np.maximum(sd[people[1]], 1e-12)
+    for c in np.argsort(-np.abs(np.log(ratio)))[:n_channels]:
+        cells = " | ".join(f"{sd[p][c]:.1f}" for p in people)
+        lines.append(f"| {data.channel_names[c]} | {cells} | {ratio[c]:.2f} |")
+    return "\n".join(lines)
+
+
+def summarise(data: LabelledDataset, rows: list[dict], n_init: int) -> str:
+    seeds = sorted({r["seed"] for r in rows})
+    by_seed = {s: [r for r in rows if r["seed"] == s] for s in seeds}
+    out = [
+        f"Seeds {seeds[0]}–{seeds[-1]} ({len(seeds)}), {n_init} restarts each, "
+        f"{len(rows)} restarts in all. Hamming: normalised Hamming distance as in "
+        "docs/benchmarks.md (lower is better).",
+        "",
+        "| behaviours split by person | restarts | mean Hamming | min | max |",
+        "|---|---|---|---|---|",
+    ]
+    n_split = np.array([len(r["split"]) for r in rows])
+    hamming = np.array([r["hamming"] for r in rows])
+    for k in range(n_split.max() + 1):
+        h = hamming[n_split == k]
+        if h.size:
+            out.append(f"| {k} | {h.size} | {h.mean():.3f} | {h.min():.3f} | {h.max():.3f} |")
+    rho_h = [
+        spearmanr([r["loglik"] for r in g], [r["hamming"] for r in g])[0] for g in by_seed.values()
+    ]
+    rho_s = [
+        spearmanr([r["loglik"] for r in g], [len(r["split"]) for r in g])[0]
+        for g in by_seed.values()
+    ]
+    rho_all = spearmanr(n_split, hamming)[0]
+
+    def pick(g: list[dict], first: int) -> float:
+        return max(g[:first], key=lambda r: r["loglik"])["hamming"]
+
+    def ms(values: list[float]) -> str:
+        return f"{np.mean(values):.3f} ± {np.std(values, ddof=1):.3f}"
+
+    first = min(N_INIT, n_init)
+    choices = {
+        f"highest log-likelihood of the first {first} (the method, ``n_init={first}``)": [
+            pick(g, first) for g in by_seed.values()
+        ],
+        f"highest log-likelihood of all {n_init}": [pick(g, n_init) for g in by_seed.values()],
+        "any one (mean over restarts)": [
+            float(np.mean([r["hamming"] for r in g])) for g in by_seed.values()
+        ],
+        "the best (oracle: reads the labels)": [
+            min(r["hamming"] for r in g) for g in by_seed.values()
+        ],
+    }
+    out += [
+        "",
+        f"Rank correlation of the number of split behaviours with Hamming, over all "
+        f"restarts: {rho_all:.2f}. Over the restarts of one seed, log-likelihood against "
+        f"Hamming: median {np.nanmedian(rho_h):.2f} (per seed "
+        f"{', '.join(f'{x:.2f}' for x in rho_h)}); against the number of splits: median "
+        f"{np.nanmedian(rho_s):.2f}.",
+        "",
+        "| restart kept | Hamming (mean ± sd over seeds) |",
+        "|---|---|",
+        *(f"| {name} | {ms(values)} |" for name, values in choices.items()),
+    ]
+    kept = Counter(
+        len(max(g[:first], key=lambda r: r["loglik"])["split"]) for g in by_seed.values()
+    )
+    out += [
+        "",
+        "Behaviours split by person in the restart the method keeps: "
+        + ", ".join(f"{k} in {kept[k]} seeds" for k in sorted(kept))
+        + ".",
+    ]
+    counts = Counter(name for r in rows for name in r["split"])
+    out += [
+        "",
+        "Split by person, share of restarts: "
+        + ", ".join(f"{name} {n / len(rows):.2f}" for name, n in counts.most_common())
+        + ".",
+    ]
+    for name, _ in counts.most_common(2):
+        out += [
+            "",
+            f"**{name}**: standard deviation over its frames, per person, of the "
+            "channels that differ most (joint angles in degrees, root_ty in ASF units):",
+            "",
+            spread_table(data, name),
+        ]
+    return "\n".join(out)
+
+
+def figure(data: LabelledDataset, row: dict, path: Path) -> None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    from matplotlib.patches import Patch
+
+    states = row["states"]
+    to_label = match_states([y[1:] for y in data.labels], [z[1:] for z in states])
+    n = len(data.label_names)
+    colours = plt.get_cmap("tab20")(np.linspace(0, 1, 20))[:n]
+    grey = np.array([0.55, 0.55, 0.55, 1.0])
+    fig, axes = plt.subplots(len(states), 1, figsize=(9, 0.75 * len(states) + 1.4), sharex=True)
+    for ax, name, y, z in zip(axes, data.session_names, data.labels, states, strict=True):
+        truth = colours[y]
+        decoded = np.array([colours[to_label[s]] if s in to_label else grey for s in z])
+        ax.imshow(np.stack([truth, decoded]), aspect="auto", interpolation="nearest")
+        ax.set_yticks([0, 1], ["true", "states"], fontsize=7)
+        ax.set_ylabel(name, rotation=0, ha="right", va="center", fontsize=8)
+        for s in np.flatnonzero(np.diff(z)) + 1:
+            ax.axvline(s - 0.5, ymin=0, ymax=0.5, color="k", lw=0.4)
+    axes[-1].set_xlabel(f"frame ({data.rate:g} Hz)")
+    fig.suptitle(
+        f"mocap6, seed {row['seed']}: Hamming {row['hamming']:.3f}; split by person: "
+        f"{', '.join(row['split']) or 'none'}",
+        fontsize=9,
+    )
+    handles = [Patch(color=colours[b], label=lab) for b, lab in enumerate(data.label_names)]
+    handles.append(Patch(color=grey, label="unmatched state"))
+    fig.legend(handles=handles, loc="lower center", ncol=7, fontsize=7, frameon=False)
+    fig.tight_layout(rect=(0, 0.09, 1, 1))
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--seeds", type=int, default=10, help="seeds 0 .. N-1")
+    parser.add_argument("--restarts", type=int, default=10, help="EM restarts per seed")
+    parser.add_argument("--out", type=Path, default=None, help="also write the report here")
+    parser.add_argument("--figure", type=Path, default=None)
+    parser.add_argument(
+        "--data-root",
+        type=Path,
+        default=None,
+        help="folder holding mocap6/ (default: $KEYMOTION_DATA, else ../shared/data)",
+    )
+    args = parser.parse_args(argv)
+    if args.restarts < N_INIT:
+        parser.error(f"--restarts must be at least {N_INIT} (the method's own restarts)")
+    data = load_mocap6(None if args.data_root is None else args.data_root / "mocap6")
+    t0 = time.perf_counter()
+    rows = [r for seed in range(args.seeds) for r in restarts(data, seed, args.restarts)]
+    report = summarise(data, rows, args.restarts)
+    command = (
+        f"python benchmarks/diagnose_mocap6.py --seeds {args.seeds} --restarts {args.restarts}"
+    )
+    text = (
+        "# mocap6: where the segmentation's errors come from\n\n"
+        f"Generated by `{command}` ({time.perf_counter() - t0:.0f} s); see the script's "
+        'docstring for what is measured, and docs/demo.md ("mocap6: why it stops near '
+        '0.27") for what it means.\n\n' + report + "\n"
+    )
+    if args.figure is not None:
+        seed0 = [r for r in rows if r["seed"] == 0][:N_INIT]
+        kept = max(seed0, key=lambda r: r["loglik"])
+        figure(data, kept, args.figure)
+        if args.out is not None:
+            where = os.path.relpath(args.figure, args.out.parent)
+            text += (
+                "\nSeed 0's kept restart (the method's): true behaviours and decoded states, "
+                "states coloured by the behaviour they are matched to.\n\n"
+                f"![mocap6 seed 0]({where})\n"
+            )
+    print(text)
+    if args.out is not None:
+        args.out.write_text(text)
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
