@@ -373,7 +373,7 @@ def test_yaml_config_with_flags_overriding(tmp_path, capsys, motif, writers):
             "states = 'six'\n",
             "c.toml: states = 'six' should be an integer, or 'auto' to choose it.",
         ),
-        ("c.toml", "stats = 3\n", "c.toml: unknown setting 'stats'; valid settings are channels,"),
+        ("c.toml", "stats = 3\n", "c.toml: unknown setting 'stats'; valid settings are adapt-prior, channels,"),
         ("c.toml", "states = [\n", "c.toml: is not valid TOML"),
         ("c.yaml", "states: [1,\n", "c.yaml: is not valid YAML"),
         ("c.yaml", "- 1\n- 2\n", "c.yaml: must hold key = value settings"),
@@ -979,3 +979,23 @@ def test_rest_sets_the_cut_and_the_join_in_frames(tmp_path, capsys, motif):
     code, _, err = run(capsys, "learn", *files, "--out", tmp_path / "n", "--rate", "25",
                        "--rest", "0.5", *args)  # fmt: skip
     assert code == 2 and "--rest needs --trim and --join-repeats" in err
+
+
+def test_adapt_prior_flag_reads_every_file_with_its_own_states_like_the_library(
+    tmp_path, capsys, motif
+):
+    files = []
+    for i, X in enumerate(motif):
+        np.save(tmp_path / f"s{i}.npy", X)
+        files.append(tmp_path / f"s{i}.npy")
+    code, _, err = run(capsys, "learn", *files, "--out", tmp_path / "a", *NO_REPORT,
+                       "--adapt-prior", 5)  # fmt: skip
+    assert code == 0, err
+    saved = load_model(tmp_path / "a").learner
+    ref = KeyMotionLearner(**FAST, adapt_prior=5.0).fit(motif)
+    letters = [d.letters for d in saved.documents_]
+    assert saved.adapt_prior == 5.0 and letters == [d.letters for d in ref.documents_]
+    assert letters != [d.letters for d in reference(motif).documents_], "nothing adapted here"
+    code, _, err = run(capsys, "learn", *files, "--out", tmp_path / "b", *NO_REPORT,
+                       "--adapt-prior", -1)  # fmt: skip
+    assert code != 0 and "adapt_prior must be None or a finite number >= 0" in err

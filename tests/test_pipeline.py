@@ -519,3 +519,20 @@ def test_joined_motions_perform_what_the_person_does_in_one_go():
         KeyMotionLearner(joined_motions=True, trim=0.05).fit(sessions[:2])
     with pytest.raises(InvalidTypeError, match="joined_motions must be True or False"):
         KeyMotionLearner(joined_motions="yes").fit(sessions[:2])
+
+
+def test_adapt_prior_reads_each_groups_documents_with_its_version_of_the_states():
+    sessions = make_motif_sessions(n_per_topic=2, random_state=4).sessions
+    groups = ["ann" if i % 2 else "bob" for i in range(len(sessions))]
+    learner = KeyMotionLearner(n_states=6, n_iter=10, adapt_prior=10.0, random_state=0)
+    learner.fit(sessions, groups=groups)
+    model = learner.model_
+    assert model.session_groups_ == tuple(groups) and set(model.group_params_) == {"ann", "bob"}
+    docs = model.documents(sessions, groups=groups)
+    assert [d.letters for d in learner.documents_] == [d.letters for d in docs]
+    shared = model.documents(sessions)
+    assert [d.letters for d in learner.documents_] != [d.letters for d in shared]
+    # new recordings are read with the shared states
+    assert learner.document(sessions[0]).letters == shared[0].letters
+    with pytest.raises(InvalidInputError, match="groups= gives every session's group"):
+        KeyMotionLearner(n_states=6, n_iter=2).fit(sessions, groups=groups)

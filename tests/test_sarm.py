@@ -465,6 +465,10 @@ def test_mismatched_channels_and_unfitted_use(fitted):
         ({"init": "kmeans"}, "init must be one of 'random', 'windows', got 'kmeans'"),
         ({"init": "windows", "init_window": 0}, "init_window must be None or an integer >= 1"),
         ({"init": "windows", "init_window": 2.5}, "init_window must be None or an integer"),
+        ({"adapt_prior": -1.0}, r"adapt_prior must be None or a finite number >= 0 \(frames\)"),
+        ({"adapt_prior": float("nan")}, "adapt_prior must be None or a finite number"),
+        ({"adapt_prior": True}, "adapt_prior must be None or a finite number"),
+        ({"adapt_prior": "20"}, "adapt_prior must be None or a finite number"),
     ],
 )
 def test_bad_hyperparameters(kwargs, match):
@@ -761,3 +765,116 @@ def test_progress_bar_goes_to_stderr_on_a_terminal_and_is_silent_in_pipes(capsys
     SARM(n_states=2, n_iter=3, random_state=0, progress=True).fit([X])
     out, _ = capsys.readouterr()
     assert out == ""  # the bar is drawn on stderr; stdout stays clean for results
+
+
+# ----------------------------------------------------------------- adaptation (adapt_prior)
+
+
+def _weighted_fit(Phi, Y, w, reg=1e-6):
+    """Weighted least squares ``x_t ~ A phi_t`` and the weighted residual covariance."""
+    sw = np.sqrt(w)[:, None]
+    coef, *_ = np.linalg.lstsq(Phi * sw, Y * sw, rcond=None)
+    resid = Y - Phi @ coef
+    return coef.T, (resid * w[:, None]).T @ resid / w.sum() + reg * np.eye(Y.shape[1])
+
+
+@pytest.mark.parametrize("prior", [0.0, 30.0])
+def test_adapted_states_are_least_squares_on_the_group_plus_prior_frames(prior):
+    # One state: every frame has weight 1, so a group's version must be the weighted
+    # least-squares fit with weight 1 on its own frames and prior / n on every frame.
+    data = make_switching_ar(n_sessions=3, n_frames=200, n_regimes=2, random_state=3)
+    groups = ["a", "a", "b"]
+    model = SARM(n_states=1, n_iter=3, adapt_prior=prior, random_state=0)
+    model.fit(data.sessions, groups=groups)
+    Phi = np.vstack([regressors(X, 1, 100.0) for X in data.sessions])
+    Y = np.vstack([X[1:] for X in data.sessions])
+    of_frame = np.concatenate(
+        [[g] * (len(X) - 1) for g, X in zip(groups, data.sessions, strict=True)]
+    )
+    assert model.session_groups_ == ("a", "a", "b")
+    assert list(model.group_params_) == ["a", "b"]
+    for g in ("a", "b"):
+        A, Q = _weighted_fit(Phi, Y, (of_frame == g) + prior / len(Y))
+        np.testing.assert_allclose(model.group_params_[g].A[0], A, rtol=1e-7, atol=1e-9)
+        np.testing.assert_allclose(model.group_params_[g].Q[0], Q, rtol=1e-7)
+        np.testing.assert_array_equal(model.group_params_[g].Z, model.params_.Z)
+    # the shared states are the pooled fit
+    A, Q = _weighted_fit(Phi, Y, np.ones(len(Y)))
+    np.testing.assert_allclose(model.params_.A[0], A, rtol=1e-7, atol=1e-9)
+
+
+def test_a_strong_adapt_prior_gives_the_shared_model():
+    data = make_switching_ar(n_sessions=3, n_frames=300, n_regimes=3, random_state=2)
+    kwargs = dict(n_states=3, n_iter=15, init="windows", n_init=2, random_state=1)
+    plain = SARM(**kwargs).fit(data.sessions)
+    strong = SARM(**kwargs, adapt_prior=1e12).fit(data.sessions)
+    np.testing.assert_allclose(strong.params_.A, plain.params_.A, rtol=1e-5, atol=1e-7)
+    for version in strong.group_params_.values():
+        np.testing.assert_allclose(version.A, plain.params_.A, rtol=1e-5, atol=1e-7)
+    groups = list(strong.session_groups_)
+    assert groups == [0, 1, 2]  # every session its own group by default
+    for a, b in zip(
+        strong.decode(data.sessions, group=groups), plain.decode(data.sessions), strict=True
+    ):
+        np.testing.assert_array_equal(a, b)
+    assert not hasattr(plain, "group_params_")
+
+
+def test_adapted_model_decodes_with_the_groups_version():
+    data = make_switching_ar(n_sessions=4, n_frames=250, n_regimes=3, random_state=5)
+    model = SARM(n_states=3, n_iter=10, adapt_prior=5.0, random_state=0)
+    model.fit(data.sessions, groups=["p", "q", "p", "q"])
+    X = data.sessions[1]
+    own = SARM.from_params(model.group_params_["q"])
+    np.testing.assert_array_equal(model.decode(X, group="q"), own.decode(X))
+    np.testing.assert_array_equal(model.decode(X, "viterbi", 3, "q"), own.decode(X, "viterbi", 3))
+    np.testing.assert_allclose(model.posterior(X, group="q"), own.posterior(X))
+    shared = SARM.from_params(model.params_)
+    np.testing.assert_array_equal(model.decode(X), shared.decode(X))  # a new recording
+    both = model.decode(data.sessions[:2], group=["p", "q"])
+    np.testing.assert_array_equal(both[1], own.decode(X))
+    docs = model.documents(data.sessions, groups=model.session_groups_)
+    assert docs[1].letters == own.documents([X])[0].letters
+    # the versions differ from each other and from the shared states
+    assert not np.allclose(model.group_params_["p"].A, model.group_params_["q"].A)
+
+
+def test_adaptation_follows_sort_states_and_restarts():
+    data = make_switching_ar(n_sessions=3, n_frames=300, n_regimes=3, random_state=2)
+    kwargs = dict(n_states=4, n_iter=8, n_init=3, adapt_prior=10.0, random_state=1)
+    plain = SARM(**kwargs).fit(data.sessions)
+    ranked = SARM(**kwargs, sort_states=True).fit(data.sessions)
+    order = np.argsort(-plain.state_weights_, kind="stable")
+    for g in plain.group_params_:
+        np.testing.assert_array_equal(ranked.group_params_[g].A, plain.group_params_[g].A[order])
+        np.testing.assert_array_equal(ranked.group_params_[g].Z, ranked.params_.Z)
+    versions = {ranked.restart(i).group_params_[0].A.tobytes() for i in range(3)}
+    assert len(versions) == 3
+    assert ranked.restart(ranked.restart_).group_params_[0].A.tobytes() == (
+        ranked.group_params_[0].A.tobytes()
+    )
+
+
+def test_bad_groups_give_clear_errors():
+    data = make_switching_ar(n_sessions=3, n_frames=200, random_state=4)
+    with pytest.raises(InvalidInputError, match="groups= gives every session's group for adapt"):
+        SARM(n_states=2).fit(data.sessions, groups=[0, 0, 1])
+    adapted = SARM(n_states=2, n_iter=2, adapt_prior=10.0)
+    with pytest.raises(InvalidInputError, match="groups has 2 labels for 3 sessions"):
+        adapted.fit(data.sessions, groups=[0, 1])
+    with pytest.raises(InvalidInputError, match="one label per session, got 'abc'"):
+        adapted.fit(data.sessions, groups="abc")
+    with pytest.raises(InvalidInputError, match="labels must be hashable"):
+        adapted.fit(data.sessions, groups=[[0], [0], [1]])
+    adapted.fit(data.sessions, groups=np.array([7, 7, 8]))
+    assert adapted.session_groups_ == (7, 7, 8) and type(adapted.session_groups_[0]) is int
+    X = data.sessions[0]
+    with pytest.raises(
+        InvalidInputError, match="group=9 is not a training group; the groups are 7, 8"
+    ):
+        adapted.decode(X, group=9)
+    with pytest.raises(InvalidInputError, match="group has 1 labels for 2 arrays"):
+        adapted.decode(data.sessions[:2], group=[7])
+    plain = SARM(n_states=2, n_iter=2).fit(data.sessions)
+    with pytest.raises(InvalidInputError, match="group=0 needs a model fitted with adapt_prior"):
+        plain.posterior(X, group=0)

@@ -107,6 +107,7 @@ _LEARN_SETTINGS: dict[str, tuple[Any, str]] = {
     "min-duration": (1, "int"),
     "min-state": (None, "float"),
     "sort-states": (False, "bool"),
+    "adapt-prior": (None, "float"),
     "trim": (None, "trim"),
     "join-repeats": (False, "bool"),
     "join-gap": (0, "int"),
@@ -670,6 +671,15 @@ def learn(
         help="Number the states by how many frames they explain, so letter 0 is the most "
         "used state (usually the rest). (default: yes; no with --method paper)",
     ),
+    adapt_prior: float | None = typer.Option(
+        None,
+        "--adapt-prior",
+        help="Give every state its own version in every input file (e.g. one person each), "
+        "tied to the shared state by a prior worth this many frames; the files' documents "
+        "are read with their own version, new recordings with the shared states. mocap6 "
+        "Hamming 0.272 -> 0.256 at 20 frames over 20 seeds, physio-pted level "
+        "(docs/demo.md, 'Each recording's own version'). (default: unset, one version)",
+    ),
     trim: str | None = typer.Option(
         None,
         "--trim",
@@ -843,6 +853,7 @@ def learn(
         "min-duration": min_duration,
         "min-state": min_state,
         "sort-states": sort_states,
+        "adapt-prior": adapt_prior,
         "trim": trim,
         "join-repeats": join_repeats,
         "join-gap": join_gap,
@@ -930,6 +941,7 @@ def learn(
         decode=s["decode"],
         min_duration=s["min-duration"],
         sort_states=s["sort-states"],
+        adapt_prior=s["adapt-prior"],
         trim=s["trim"],
         join_repeats=s["join-repeats"],
         join_gap=s["join-gap"],

@@ -100,6 +100,9 @@ LONG_ITERATIONS = 60
 MAX_DTW_REPS = 20
 #: keymotion's shortest state (seconds), as its rows' labels state it.
 _MIN_STATE_S = LEARNER_METHODS["keymotion"]["min_state"]
+#: Frames' worth of the shared state that every recording's own version starts from in
+#: the ``*-adapted`` rows (``adapt_prior``; docs/demo.md, "Each recording's own version").
+ADAPT_PRIOR = 20.0
 
 
 # --------------------------------------------------------------------------- units of work
@@ -249,10 +252,11 @@ def _keymotion_method_segment(unit: SegmentUnit, seed: int, **overrides: Any) ->
         "keymotion", rate=unit.rate, n_states=unit.n_states, random_state=seed, **overrides
     )
     model = learner.sarm.fit(unit.sessions)
-    return [
-        model.decode(X, algorithm=learner.decode, min_duration=learner.min_duration)
-        for X in unit.sessions
-    ]
+    # With adapt_prior every recording is read with its own version of the states.
+    groups = getattr(model, "session_groups_", None)
+    return model.decode(
+        unit.sessions, algorithm=learner.decode, min_duration=learner.min_duration, group=groups
+    )
 
 
 def _hdp_segment(unit: SegmentUnit, seed: int) -> list[IntArray]:
@@ -292,9 +296,9 @@ def _keymotion_motifs(
     unit: MotifUnit, seed: int, method: str = "paper", **overrides: Any
 ) -> MotifOutput:
     docs, where = _documents(unit.sessions, unit.document_frames)
-    learner = KeyMotionLearner.from_method(
-        method, rate=unit.rate, random_state=seed, **overrides
-    ).fit(docs)
+    learner = KeyMotionLearner.from_method(method, rate=unit.rate, random_state=seed, **overrides)
+    # With adapt_prior the documents cut from one recording share its version of the states.
+    learner.fit(docs, groups=[s for s, _ in where] if learner.adapt_prior is not None else None)
     spans: dict[Any, list[Span]] = {}
     for kw, occ in learner.occurrences_.items():
         spans[kw] = [
@@ -378,6 +382,14 @@ METHODS: list[Method] = [
         lambda unit, seed: _keymotion_method_segment(unit, seed, min_state=0),
     ),
     Method(
+        "keymotion-learned-adapted",
+        "keymotion's method with every recording's own version of every state, tied to the "
+        f"shared one by a prior worth {ADAPT_PRIOR:g} frames (``adapt_prior``)",
+        "segment",
+        _GIVEN,
+        lambda unit, seed: _keymotion_method_segment(unit, seed, adapt_prior=ADAPT_PRIOR),
+    ),
+    Method(
         "keymotion-hdp",
         f"keymotion sticky HDP-AR-HMM (weak-limit Gibbs, L = {HDP_STATES}, {HDP_SWEEPS} sweeps)",
         "segment",
@@ -439,6 +451,14 @@ METHODS: list[Method] = [
         "motif",
         "nothing (unsupervised)",
         lambda unit, seed: _keymotion_motifs(unit, seed, "keymotion", min_state=0),
+    ),
+    Method(
+        "keymotion-mdl-adapted",
+        "keymotion's method with every recording's own version of every state, tied to the "
+        f"shared one by a prior worth {ADAPT_PRIOR:g} frames (``adapt_prior``)",
+        "motif",
+        "nothing (unsupervised)",
+        lambda unit, seed: _keymotion_motifs(unit, seed, "keymotion", adapt_prior=ADAPT_PRIOR),
     ),
     Method(
         "keymotion-trim",
@@ -1217,6 +1237,8 @@ def evaluate(
         help="Method to run (repeat for several): keymotion (the paper's settings), "
         "keymotion-60, keymotion-learned and keymotion-mdl (keymotion's method), "
         "keymotion-learned-argmax and keymotion-mdl-argmax (the same, decoded per frame), "
+        "keymotion-learned-adapted and keymotion-mdl-adapted (every recording's own version "
+        "of the states), "
         "keymotion-trim (for positions: trimmed, joined, cut at rests), keymotion-hdp (sticky "
         "HDP-AR-HMM, infers the number of states), kmeans, gaussian_hmm, ar_hmm, "
         "change_points, change_points_oracle, matrix_profile. "

@@ -486,6 +486,7 @@ def _learner_settings(learner: KeyMotionLearner) -> dict[str, Any]:
         "decode": learner.decode,
         "min_duration": int(learner.min_duration),
         "sort_states": bool(learner.sort_states),
+        "adapt_prior": None if learner.adapt_prior is None else float(learner.adapt_prior),
         "trim": None if learner.trim is None else float(learner.trim),
         "trim_window": int(learner.trim_window),
         "join_repeats": bool(learner.join_repeats),

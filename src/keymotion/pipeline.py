@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import dataclasses
 from collections import Counter
-from collections.abc import Iterable, Mapping, Sequence
+from collections.abc import Hashable, Iterable, Mapping, Sequence
 from dataclasses import dataclass
 from typing import Any, Literal
 
@@ -203,6 +203,13 @@ class KeyMotionLearner:
         (removes state flicker; see :meth:`SARM.decode`).
     sort_states : bool, default False
         Number the letters by how much each state is used (see :class:`SARM`).
+    adapt_prior : float or None, default None
+        Every state gets a version for each group of training sessions (each
+        session by default; a person with ``fit(..., groups=)``), tied to the
+        shared state by a prior worth this many frames (see :class:`SARM`). The
+        training documents are read with their group's version; new recordings
+        (recognition, reactions) and the key motions use the shared states.
+        None: one version for all (the paper's model).
     trim : float in (0, 1) or None, default None
         Trim every occurrence (training and recognised) to its movement:
         drop the leading and trailing frames whose speed is below ``trim``
@@ -357,6 +364,7 @@ class KeyMotionLearner:
         decode: Literal["map", "viterbi"] = "map",
         min_duration: int = 1,
         sort_states: bool = False,
+        adapt_prior: float | None = None,
         trim: float | None = None,
         trim_window: int = 5,
         join_repeats: bool = False,
@@ -392,6 +400,7 @@ class KeyMotionLearner:
         self.decode = decode
         self.min_duration = min_duration
         self.sort_states = sort_states
+        self.adapt_prior = adapt_prior
         self.trim = trim
         self.trim_window = trim_window
         self.join_repeats = join_repeats
@@ -465,6 +474,7 @@ class KeyMotionLearner:
             n_init=self.n_init,
             tol=self.tol,
             sort_states=self.sort_states,
+            adapt_prior=self.adapt_prior,
             random_state=self.random_state,
             progress=self.progress,
         )
@@ -504,13 +514,19 @@ class KeyMotionLearner:
             )
         return ChunkerConfig(**options)
 
-    def fit(self, sessions: Sequence[FloatArray]) -> KeyMotionLearner:
+    def fit(
+        self, sessions: Sequence[FloatArray], groups: Sequence[Hashable] | None = None
+    ) -> KeyMotionLearner:
         """Fit the SARM, write documents, extract keywords and their motions.
 
         Parameters
         ----------
         sessions : list of ndarray, each (T_i, D)
             Recorded sessions, time first, without the constant column.
+        groups : sequence of hashable, optional
+            With ``adapt_prior``: the group of every session (e.g. the person
+            recorded, or the recording a document was cut from). Default:
+            every session its own group.
         """
         if self.decode not in ("map", "viterbi"):
             raise InvalidInputError(f"decode must be 'map' or 'viterbi', got {self.decode!r}.")
@@ -575,7 +591,7 @@ class KeyMotionLearner:
                 "restart_criterion='description_length' needs extractor='mdl': Umemura's "
                 "extractor gives no description length; use restart_criterion='likelihood'."
             )
-        model = self.sarm.fit(sessions)
+        model = self.sarm.fit(sessions, groups=groups)
         sessions = _session_list(sessions)
         candidates = [model.restart(i) for i in range(self.n_init)] if by_length else [model]
         fits = [(m, *self._extract(m, sessions, config)) for m in candidates]
@@ -617,7 +633,12 @@ class KeyMotionLearner:
         self, model: SARM, sessions: list[FloatArray], config: ExtractorConfig | ChunkerConfig
     ) -> tuple[list[Document], Extraction | ChunkExtraction]:
         """The documents of ``sessions`` under ``model`` and their keyword extraction."""
-        documents = model.documents(sessions, algorithm=self.decode, min_duration=self.min_duration)
+        documents = model.documents(
+            sessions,
+            algorithm=self.decode,
+            min_duration=self.min_duration,
+            groups=getattr(model, "session_groups_", None),
+        )
         if isinstance(config, ChunkerConfig):
             return documents, extract_keywords_mdl(
                 documents, config=config, random_state=self.random_state

@@ -32,7 +32,7 @@ import copy
 import dataclasses
 import math
 import warnings
-from collections.abc import Sequence
+from collections.abc import Hashable, Sequence
 from dataclasses import dataclass, field
 from typing import Any, Literal, overload
 
@@ -421,6 +421,17 @@ class _Run:
     history: list[float] = field(default_factory=list)
     converged: bool = False
     weights: FloatArray = field(default_factory=lambda: np.zeros(0))
+    group_params: list[SarmParams] = field(default_factory=list)
+
+
+@dataclass
+class _Groups:
+    """Sessions by group for ``adapt_prior``: labels, and each group's sessions and data."""
+
+    labels: tuple[Hashable, ...]  # one per group, in order of first appearance
+    of_session: tuple[Hashable, ...]  # the group of every session
+    members: list[IntArray]  # session indices of every group
+    data: list[_Data]  # every group's sessions, concatenated for the kernels
 
 
 class SARM:
@@ -492,6 +503,19 @@ class SARM:
         Relabel the states after fitting by decreasing total posterior weight on
         the training data, so letter 0 is the most used state and labels are
         comparable across runs and seeds. The paper's labels are arbitrary.
+    adapt_prior : float or None, default None
+        Gives every state its own version in every group of sessions (a
+        person, a recording): the group's ``A_j, Q_j`` are fitted to the
+        group's frames plus ``adapt_prior`` frames' worth of the state's
+        pooled statistics, so the versions are tied to the shared state by a
+        conjugate prior (MAP adaptation, as of a speech recogniser to a
+        speaker; Gauvain and Lee 1994). 0 fits each group on its own; large
+        values give the shared model. ``Z`` and ``pi`` stay shared. ``fit``
+        takes the groups (default: every session its own); ``decode``,
+        ``posterior`` and ``documents`` take the group whose version to use
+        and use the shared states otherwise (a new recording). None: one
+        version of every state for all sessions (the paper's model).
+        docs/demo.md, "mocap6: why it stops near 0.27".
     random_state : int, numpy Generator or None
         Seed of the random initialisation (SPEC 2.7).
     progress : bool, default False
@@ -517,6 +541,11 @@ class SARM:
         log-likelihood (see :meth:`restart` for another).
     n_features_in_ : int
         Number of channels ``D`` seen during fit.
+    group_params_ : dict group -> SarmParams
+        With ``adapt_prior``: every group's version of the states (``Z`` and
+        ``pi`` as in ``params_``, whose ``A, Q`` are the pooled fit).
+    session_groups_ : tuple
+        With ``adapt_prior``: the group of every training session, in order.
 
     Notes
     -----
@@ -551,6 +580,7 @@ class SARM:
         n_init: int = 1,
         tol: float | None = None,
         sort_states: bool = False,
+        adapt_prior: float | None = None,
         random_state: int | np.random.Generator | None = None,
         progress: bool = False,
     ) -> None:
@@ -570,6 +600,7 @@ class SARM:
         self.tol = tol
         self.random_state = random_state
         self.sort_states = sort_states
+        self.adapt_prior = adapt_prior
         self.progress = progress
 
     def __repr__(self) -> str:
@@ -604,7 +635,11 @@ class SARM:
 
     # ------------------------------------------------------------------ fit
 
-    def fit(self, sessions: Sequence[FloatArray] | FloatArray) -> SARM:
+    def fit(
+        self,
+        sessions: Sequence[FloatArray] | FloatArray,
+        groups: Sequence[Hashable] | None = None,
+    ) -> SARM:
         """Fit by EM over one or several sessions (SPEC 2.4–2.8).
 
         Parameters
@@ -612,6 +647,11 @@ class SARM:
         sessions : list of ndarray, each shape (T_i, D), or one ndarray (T, D)
             Recorded sessions of possibly different lengths, time first. Do not
             include the constant column: the model appends ``constant`` itself.
+        groups : sequence of hashable, optional
+            With ``adapt_prior``: the group of every session (e.g. who was
+            recorded), one label per session; sessions with one label share
+            their version of the states. Default: every session its own group
+            (labels ``0 .. n_sessions - 1``).
 
         Returns
         -------
@@ -619,15 +659,19 @@ class SARM:
         """
         self._check_hyperparameters()
         data = self._prepare(sessions, fitting=True)
+        parts = self._groups(data, groups)
         rng = np.random.default_rng(self.random_state)
         runs = []
         for _ in range(self.n_init):
-            runs.append(self._fit_once(data, rng))
+            runs.append(self._fit_once(data, rng, parts))
         finals = np.array([r.history[-1] for r in runs])
         if self.sort_states:
             for r in runs:
-                r.params, r.weights = _sorted_by_weight(r.params, r.weights)
+                order = np.argsort(-r.weights, kind="stable")
+                r.params, r.weights = _permuted(r.params, order), r.weights[order]
+                r.group_params = [_permuted(g, order) for g in r.group_params]
         self._runs = runs
+        self._parts = parts
         self.restart_logliks_ = finals
         self.n_features_in_ = data.X.shape[1]
         self._keep(int(np.argmax(finals)))
@@ -650,6 +694,13 @@ class SARM:
         self.loglik_history_ = np.asarray(run.history)
         self.n_iter_ = len(run.history) - 1
         self.converged_ = run.converged
+        parts = getattr(self, "_parts", None)
+        if parts is None:
+            for name in ("group_params_", "session_groups_"):
+                self.__dict__.pop(name, None)
+        else:
+            self.group_params_ = dict(zip(parts.labels, run.group_params, strict=True))
+            self.session_groups_ = parts.of_session
 
     def restart(self, i: int) -> SARM:
         """A copy of this fitted model that keeps restart ``i`` instead of the best one.
@@ -683,7 +734,7 @@ class SARM:
             model._keep(int(i))
         return model
 
-    def _fit_once(self, data: _Data, rng: np.random.Generator) -> _Run:
+    def _fit_once(self, data: _Data, rng: np.random.Generator, parts: _Groups | None) -> _Run:
         M = self.n_states
         n_modelled = self._n_modelled(data)
         # SPEC 2.7 (init="random"): random responsibilities, then one M-step.
@@ -695,10 +746,15 @@ class SARM:
         params = self._initial_params(data.X.shape[1])
         A, Q = m_step(_symmetric(stats.sum(axis=0)), wsum.sum(axis=0), params, self.reg_covar)
         params = dataclasses.replace(params, A=A, Q=Q)
-        run = _Run(params)
+        groups = (
+            self._adapted(params, [params] * len(parts.labels), stats, wsum, parts) if parts else []
+        )
+        run = _Run(params, group_params=groups)
         bar = _progress_bar(self.progress, self.n_iter)
         for it in range(self.n_iter + 1):
-            ll, stats, wsum, xi, w_first = self._e_step(data, params, want_stats=it < self.n_iter)
+            ll, stats, wsum, xi, w_first = self._e_step(
+                data, params, want_stats=it < self.n_iter, parts=parts, group_params=groups
+            )
             run.history.append(ll)
             if it > 0 and self.tol is not None:
                 if (run.history[-1] - run.history[-2]) / n_modelled < self.tol:
@@ -707,12 +763,85 @@ class SARM:
             if it == self.n_iter:
                 break
             params = self._m_step(params, stats, wsum, xi, w_first)
-            run.params = params
+            if parts:
+                groups = self._adapted(params, groups, stats, wsum, parts)
+            run.params, run.group_params = params, groups
             bar.advance(ll)
         bar.close()
-        run.params = params
+        run.params, run.group_params = params, groups
         run.weights = wsum.sum(axis=0)
         return run
+
+    def _adapted(
+        self,
+        shared: SarmParams,
+        previous: list[SarmParams],
+        stats: FloatArray,
+        wsum: FloatArray,
+        parts: _Groups,
+    ) -> list[SarmParams]:
+        """Every group's ``A, Q``: its statistics plus ``adapt_prior`` frames of the pooled ones.
+
+        The pooled statistics of state ``j`` over ``n_j`` frames, scaled by
+        ``adapt_prior / n_j``, are ``adapt_prior`` frames drawn from the pooled
+        fit; adding them to a group's statistics and solving the usual M-step
+        gives the MAP estimate under a conjugate (matrix-normal inverse-Wishart
+        style) prior centred on the pooled fit.
+        """
+        assert self.adapt_prior is not None
+        pooled = _symmetric(stats.sum(axis=0))
+        n = wsum.sum(axis=0)
+        scale = np.where(n > MIN_STATE_WEIGHT, float(self.adapt_prior) / np.maximum(n, 1e-300), 0.0)
+        out = []
+        for members, before in zip(parts.members, previous, strict=True):
+            own = _symmetric(stats[members].sum(axis=0)) + scale[:, None, None] * pooled
+            A, Q = m_step(own, wsum[members].sum(axis=0) + scale * n, before, self.reg_covar)
+            out.append(dataclasses.replace(shared, A=A, Q=Q))
+        return out
+
+    def _groups(self, data: _Data, groups: Sequence[Hashable] | None) -> _Groups | None:
+        """Validate ``fit``'s ``groups`` and split the sessions by them."""
+        n = len(data.lengths)
+        if self.adapt_prior is None:
+            if groups is not None:
+                raise InvalidInputError(
+                    "groups= gives every session's group for adapt_prior, which is None; "
+                    "set adapt_prior (e.g. 20 frames) or leave groups out."
+                )
+            return None
+        if groups is None:
+            of_session: tuple[Hashable, ...] = tuple(range(n))
+        elif isinstance(groups, str | bytes) or not isinstance(groups, Sequence | np.ndarray):
+            raise InvalidInputError(
+                f"groups must be a sequence with one label per session, got {groups!r}."
+            )
+        else:
+            of_session = tuple(g.item() if isinstance(g, np.generic) else g for g in groups)
+        if len(of_session) != n:
+            raise InvalidInputError(
+                f"groups has {len(of_session)} labels for {n} sessions; give one per session."
+            )
+        try:
+            labels = tuple(dict.fromkeys(of_session))
+        except TypeError as exc:
+            raise InvalidInputError(
+                f"groups labels must be hashable (numbers, strings), got {of_session!r}."
+            ) from exc
+        members, parts = [], []
+        for label in labels:
+            idx = np.array([i for i, g in enumerate(of_session) if g == label], dtype=np.int64)
+            lengths = data.lengths[idx]
+            members.append(idx)
+            parts.append(
+                _Data(
+                    X=np.ascontiguousarray(
+                        np.concatenate([data.X[data.offsets[i] : data.offsets[i + 1]] for i in idx])
+                    ),
+                    offsets=np.concatenate(([0], np.cumsum(lengths))).astype(np.int64),
+                    lengths=lengths,
+                )
+            )
+        return _Groups(labels, of_session, members, parts)
 
     def _initial_weights(self, data: _Data, rng: np.random.Generator) -> FloatArray:
         """Responsibilities of the initial M-step, shape (modelled frames, M)."""
@@ -735,10 +864,40 @@ class SARM:
             return 1
         return max(1, round(1.0 / (1.0 - self.self_transition)))
 
-    def _e_step(self, data: _Data, params: SarmParams, want_stats: bool = True):
+    def _e_step(
+        self,
+        data: _Data,
+        params: SarmParams,
+        want_stats: bool = True,
+        parts: _Groups | None = None,
+        group_params: Sequence[SarmParams] = (),
+    ):
+        if parts is None:
+            ll, stats, wsum, xi, w_first = self._e_step_kernel(data, params, want_stats)
+            return float(ll.sum()), stats, wsum, xi, w_first
+        # One kernel call per group with its version of the states, back in session order.
+        n = len(data.lengths)
+        out = [
+            self._e_step_kernel(d, g, want_stats)
+            for d, g in zip(parts.data, group_params, strict=True)
+        ]
+        ll = np.zeros(n)
+        stats = np.zeros((n if want_stats else 0, *out[0][1].shape[1:]))
+        wsum = np.zeros((n, self.n_states))
+        xi = np.zeros((n if out[0][3].shape[0] else 0, self.n_states, self.n_states))
+        w_first = np.zeros((n, self.n_states))
+        for members, (ll_g, stats_g, wsum_g, xi_g, first_g) in zip(parts.members, out, strict=True):
+            ll[members], wsum[members], w_first[members] = ll_g, wsum_g, first_g
+            if want_stats:
+                stats[members] = stats_g
+            if xi.shape[0]:
+                xi[members] = xi_g
+        return float(ll.sum()), stats, wsum, xi, w_first
+
+    def _e_step_kernel(self, data: _Data, params: SarmParams, want_stats: bool):
         B, Linv, lognorm = _whitening(params)
         sticky, d, b = _sticky_form(params.Z)
-        ll, stats, wsum, xi, w_first = _kernels.e_step(
+        return _kernels.e_step(
             data.X,
             data.offsets,
             self.order,
@@ -755,7 +914,6 @@ class SARM:
             want_stats and self.fit_transitions,
             _NO_OUTPUT,
         )
-        return float(ll.sum()), stats, wsum, xi, w_first
 
     def _m_step(self, params, stats, wsum, xi, w_first) -> SarmParams:
         A, Q = m_step(_symmetric(stats.sum(axis=0)), wsum.sum(axis=0), params, self.reg_covar)
@@ -799,16 +957,21 @@ class SARM:
     # ------------------------------------------------------------------ inference
 
     @overload
-    def posterior(self, X: FloatArray) -> FloatArray: ...
+    def posterior(self, X: FloatArray, group: Hashable | None = ...) -> FloatArray: ...
     @overload
-    def posterior(self, X: Sequence[FloatArray]) -> list[FloatArray]: ...
+    def posterior(
+        self, X: Sequence[FloatArray], group: Sequence[Hashable] | None = ...
+    ) -> list[FloatArray]: ...
 
-    def posterior(self, X):
+    def posterior(self, X, group=None):
         """Smoothed state probabilities ``W_t^j`` (Eq. 7), aligned with the input frames.
 
         Parameters
         ----------
         X : ndarray, shape (T, D), or a list of such arrays
+        group : hashable, or a sequence of them for a list, optional
+            With ``adapt_prior``: the training group whose version of the states
+            to use (for a list, one group per array). None: the shared states.
 
         Returns
         -------
@@ -817,9 +980,12 @@ class SARM:
             their own (SPEC 2.3); their rows repeat frame ``p``'s so the array
             lines up with the input. They do not enter the likelihood.
         """
+        if group is not None and not _one_session(X):
+            return [self.posterior(x, g) for x, g in self._with_groups(X, group)]
+        params = self._params_for(group)
         single, data = self._prepare_inference(X)
-        B, Linv, lognorm = _whitening(self.params_)
-        sticky, d, b = _sticky_form(self.params_.Z)
+        B, Linv, lognorm = _whitening(params)
+        sticky, d, b = _sticky_form(params.Z)
         W = np.empty((self._n_modelled(data), self.n_states))
         _kernels.e_step(
             data.X,
@@ -829,8 +995,8 @@ class SARM:
             B,
             Linv,
             lognorm,
-            self.params_.pi,
-            self.params_.Z,
+            params.pi,
+            params.Z,
             sticky,
             d,
             b,
@@ -843,7 +1009,11 @@ class SARM:
 
     @overload
     def decode(
-        self, X: FloatArray, algorithm: Literal["map", "viterbi"] = ..., min_duration: int = ...
+        self,
+        X: FloatArray,
+        algorithm: Literal["map", "viterbi"] = ...,
+        min_duration: int = ...,
+        group: Hashable | None = ...,
     ) -> IntArray: ...
     @overload
     def decode(
@@ -851,9 +1021,12 @@ class SARM:
         X: Sequence[FloatArray],
         algorithm: Literal["map", "viterbi"] = ...,
         min_duration: int = ...,
+        group: Sequence[Hashable] | None = ...,
     ) -> list[IntArray]: ...
 
-    def decode(self, X, algorithm: Literal["map", "viterbi"] = "map", min_duration: int = 1):
+    def decode(
+        self, X, algorithm: Literal["map", "viterbi"] = "map", min_duration: int = 1, group=None
+    ):
         """Most likely state of every frame.
 
         Parameters
@@ -867,6 +1040,8 @@ class SARM:
             With ``"viterbi"``: the most likely path in which every run of a state
             lasts at least this many frames (runs cut by the start or end of the
             recording excepted). Removes state flicker; 1 is plain Viterbi.
+        group : hashable, or a sequence of them for a list, optional
+            As in :meth:`posterior`.
 
         Returns
         -------
@@ -879,21 +1054,26 @@ class SARM:
             or (min_duration < 1)
         ):
             raise InvalidInputError(f"min_duration must be an integer >= 1, got {min_duration!r}.")
+        if group is not None and not _one_session(X):
+            return [
+                self.decode(x, algorithm, min_duration, g) for x, g in self._with_groups(X, group)
+            ]
+        params = self._params_for(group)
         if algorithm == "map":
             if min_duration > 1:
                 raise InvalidInputError(
                     "min_duration > 1 needs algorithm='viterbi' (a per-frame argmax cannot "
                     "enforce run lengths)."
                 )
-            W = self.posterior(X)
+            W = self.posterior(X, group)
             return [w.argmax(axis=1) for w in W] if isinstance(W, list) else W.argmax(axis=1)
         if algorithm != "viterbi":
             raise InvalidInputError(f"algorithm must be 'map' or 'viterbi', got {algorithm!r}.")
         single, data = self._prepare_inference(X)
-        logL = self._loglik_frames(data)
+        logL = self._loglik_frames(data, params)
         steps = data.offsets - np.arange(len(data.offsets)) * self.order
         with np.errstate(divide="ignore"):
-            log_pi, log_Z = np.log(self.params_.pi), np.log(self.params_.Z)
+            log_pi, log_Z = np.log(params.pi), np.log(params.Z)
         if min_duration == 1:
             paths, _ = _kernels.viterbi(logL, steps, log_pi, log_Z)
         else:
@@ -935,14 +1115,18 @@ class SARM:
         sessions: Sequence[FloatArray] | FloatArray,
         algorithm: Literal["map", "viterbi"] = "map",
         min_duration: int = 1,
+        groups: Sequence[Hashable] | None = None,
     ) -> list[Document]:
         """One document per session: decoded states with repeats collapsed (SPEC §3).
 
         Documents start at frame ``p`` (the first frame with a state), so
         ``Document.starts`` index rows of the session array directly.
-        ``algorithm`` and ``min_duration`` are as in :meth:`decode`.
+        ``algorithm`` and ``min_duration`` are as in :meth:`decode`; ``groups``
+        is :meth:`decode`'s ``group`` for a list (one per session).
         """
-        states = self.decode(_as_list(sessions), algorithm=algorithm, min_duration=min_duration)
+        states = self.decode(
+            _as_list(sessions), algorithm=algorithm, min_duration=min_duration, group=groups
+        )
         return [compress(s[self.order :], offset=self.order) for s in states]
 
     # ------------------------------------------------------------------ helpers
@@ -954,8 +1138,8 @@ class SARM:
     def _n_modelled(self, data: _Data) -> int:
         return data.n_steps - self.order * len(data.lengths)
 
-    def _loglik_frames(self, data: _Data) -> FloatArray:
-        B, Linv, lognorm = _whitening(self.params_)
+    def _loglik_frames(self, data: _Data, params: SarmParams | None = None) -> FloatArray:
+        B, Linv, lognorm = _whitening(self.params_ if params is None else params)
         return _kernels.log_likelihoods(
             data.X, data.offsets, self.order, self._const, B, Linv, lognorm
         )
@@ -971,6 +1155,41 @@ class SARM:
     def _check_fitted(self) -> None:
         if not hasattr(self, "params_"):
             raise NotFittedError("This SARM is not fitted yet; call fit(sessions) before using it.")
+
+    def _params_for(self, group: Hashable | None) -> SarmParams:
+        """The states of one training group (``adapt_prior``), or the shared ones for None."""
+        self._check_fitted()
+        if group is None:
+            return self.params_
+        versions = getattr(self, "group_params_", None)
+        if versions is None:
+            raise InvalidInputError(
+                f"group={group!r} needs a model fitted with adapt_prior; this one has one "
+                "version of every state (leave group out)."
+            )
+        try:
+            return versions[group]
+        except (KeyError, TypeError):
+            known = list(versions)
+            shown = ", ".join(map(repr, known[:8])) + (", ..." if len(known) > 8 else "")
+            raise InvalidInputError(
+                f"group={group!r} is not a training group; the groups are {shown}. Leave "
+                "group out to use the shared states (a new recording)."
+            ) from None
+
+    def _with_groups(self, X: Sequence[FloatArray], group: Sequence[Hashable]):
+        """Pairs (array, group) for a list of arrays and one group label per array."""
+        arrays = _as_list(X)
+        if isinstance(group, str | bytes) or not isinstance(group, Sequence | np.ndarray):
+            raise InvalidInputError(
+                f"For a list of arrays, group must be a sequence with one label per array, "
+                f"got {group!r}."
+            )
+        if len(group) != len(arrays):
+            raise InvalidInputError(
+                f"group has {len(group)} labels for {len(arrays)} arrays; give one per array."
+            )
+        return list(zip(arrays, group, strict=True))
 
     def _prepare_inference(self, X) -> tuple[bool, _Data]:
         self._check_fitted()
@@ -1066,6 +1285,11 @@ class SARM:
             bad("init_window", w, "None or an integer >= 1 (frames)")
         if self.tol is not None and not (isinstance(self.tol, int | float) and self.tol >= 0):
             bad("tol", self.tol, "None or a number >= 0")
+        a = self.adapt_prior
+        if a is not None and not (
+            isinstance(a, int | float) and not isinstance(a, bool) and math.isfinite(a) and a >= 0
+        ):
+            bad("adapt_prior", a, "None or a finite number >= 0 (frames)")
 
 
 # --------------------------------------------------------------------------- initialisation
@@ -1176,17 +1400,15 @@ def _readonly(value, name, ndim=None, shape=None) -> FloatArray:
     return arr
 
 
-def _sorted_by_weight(params: SarmParams, weights: FloatArray) -> tuple[SarmParams, FloatArray]:
-    """Permute the states by decreasing weight (stable: ties keep their order)."""
-    order = np.argsort(-weights, kind="stable")
-    permuted = dataclasses.replace(
+def _permuted(params: SarmParams, order: IntArray) -> SarmParams:
+    """The states of ``params`` in the order ``order`` (new state ``i`` is old ``order[i]``)."""
+    return dataclasses.replace(
         params,
         A=params.A[order],
         Q=params.Q[order],
         Z=params.Z[np.ix_(order, order)],
         pi=params.pi[order],
     )
-    return permuted, weights[order]
 
 
 def _symmetric(upper: FloatArray) -> FloatArray:
@@ -1235,6 +1457,11 @@ def _sticky_form(Z: FloatArray) -> tuple[bool, FloatArray, FloatArray]:
         b = off[:, 0].copy()
         return True, np.diag(Z) - b, b
     return False, np.zeros(M), np.zeros(M)
+
+
+def _one_session(X) -> bool:
+    """Is ``X`` one (T, D) array (as opposed to a list of them)?"""
+    return isinstance(X, np.ndarray) and X.ndim == 2
 
 
 def _as_list(sessions) -> list:
