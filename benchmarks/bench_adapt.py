@@ -1,0 +1,80 @@
+"""mocap6 with every recording's (or person's) own version of every state (``adapt_prior``).
+
+    python benchmarks/bench_adapt.py                                   # 20 seeds, 5 strengths
+    python benchmarks/bench_adapt.py --group person --strength 20 --seeds 20
+
+Fits ``METHODS["keymotion"]`` (told the 12 behaviours, as in docs/benchmarks.md)
+with ``adapt_prior`` set to each ``--strength`` and without it, on the same
+seeds. Every sequence is read with its group's version of the states, and
+scored as the benchmark does (normalised Hamming distance, lower is better).
+``--group recording`` gives every sequence its own version; ``--group person``
+one per CMU subject (13 or 14, from the sequence names), which the method is
+not told in the benchmark table. Prints one Markdown row per strength: mean ±
+sd over seeds and on how many seeds it beats the shared model.
+docs/demo.md, "Each recording's own version of the states".
+"""
+
+from __future__ import annotations
+
+import argparse
+import time
+from pathlib import Path
+
+import numpy as np
+
+from keymotion.evaluation import frame_scores
+from keymotion.pipeline import KeyMotionLearner
+from keymotion.realdata import LabelledDataset, load_mocap6
+
+
+def hamming(data: LabelledDataset, seed: int, strength: float | None, group: str) -> float:
+    learner = KeyMotionLearner.from_method(
+        "keymotion",
+        rate=data.rate,
+        n_states=len(data.label_names),
+        random_state=seed,
+        adapt_prior=strength,
+    )
+    if strength is None:
+        groups = None
+    elif group == "person":
+        groups = [name.split("_")[0] for name in data.session_names]
+    else:
+        groups = list(data.session_names)
+    model = learner.sarm.fit(data.sessions, groups=groups)
+    states = model.decode(
+        data.sessions, algorithm=learner.decode, min_duration=learner.min_duration, group=groups
+    )
+    return frame_scores(data.labels, states, skip_first=1).hamming
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--strength", type=float, nargs="+", default=[5, 10, 20, 50, 100],
+                        help="adapt_prior values, in frames")  # fmt: skip
+    parser.add_argument("--group", choices=["recording", "person"], default="recording")
+    parser.add_argument("--seeds", type=int, default=20, help="seeds 0 .. N-1")
+    parser.add_argument("--data-root", type=Path, default=None, help="folder holding mocap6/")
+    args = parser.parse_args(argv)
+    if args.seeds < 2:
+        parser.error("--seeds must be at least 2 (the table gives a standard deviation)")
+    data = load_mocap6(None if args.data_root is None else args.data_root / "mocap6")
+    t0 = time.perf_counter()
+    seeds = range(args.seeds)
+    shared = np.array([hamming(data, s, None, args.group) for s in seeds])
+    print(f"mocap6, seeds 0-{args.seeds - 1}, one version per {args.group}\n")
+    print("| adapt_prior (frames) | Hamming | better / worse than shared (seeds) |")
+    print("|---|---|---|")
+    print(f"| none (shared states) | {shared.mean():.3f} ± {shared.std(ddof=1):.3f} | – |")
+    for strength in args.strength:
+        h = np.array([hamming(data, s, strength, args.group) for s in seeds])
+        print(
+            f"| {strength:g} | {h.mean():.3f} ± {h.std(ddof=1):.3f} | "
+            f"{int((h < shared).sum())} / {int((h > shared).sum())} |"
+        )
+    print(f"\n({time.perf_counter() - t0:.0f} s)")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
