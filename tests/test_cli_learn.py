@@ -373,7 +373,11 @@ def test_yaml_config_with_flags_overriding(tmp_path, capsys, motif, writers):
             "states = 'six'\n",
             "c.toml: states = 'six' should be an integer, or 'auto' to choose it.",
         ),
-        ("c.toml", "stats = 3\n", "c.toml: unknown setting 'stats'; valid settings are adapt-prior, channels,"),
+        (
+            "c.toml",
+            "stats = 3\n",
+            "c.toml: unknown setting 'stats'; valid settings are adapt-prior, channels,",
+        ),
         ("c.toml", "states = [\n", "c.toml: is not valid TOML"),
         ("c.yaml", "states: [1,\n", "c.yaml: is not valid YAML"),
         ("c.yaml", "- 1\n- 2\n", "c.yaml: must hold key = value settings"),
