@@ -121,17 +121,22 @@ def test_table_says_where_the_paper_settings_lose():
     assert "0.450 ± 0.071" in md  # mean ± sample sd of 0.4, 0.5
 
 
-def _bench_script():
+def _script(name: str):
+    """A benchmark script of this checkout, imported as a module (skipped where it is absent)."""
     import importlib.util
     from pathlib import Path
 
-    path = Path(__file__).resolve().parents[1] / "benchmarks" / "bench_evaluate.py"
+    path = Path(__file__).resolve().parents[1] / "benchmarks" / f"{name}.py"
     if not path.exists():
-        pytest.skip("benchmarks/bench_evaluate.py is not in this checkout")
-    spec = importlib.util.spec_from_file_location("bench_evaluate", path)
+        pytest.skip(f"benchmarks/{name}.py is not in this checkout")
+    spec = importlib.util.spec_from_file_location(name, path)
     module = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(module)
     return module
+
+
+def _bench_script():
+    return _script("bench_evaluate")
 
 
 def test_bench_commands_list_each_command_once_at_its_last_run():
@@ -262,19 +267,6 @@ def test_evaluate_command_registered_with_typer(tmp_path):
     assert isinstance(bad.exception, InvalidInputError)
 
 
-def _diagnose_mocap6():
-    import importlib.util
-    from pathlib import Path
-
-    path = Path(__file__).resolve().parents[1] / "benchmarks" / "diagnose_mocap6.py"
-    if not path.exists():
-        pytest.skip("benchmarks/diagnose_mocap6.py is not in this checkout")
-    spec = importlib.util.spec_from_file_location("diagnose_mocap6", path)
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    return module
-
-
 def _two_people():
     from keymotion.realdata import LabelledDataset
 
@@ -300,7 +292,7 @@ def _two_people():
 
 
 def test_mocap6_diagnosis_finds_a_behaviour_split_by_person():
-    diag = _diagnose_mocap6()
+    diag = _script("diagnose_mocap6")
     data = _two_people()
     assert diag.subjects(data) == ["13", "13", "14", "14"]
     # behaviour "a": state 0 in person 13's sequences, state 2 in person 14's; "b": state 1
