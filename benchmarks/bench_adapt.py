@@ -10,7 +10,8 @@ scored as the benchmark does (normalised Hamming distance, lower is better).
 ``--group recording`` gives every sequence its own version; ``--group person``
 one per CMU subject (13 or 14, from the sequence names), which the method is
 not told in the benchmark table. Prints one Markdown row per strength: mean ±
-sd over seeds and on how many seeds it beats the shared model.
+sd over seeds, on how many seeds it beats the shared model, and how many
+behaviours a fit splits by person on average (``diagnose_mocap6.py``).
 docs/demo.md, "Each recording's own version of the states".
 """
 
@@ -22,12 +23,16 @@ from pathlib import Path
 
 import numpy as np
 
+from diagnose_mocap6 import split_by_person
 from keymotion.evaluation import frame_scores
 from keymotion.pipeline import KeyMotionLearner
 from keymotion.realdata import LabelledDataset, load_mocap6
 
 
-def hamming(data: LabelledDataset, seed: int, strength: float | None, group: str) -> float:
+def score(
+    data: LabelledDataset, seed: int, strength: float | None, group: str
+) -> tuple[float, int]:
+    """Hamming distance and the number of behaviours split by person (diagnose_mocap6.py)."""
     learner = KeyMotionLearner.from_method(
         "keymotion",
         rate=data.rate,
@@ -45,7 +50,9 @@ def hamming(data: LabelledDataset, seed: int, strength: float | None, group: str
     states = model.decode(
         data.sessions, algorithm=learner.decode, min_duration=learner.min_duration, group=groups
     )
-    return frame_scores(data.labels, states, skip_first=1).hamming
+    return frame_scores(data.labels, states, skip_first=1).hamming, len(
+        split_by_person(data, states)
+    )
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -61,16 +68,21 @@ def main(argv: list[str] | None = None) -> int:
     data = load_mocap6(None if args.data_root is None else args.data_root / "mocap6")
     t0 = time.perf_counter()
     seeds = range(args.seeds)
-    shared = np.array([hamming(data, s, None, args.group) for s in seeds])
+    shared = np.array([score(data, s, None, args.group) for s in seeds])
     print(f"mocap6, seeds 0-{args.seeds - 1}, one version per {args.group}\n")
-    print("| adapt_prior (frames) | Hamming | better / worse than shared (seeds) |")
-    print("|---|---|---|")
-    print(f"| none (shared states) | {shared.mean():.3f} ± {shared.std(ddof=1):.3f} | – |")
+    print(
+        "| adapt_prior (frames) | Hamming | better / worse than shared (seeds) | split by person |"
+    )
+    print("|---|---|---|---|")
+    h0 = shared[:, 0]
+    print(f"| none (shared states) | {h0.mean():.3f} ± {h0.std(ddof=1):.3f} | – | "
+          f"{shared[:, 1].mean():.2f} |")  # fmt: skip
     for strength in args.strength:
-        h = np.array([hamming(data, s, strength, args.group) for s in seeds])
+        rows = np.array([score(data, s, strength, args.group) for s in seeds])
+        h = rows[:, 0]
         print(
             f"| {strength:g} | {h.mean():.3f} ± {h.std(ddof=1):.3f} | "
-            f"{int((h < shared).sum())} / {int((h > shared).sum())} |"
+            f"{int((h < h0).sum())} / {int((h > h0).sum())} | {rows[:, 1].mean():.2f} |"
         )
     print(f"\n({time.perf_counter() - t0:.0f} s)")
     return 0
