@@ -515,7 +515,7 @@ class SARM:
         ``posterior`` and ``documents`` take the group whose version to use
         and use the shared states otherwise (a new recording). None: one
         version of every state for all sessions (the paper's model).
-        docs/demo.md, "mocap6: why it stops near 0.27".
+        docs/demo.md, "Each recording's own version of the states".
     random_state : int, numpy Generator or None
         Seed of the random initialisation (SPEC 2.7).
     progress : bool, default False
