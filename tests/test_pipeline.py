@@ -521,7 +521,9 @@ def test_joined_motions_perform_what_the_person_does_in_one_go():
         KeyMotionLearner(joined_motions="yes").fit(sessions[:2])
 
 
-def test_adapt_prior_reads_each_groups_documents_with_its_version_of_the_states():
+def test_adapt_prior_reads_each_groups_documents_with_its_version_of_the_states(tmp_path):
+    from keymotion.io import load_model, save_learner
+
     sessions = make_motif_sessions(n_per_topic=2, random_state=4).sessions
     groups = ["ann" if i % 2 else "bob" for i in range(len(sessions))]
     learner = KeyMotionLearner(n_states=6, n_iter=10, adapt_prior=10.0, random_state=0)
@@ -534,5 +536,10 @@ def test_adapt_prior_reads_each_groups_documents_with_its_version_of_the_states(
     assert [d.letters for d in learner.documents_] != [d.letters for d in shared]
     # new recordings are read with the shared states
     assert learner.document(sessions[0]).letters == shared[0].letters
+    save_learner(learner, tmp_path / "m")
+    loaded = load_model(tmp_path / "m").learner
+    assert loaded.adapt_prior == 10.0
+    assert [d.letters for d in loaded.documents_] == [d.letters for d in learner.documents_]
+    assert loaded.document(sessions[0]).letters == shared[0].letters  # recognises as fitted
     with pytest.raises(InvalidInputError, match="groups= gives every session's group"):
         KeyMotionLearner(n_states=6, n_iter=2).fit(sessions, groups=groups)

@@ -208,8 +208,10 @@ class KeyMotionLearner:
         session by default; a person with ``fit(..., groups=)``), tied to the
         shared state by a prior worth this many frames (see :class:`SARM`). The
         training documents are read with their group's version; new recordings
-        (recognition, reactions) and the key motions use the shared states.
-        None: one version for all (the paper's model).
+        (recognition, reactions) and the key motions use the shared states,
+        so :func:`keymotion.io.save_learner` keeps only those: a loaded learner
+        recognises as the fitted one does. None: one version for all (the
+        paper's model).
     trim : float in (0, 1) or None, default None
         Trim every occurrence (training and recognised) to its movement:
         drop the leading and trailing frames whose speed is below ``trim``

@@ -513,8 +513,10 @@ class SARM:
         values give the shared model. ``Z`` and ``pi`` stay shared. ``fit``
         takes the groups (default: every session its own); ``decode``,
         ``posterior`` and ``documents`` take the group whose version to use
-        and use the shared states otherwise (a new recording). None: one
-        version of every state for all sessions (the paper's model).
+        and use the shared states otherwise (a new recording). The
+        log-likelihoods EM reports (``loglik_history_``, ``restart_logliks_``)
+        are those of the groups' versions; :meth:`score` uses the shared states.
+        None: one version of every state for all sessions (the paper's model).
         docs/demo.md, "Each recording's own version of the states".
     random_state : int, numpy Generator or None
         Seed of the random initialisation (SPEC 2.7).
@@ -809,18 +811,7 @@ class SARM:
                     "set adapt_prior (e.g. 20 frames) or leave groups out."
                 )
             return None
-        if groups is None:
-            of_session: tuple[Hashable, ...] = tuple(range(n))
-        elif isinstance(groups, str | bytes) or not isinstance(groups, Sequence | np.ndarray):
-            raise InvalidInputError(
-                f"groups must be a sequence with one label per session, got {groups!r}."
-            )
-        else:
-            of_session = tuple(g.item() if isinstance(g, np.generic) else g for g in groups)
-        if len(of_session) != n:
-            raise InvalidInputError(
-                f"groups has {len(of_session)} labels for {n} sessions; give one per session."
-            )
+        of_session = tuple(range(n)) if groups is None else _labels(groups, n, "groups", "session")
         try:
             labels = tuple(dict.fromkeys(of_session))
         except TypeError as exc:
@@ -884,13 +875,14 @@ class SARM:
         ll = np.zeros(n)
         stats = np.zeros((n if want_stats else 0, *out[0][1].shape[1:]))
         wsum = np.zeros((n, self.n_states))
-        xi = np.zeros((n if out[0][3].shape[0] else 0, self.n_states, self.n_states))
+        want_xi = want_stats and self.fit_transitions  # as _e_step_kernel asks the kernel
+        xi = np.zeros((n if want_xi else 0, self.n_states, self.n_states))
         w_first = np.zeros((n, self.n_states))
         for members, (ll_g, stats_g, wsum_g, xi_g, first_g) in zip(parts.members, out, strict=True):
             ll[members], wsum[members], w_first[members] = ll_g, wsum_g, first_g
             if want_stats:
                 stats[members] = stats_g
-            if xi.shape[0]:
+            if want_xi:
                 xi[members] = xi_g
         return float(ll.sum()), stats, wsum, xi, w_first
 
@@ -1180,20 +1172,11 @@ class SARM:
     def _with_groups(self, X: Sequence[FloatArray], group: Sequence[Hashable]):
         """Pairs (array, group) for a list of arrays and one group label per array."""
         arrays = _as_list(X)
-        if isinstance(group, str | bytes) or not isinstance(group, Sequence | np.ndarray):
-            raise InvalidInputError(
-                f"For a list of arrays, group must be a sequence with one label per array, "
-                f"got {group!r}."
-            )
-        if len(group) != len(arrays):
-            raise InvalidInputError(
-                f"group has {len(group)} labels for {len(arrays)} arrays; give one per array."
-            )
-        return list(zip(arrays, group, strict=True))
+        return list(zip(arrays, _labels(group, len(arrays), "group", "array"), strict=True))
 
     def _prepare_inference(self, X) -> tuple[bool, _Data]:
         self._check_fitted()
-        single = isinstance(X, np.ndarray) and X.ndim == 2
+        single = _one_session(X)
         return single, self._prepare(X, fitting=False)
 
     def _prepare(self, sessions, fitting: bool) -> _Data:
@@ -1457,6 +1440,20 @@ def _sticky_form(Z: FloatArray) -> tuple[bool, FloatArray, FloatArray]:
         b = off[:, 0].copy()
         return True, np.diag(Z) - b, b
     return False, np.zeros(M), np.zeros(M)
+
+
+def _labels(values: object, n: int, name: str, per: str) -> tuple[Hashable, ...]:
+    """``values`` as a tuple of ``n`` labels, one per ``per`` (NumPy scalars made plain)."""
+    if isinstance(values, str | bytes) or not isinstance(values, Sequence | np.ndarray):
+        raise InvalidInputError(
+            f"{name} must be a sequence with one label per {per}, got {values!r}."
+        )
+    labels = tuple(v.item() if isinstance(v, np.generic) else v for v in values)
+    if len(labels) != n:
+        raise InvalidInputError(
+            f"{name} has {len(labels)} labels for {n} {per}s; give one per {per}."
+        )
+    return labels
 
 
 def _one_session(X) -> bool:
