@@ -3,6 +3,8 @@
     python benchmarks/diagnose_mocap6.py                  # seeds 0-9, 10 restarts each
     python benchmarks/diagnose_mocap6.py --seeds 20 --out docs/mocap6_diagnosis.md \
         --figure docs/figures/mocap6_states.png
+    python benchmarks/diagnose_mocap6.py --seeds 20 --restarts 30 --adapt-prior 20 \
+        --group person --out docs/mocap6_diagnosis_adapted.md
 
 mocap6's six routines come from two people, CMU subjects 13 (sequences 13_29,
 13_30, 13_31) and 14 (14_06, 14_14, 14_20). For every seed this fits the SARM of
@@ -24,11 +26,20 @@ Reported:
   with Hamming and with the number of splits (negative: the higher the
   likelihood, the better);
 - what the restart choice gives: the highest log-likelihood of the first 3
-  restarts (the method's ``n_init=3``), of all restarts, the mean restart and
-  the best one (an oracle that reads the labels);
+  restarts (the method's ``n_init=3``), of the first 10, 20 and 30 (as many as
+  were run) and of all restarts, the mean restart and the best one (an oracle
+  that reads the labels);
 - how much the two people differ in the behaviours split most often: the
   standard deviation of a channel over the behaviour's frames, per person, for
   the channels where the two differ most.
+
+With ``--adapt-prior FRAMES`` every restart gives each state its own version
+per ``--group`` (``person``: CMU subject 13 or 14, from the sequence names;
+``recording``: every sequence), tied to the shared state by a prior worth that
+many frames (``SARM(adapt_prior=...)``), and every sequence is decoded with its
+group's version. With per-person versions the likelihood stops rewarding a
+split by person, so it tells the restarts apart better (docs/demo.md, "Which
+restart, with each person's own version").
 
 With ``--figure``: the true behaviours and the decoded states of seed 0's kept
 restart (``n_init=3``), states coloured by the behaviour they are matched to.
@@ -50,6 +61,8 @@ from keymotion.pipeline import KeyMotionLearner
 from keymotion.realdata import LabelledDataset, load_mocap6
 
 N_INIT = 3  # METHODS["keymotion"]'s restarts
+#: Restart counts whose likelihood choice is reported besides the method's and all.
+FIRST_K = (10, 20)
 
 
 def subjects(data: LabelledDataset) -> list[str]:
@@ -80,23 +93,46 @@ def split_by_person(
     return split
 
 
-def restarts(data: LabelledDataset, seed: int, n_init: int) -> list[dict]:
-    """Log-likelihood, Hamming and split behaviours of every restart of one seed."""
+def session_groups(data: LabelledDataset, group: str) -> list[str]:
+    """One label per sequence: its CMU subject (``"person"``) or its name (``"recording"``)."""
+    if group == "person":
+        return subjects(data)
+    if group == "recording":
+        return list(data.session_names)
+    raise ValueError(f"group must be 'person' or 'recording', got {group!r}.")
+
+
+def restarts(
+    data: LabelledDataset,
+    seed: int,
+    n_init: int,
+    adapt_prior: float | None = None,
+    group: str = "person",
+) -> list[dict]:
+    """Log-likelihood, Hamming and split behaviours of every restart of one seed.
+
+    With ``adapt_prior`` every state has one version per ``group`` and every
+    sequence is decoded with its group's version.
+    """
     learner = KeyMotionLearner.from_method(
         "keymotion",
         rate=data.rate,
         n_states=len(data.label_names),
         random_state=seed,
         n_init=n_init,
+        adapt_prior=adapt_prior,
     )
-    model = learner.sarm.fit(data.sessions)
+    groups = None if adapt_prior is None else session_groups(data, group)
+    model = learner.sarm.fit(data.sessions, groups=groups)
     rows = []
     for i, loglik in enumerate(model.restart_logliks_):
         kept = model.restart(i)
-        states = [
-            kept.decode(X, algorithm=learner.decode, min_duration=learner.min_duration)
-            for X in data.sessions
-        ]
+        states = kept.decode(
+            data.sessions,
+            algorithm=learner.decode,
+            min_duration=learner.min_duration,
+            group=groups,
+        )
         rows.append(
             dict(
                 seed=seed,
@@ -169,7 +205,11 @@ def summarise(data: LabelledDataset, rows: list[dict], n_init: int) -> str:
         f"highest log-likelihood of the first {first} (the method, ``n_init={first}``)": [
             pick(g, first) for g in by_seed.values()
         ],
-        f"highest log-likelihood of all {n_init}": [pick(g, n_init) for g in by_seed.values()],
+    }
+    for k in (*(k for k in FIRST_K if first < k < n_init), n_init):
+        name = f"highest log-likelihood of all {k}" if k == n_init else f"of the first {k}"
+        choices[name] = [pick(g, k) for g in by_seed.values()]
+    choices |= {
         "any one (mean over restarts)": [
             float(np.mean([r["hamming"] for r in g])) for g in by_seed.values()
         ],
@@ -259,6 +299,14 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--out", type=Path, default=None, help="also write the report here")
     parser.add_argument("--figure", type=Path, default=None)
     parser.add_argument(
+        "--adapt-prior",
+        type=float,
+        default=None,
+        metavar="FRAMES",
+        help="give every state one version per --group, tied by a prior worth FRAMES",
+    )
+    parser.add_argument("--group", choices=["person", "recording"], default="person")
+    parser.add_argument(
         "--data-root",
         type=Path,
         default=None,
@@ -269,16 +317,31 @@ def main(argv: list[str] | None = None) -> int:
         parser.error(f"--restarts must be at least {N_INIT} (the method's own restarts)")
     data = load_mocap6(None if args.data_root is None else args.data_root / "mocap6")
     t0 = time.perf_counter()
-    rows = [r for seed in range(args.seeds) for r in restarts(data, seed, args.restarts)]
+    rows = [
+        r
+        for seed in range(args.seeds)
+        for r in restarts(data, seed, args.restarts, args.adapt_prior, args.group)
+    ]
     report = summarise(data, rows, args.restarts)
     command = (
         f"python benchmarks/diagnose_mocap6.py --seeds {args.seeds} --restarts {args.restarts}"
     )
+    title = "# mocap6: where the segmentation's errors come from"
+    section = "mocap6: why it stops near 0.27"
+    if args.adapt_prior is not None:
+        command += f" --adapt-prior {args.adapt_prior:g} --group {args.group}"
+        title += f", with each {args.group}'s own version of the states"
+        section = "Which restart, with each person's own version"
+        report = (
+            f"Every state has one version per {args.group}, tied to the shared state by a "
+            f"prior worth {args.adapt_prior:g} frames (``adapt_prior``); every sequence is "
+            "decoded with its own version.\n\n" + report
+        )
     text = (
-        "# mocap6: where the segmentation's errors come from\n\n"
+        f"{title}\n\n"
         f"Generated by `{command}` ({time.perf_counter() - t0:.0f} s); see the script's "
-        'docstring for what is measured, and docs/demo.md ("mocap6: why it stops near '
-        '0.27") for what it means.\n\n' + report + "\n"
+        f'docstring for what is measured, and docs/demo.md ("{section}") for what it '
+        "means.\n\n" + report + "\n"
     )
     if args.figure is not None:
         seed0 = [r for r in rows if r["seed"] == 0][:N_INIT]

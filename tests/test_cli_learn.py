@@ -579,9 +579,9 @@ def test_quiet_silences_progress_and_tables(tmp_path, capsys, monkeypatch, motif
     seen = []
 
     class Spy(KeyMotionLearner):
-        def fit(self, sessions):
+        def fit(self, sessions, groups=None):
             seen.append(self.progress)
-            return super().fit(sessions)
+            return super().fit(sessions, groups=groups)
 
     monkeypatch.setattr(cli, "KeyMotionLearner", Spy)
     files = [writers.csv(tmp_path / f"s{i}.csv", X, rate=25.0) for i, X in enumerate(motif)]
@@ -1003,3 +1003,28 @@ def test_adapt_prior_flag_reads_every_file_with_its_own_states_like_the_library(
     code, _, err = run(capsys, "learn", *files, "--out", tmp_path / "b", *NO_REPORT,
                        "--adapt-prior", -1)  # fmt: skip
     assert code != 0 and "adapt_prior must be None or a finite number >= 0" in err
+
+
+def test_group_by_gives_files_with_one_name_one_version_like_the_library(tmp_path, capsys, motif):
+    files, people = [], []
+    for i, X in enumerate(motif):
+        person = f"p{i % 3}"
+        np.save(tmp_path / f"{person}_take{i}.npy", X)
+        files.append(tmp_path / f"{person}_take{i}.npy")
+        people.append(person)
+    code, _, err = run(capsys, "learn", *files, "--out", tmp_path / "a", *NO_REPORT,
+                       "--adapt-prior", 5, "--group-by", "^(p[0-9]+)_")  # fmt: skip
+    assert code == 0, err
+    assert "--group-by: 3 groups: p0 (3 files), p1 (3 files), p2 (3 files)." in err
+    letters = [d.letters for d in load_model(tmp_path / "a").learner.documents_]
+    ref = KeyMotionLearner(**FAST, adapt_prior=5.0).fit(motif, groups=people)
+    assert letters == [d.letters for d in ref.documents_]
+    per_file = KeyMotionLearner(**FAST, adapt_prior=5.0).fit(motif)
+    assert letters != [d.letters for d in per_file.documents_], "the groups changed nothing"
+    for extra, message in ((["--group-by", "^(p[0-9]+)_"], "needs --adapt-prior"),
+                           (["--adapt-prior", "5", "--group-by", "^q"],
+                            "does not match the file name 'p0_take0.npy'"),
+                           (["--adapt-prior", "5", "--group-by", "(p"],
+                            "is not a regular expression")):  # fmt: skip
+        code, _, err = run(capsys, "learn", *files, "--out", tmp_path / "b", *NO_REPORT, *extra)
+        assert code != 0 and message in err, err

@@ -212,6 +212,20 @@ def test_keymotion_rows_decode_with_a_minimum_run_of_half_a_second_and_argmax_ro
         assert all(b - a >= 12 for _, a, b in spans)
 
 
+def test_person_row_with_one_person_is_the_shared_model_with_its_restarts():
+    from keymotion.datasets import make_switching_ar
+    from keymotion.evaluate import METHODS, PERSON_RESTARTS, _keymotion_method_segment
+
+    row = {(m.task, m.key): m for m in METHODS}[("segment", "keymotion-learned-person")]
+    data = make_switching_ar(n_sessions=4, n_frames=150, n_regimes=2, random_state=5)
+    one = SegmentUnit("u", data.sessions, data.states, 2, [1] * 4, rate=10.0)
+    # One person: each version is the state itself, so the row is the shared
+    # method with the same restarts.
+    shared = _keymotion_method_segment(one, 0, n_init=PERSON_RESTARTS)
+    for a, b in zip(row.run(one, 0), shared, strict=True):
+        np.testing.assert_array_equal(a, b)
+
+
 def test_segment_scoring_drops_first_frame_and_uses_tolerance():
     labels = [np.array([0] * 10 + [1] * 10)]
     unit = SegmentUnit("u", [np.zeros((20, 1))], labels, 2, [1])
@@ -295,6 +309,8 @@ def test_mocap6_diagnosis_finds_a_behaviour_split_by_person():
     diag = _script("diagnose_mocap6")
     data = _two_people()
     assert diag.subjects(data) == ["13", "13", "14", "14"]
+    assert diag.session_groups(data, "person") == ["13", "13", "14", "14"]
+    assert diag.session_groups(data, "recording") == ["13_01", "13_02", "14_01", "14_02"]
     # behaviour "a": state 0 in person 13's sequences, state 2 in person 14's; "b": state 1
     states = [np.where(y == 0, 0 if i < 2 else 2, 1) for i, y in enumerate(data.labels)]
     assert diag.split_by_person(data, states) == ["a"]

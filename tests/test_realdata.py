@@ -77,6 +77,8 @@ def test_mocap6_shapes_labels_and_rate():
     assert all(X.shape[1] == 12 and X.dtype == np.float64 for X in d.sessions)
     assert d.rate == 10.0
     assert d.channel_names[0] == "root_ty" and d.channel_names[-1] == "lfoot_rx"
+    assert d.metadata["subject"] == [13, 13, 13, 14, 14, 14]
+    assert d.subset([4]).metadata["subject"] == [14]
     # behaviors.csv: id 1..12 -> name, number of 10 Hz steps (labels here are id - 1).
     with open(path / "behaviors.csv", newline="") as f:
         rows = list(csv.DictReader(f))

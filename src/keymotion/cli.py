@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import enum
 import math
+import re
 import sys
 import time
 import tomllib
@@ -108,6 +109,7 @@ _LEARN_SETTINGS: dict[str, tuple[Any, str]] = {
     "min-state": (None, "float"),
     "sort-states": (False, "bool"),
     "adapt-prior": (None, "float"),
+    "group-by": (None, "str"),
     "trim": (None, "trim"),
     "join-repeats": (False, "bool"),
     "join-gap": (0, "int"),
@@ -451,6 +453,42 @@ def _read(files: Sequence[str], options: dict[str, Any], quiet: bool) -> list[An
     return recs
 
 
+def _file_groups(
+    recs: Sequence[Any], pattern: str | None, adapt_prior: float | None
+) -> list[str] | None:
+    """``--group-by REGEX``: every file's group, from its name (None: one group per file)."""
+    if pattern is None:
+        return None
+    if adapt_prior is None:
+        raise InvalidInputError(
+            "--group-by says which files share a version of the states, which needs "
+            "--adapt-prior (e.g. --adapt-prior 20); add it or drop --group-by."
+        )
+    try:
+        regex = re.compile(pattern)
+    except re.error as exc:
+        raise InvalidInputError(
+            f"--group-by {pattern!r} is not a regular expression: {exc}."
+        ) from exc
+    groups = []
+    for r in recs:
+        name = Path(str(r.source)).name
+        found = regex.search(name)
+        if found is None:
+            raise InvalidInputError(
+                f"--group-by {pattern!r} does not match the file name {name!r}; every file "
+                "needs a group (e.g. '^(s[0-9]+)_' for s1_a.csv)."
+            )
+        groups.append(found.group(1) if regex.groups else found.group(0))
+    counts = {g: groups.count(g) for g in dict.fromkeys(groups)}
+    _note(
+        f"--group-by: {len(counts)} groups: "
+        + ", ".join(f"{g} ({n} file{'s' if n > 1 else ''})" for g, n in counts.items())
+        + "."
+    )
+    return groups
+
+
 def _apply_min_state(s: dict[str, Any], rate: float | None, given: set[str]) -> None:
     """``--min-state SECONDS`` -> Viterbi decoding with ``--min-duration`` in frames."""
     from .sarm import min_duration_for
@@ -680,6 +718,15 @@ def learn(
         "Hamming 0.272 -> 0.256 at 20 frames over 20 seeds, physio-pted level "
         "(docs/demo.md, 'Each recording's own version'). (default: unset, one version)",
     ),
+    group_by: str | None = typer.Option(
+        None,
+        "--group-by",
+        metavar="REGEX",
+        help="With --adapt-prior: which files share a version, e.g. one person's. A "
+        "regular expression searched in every file name; its first group (or the whole "
+        "match) names the file's group, so '^(s[0-9]+)_' groups s1_a.csv with s1_b.csv. "
+        "(default: every file its own group)",
+    ),
     trim: str | None = typer.Option(
         None,
         "--trim",
@@ -854,6 +901,7 @@ def learn(
         "min-state": min_state,
         "sort-states": sort_states,
         "adapt-prior": adapt_prior,
+        "group-by": group_by,
         "trim": trim,
         "join-repeats": join_repeats,
         "join-gap": join_gap,
@@ -954,8 +1002,9 @@ def learn(
         random_state=s["seed"],
         progress=not quiet,
     )
+    groups = _file_groups(recs, s["group-by"], s["adapt-prior"])
     t0 = time.perf_counter()
-    learner.fit([r.X for r in recs])
+    learner.fit([r.X for r in recs], groups=groups)
     elapsed = time.perf_counter() - t0
     first = recs[0]
     rate_used = first.rate

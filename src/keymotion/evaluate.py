@@ -103,6 +103,10 @@ _MIN_STATE_S = LEARNER_METHODS["keymotion"]["min_state"]
 #: Frames' worth of the shared state that every recording's own version starts from in
 #: the ``*-adapted`` rows (``adapt_prior``; docs/demo.md, "Each recording's own version").
 ADAPT_PRIOR = 20.0
+#: EM restarts of the ``keymotion-learned-person`` row, kept by likelihood: with each
+#: person's own version the likelihood tells the restarts apart (docs/demo.md, "Which
+#: restart, with each person's own version").
+PERSON_RESTARTS = 10
 
 
 # --------------------------------------------------------------------------- units of work
@@ -124,6 +128,9 @@ class SegmentUnit:
         True change points per session (only the oracle change-point row uses them).
     rate : float
         Frames per second.
+    people : list or None
+        Who performed each session, where the data set says (mocap6: the CMU
+        subject); None for one person. Only the ``*-person`` rows use it.
     """
 
     name: str
@@ -132,6 +139,7 @@ class SegmentUnit:
     n_states: int
     n_change_points: list[int]
     rate: float = 25.0
+    people: list[Any] | None = None
 
 
 @dataclass(frozen=True, eq=False)
@@ -256,6 +264,24 @@ def _keymotion_method_segment(unit: SegmentUnit, seed: int, **overrides: Any) ->
     groups = getattr(model, "session_groups_", None)
     return model.decode(
         unit.sessions, algorithm=learner.decode, min_duration=learner.min_duration, group=groups
+    )
+
+
+def _keymotion_person_segment(unit: SegmentUnit, seed: int) -> list[IntArray]:
+    """keymotion's method with each person's own version of the states (``adapt_prior``),
+    told who performed each session, :data:`PERSON_RESTARTS` restarts kept by likelihood."""
+    learner = KeyMotionLearner.from_method(
+        "keymotion",
+        rate=unit.rate,
+        n_states=unit.n_states,
+        random_state=seed,
+        adapt_prior=ADAPT_PRIOR,
+        n_init=PERSON_RESTARTS,
+    )
+    people = unit.people if unit.people is not None else [0] * len(unit.sessions)
+    model = learner.sarm.fit(unit.sessions, groups=people)
+    return model.decode(
+        unit.sessions, algorithm=learner.decode, min_duration=learner.min_duration, group=people
     )
 
 
@@ -388,6 +414,15 @@ METHODS: list[Method] = [
         "segment",
         _GIVEN,
         lambda unit, seed: _keymotion_method_segment(unit, seed, adapt_prior=ADAPT_PRIOR),
+    ),
+    Method(
+        "keymotion-learned-person",
+        "keymotion's method with each person's own version of every state "
+        f"(``adapt_prior`` {ADAPT_PRIOR:g} frames, ``groups`` = the person), "
+        f"{PERSON_RESTARTS} restarts kept by likelihood",
+        "segment",
+        "n_states + who performed each session (one person where the data set does not say)",
+        _keymotion_person_segment,
     ),
     Method(
         "keymotion-hdp",
@@ -539,6 +574,7 @@ def _segment_unit(name: str, data: LabelledDataset, n_states: int) -> SegmentUni
         n_states,
         [int(boundaries(y).size) for y in data.labels],
         float(data.rate),
+        data.metadata.get("subject"),
     )
 
 
@@ -1238,7 +1274,8 @@ def evaluate(
         "keymotion-60, keymotion-learned and keymotion-mdl (keymotion's method), "
         "keymotion-learned-argmax and keymotion-mdl-argmax (the same, decoded per frame), "
         "keymotion-learned-adapted and keymotion-mdl-adapted (every recording's own version "
-        "of the states), "
+        "of the states), keymotion-learned-person (each person's own version, told who is who, "
+        "10 restarts), "
         "keymotion-trim (for positions: trimmed, joined, cut at rests), keymotion-hdp (sticky "
         "HDP-AR-HMM, infers the number of states), kmeans, gaussian_hmm, ar_hmm, "
         "change_points, change_points_oracle, matrix_profile. "

@@ -244,7 +244,8 @@ def load_mocap6(
         2,064 frames in all (383, 206, 252, 447, 388, 388), 12 channels (root
         height in ASF units, 11 joint angles in degrees; zero-mean per sequence,
         block-averaged from 120 Hz), 12 behaviour labels, every frame labelled.
-        ``spans`` holds each behaviour's segments.
+        ``spans`` holds each behaviour's segments; ``metadata["subject"]`` the
+        CMU subject who performed each sequence (13 or 14).
 
     Notes
     -----
@@ -283,6 +284,7 @@ def load_mocap6(
             "source": "michaelchughes/mocap6dataset (Fox, Hughes, Sudderth & Jordan, AoAS 2014)",
             "protocol": "drop the first frame of each sequence, concatenate, Hungarian "
             "one-to-one matching, normalised Hamming distance",
+            "subject": [int(seq_names[i].split("_")[0]) for i in keep],
         },
     )
 
