@@ -1016,7 +1016,9 @@ def test_group_by_gives_files_with_one_name_one_version_like_the_library(tmp_pat
                        "--adapt-prior", 5, "--group-by", "^(p[0-9]+)_")  # fmt: skip
     assert code == 0, err
     assert "--group-by: 3 groups: p0 (3 files), p1 (3 files), p2 (3 files)." in err
-    letters = [d.letters for d in load_model(tmp_path / "a").learner.documents_]
+    saved = load_model(tmp_path / "a")
+    assert saved.metadata["fit"]["session_groups"] == people  # how the model was fitted
+    letters = [d.letters for d in saved.learner.documents_]
     ref = KeyMotionLearner(**FAST, adapt_prior=5.0).fit(motif, groups=people)
     assert letters == [d.letters for d in ref.documents_]
     per_file = KeyMotionLearner(**FAST, adapt_prior=5.0).fit(motif)

@@ -60,6 +60,7 @@ def test_round_trip_gives_identical_results(folder, fitted, motif):
     assert saved.channels == ("x", "y", "z") and saved.rate == 25.0 and saved.units == "mm"
     assert saved.session_names == [f"s{i}.csv" for i in range(len(motif))]
     assert saved.reader == {"max_gap": 10}
+    assert saved.metadata["fit"]["session_groups"] is None  # no adapt_prior
     for name in ("A", "Q", "Z", "pi"):
         np.testing.assert_array_equal(
             getattr(a.model_.params_, name), getattr(b.model_.params_, name)

@@ -537,7 +537,9 @@ def test_adapt_prior_reads_each_groups_documents_with_its_version_of_the_states(
     # new recordings are read with the shared states
     assert learner.document(sessions[0]).letters == shared[0].letters
     save_learner(learner, tmp_path / "m")
-    loaded = load_model(tmp_path / "m").learner
+    saved = load_model(tmp_path / "m")
+    assert saved.metadata["fit"]["session_groups"] == groups  # a record of the fit
+    loaded = saved.learner
     assert loaded.adapt_prior == 10.0
     assert [d.letters for d in loaded.documents_] == [d.letters for d in learner.documents_]
     assert loaded.document(sessions[0]).letters == shared[0].letters  # recognises as fitted

@@ -647,6 +647,7 @@ def save_learner(
             "rest_curve": None
             if learner.rest_curve_ is None
             else [[int(n), float(v)] for n, v in learner.rest_curve_],
+            "session_groups": _session_groups(learner),
         },
         "n_channels": D,
         "channels": list(names),
@@ -671,6 +672,20 @@ def save_learner(
         train.unlink()
     write_json(out / MODEL_JSON, meta)
     return out
+
+
+def _session_groups(learner: KeyMotionLearner) -> list[Any] | None:
+    """With ``adapt_prior``: every training session's group, as JSON (other labels as text).
+
+    A record of how the model was fitted; loading does not use it, because the
+    groups' versions of the states are not saved (new data uses the shared ones).
+    """
+    groups = getattr(learner.model_, "session_groups_", None)
+    if groups is None:
+        return None
+    plain = (str, int, float, bool)
+    return [g.item() if isinstance(g, np.generic) else g if isinstance(g, plain) else str(g)
+            for g in groups]  # fmt: skip
 
 
 def load_learner(directory: str | Path) -> KeyMotionLearner:
