@@ -252,15 +252,18 @@ def _fit_sarm(sessions: list[FloatArray], n_states: int, n_iter: int, seed: int)
     return SARM(n_states=n_states, n_iter=n_iter, random_state=seed).fit(sessions)
 
 
-def _keymotion_method_segment(unit: SegmentUnit, seed: int, **overrides: Any) -> list[IntArray]:
+def _keymotion_method_segment(
+    unit: SegmentUnit, seed: int, people: Sequence[Any] | None = None, **overrides: Any
+) -> list[IntArray]:
     """keymotion's method (``METHODS["keymotion"]``): sticky-prior Z, windowed start, 3 restarts,
     its shortest state (Viterbi with a minimum run); ``overrides`` as in
-    :meth:`KeyMotionLearner.from_method` (``min_state=0``: per-frame argmax)."""
+    :meth:`KeyMotionLearner.from_method` (``min_state=0``: per-frame argmax). With
+    ``adapt_prior``, ``people`` gives every session's group (default: each its own)."""
     learner = KeyMotionLearner.from_method(
         "keymotion", rate=unit.rate, n_states=unit.n_states, random_state=seed, **overrides
     )
-    model = learner.sarm.fit(unit.sessions)
-    # With adapt_prior every recording is read with its own version of the states.
+    model = learner.sarm.fit(unit.sessions, groups=people)
+    # With adapt_prior every recording is read with its group's version of the states.
     groups = getattr(model, "session_groups_", None)
     return model.decode(
         unit.sessions, algorithm=learner.decode, min_duration=learner.min_duration, group=groups
@@ -270,18 +273,9 @@ def _keymotion_method_segment(unit: SegmentUnit, seed: int, **overrides: Any) ->
 def _keymotion_person_segment(unit: SegmentUnit, seed: int) -> list[IntArray]:
     """keymotion's method with each person's own version of the states (``adapt_prior``),
     told who performed each session, :data:`PERSON_RESTARTS` restarts kept by likelihood."""
-    learner = KeyMotionLearner.from_method(
-        "keymotion",
-        rate=unit.rate,
-        n_states=unit.n_states,
-        random_state=seed,
-        adapt_prior=ADAPT_PRIOR,
-        n_init=PERSON_RESTARTS,
-    )
     people = unit.people if unit.people is not None else [0] * len(unit.sessions)
-    model = learner.sarm.fit(unit.sessions, groups=people)
-    return model.decode(
-        unit.sessions, algorithm=learner.decode, min_duration=learner.min_duration, group=people
+    return _keymotion_method_segment(
+        unit, seed, people, adapt_prior=ADAPT_PRIOR, n_init=PERSON_RESTARTS
     )
 
 
