@@ -1,10 +1,12 @@
 """Why keymotion's segmentation of mocap6 stops near Hamming 0.27 (issue 6).
 
     python benchmarks/diagnose_mocap6.py                  # seeds 0-9, 10 restarts each
-    python benchmarks/diagnose_mocap6.py --seeds 20 --out docs/mocap6_diagnosis.md \
-        --figure docs/figures/mocap6_states.png
+    python benchmarks/diagnose_mocap6.py --seeds 20 --restarts 30 \
+        --out docs/mocap6_diagnosis.md --figure docs/figures/mocap6_states.png \
+        --likelihood-figure docs/figures/mocap6_restarts.png
     python benchmarks/diagnose_mocap6.py --seeds 20 --restarts 30 --adapt-prior 20 \
-        --group person --out docs/mocap6_diagnosis_adapted.md
+        --group person --out docs/mocap6_diagnosis_adapted.md \
+        --likelihood-figure docs/figures/mocap6_restarts_adapted.png
 
 mocap6's six routines come from two people, CMU subjects 13 (sequences 13_29,
 13_30, 13_31) and 14 (14_06, 14_14, 14_20). For every seed this fits the SARM of
@@ -40,6 +42,10 @@ many frames (``SARM(adapt_prior=...)``), and every sequence is decoded with its
 group's version. With per-person versions the likelihood stops rewarding a
 split by person, so it tells the restarts apart better (docs/demo.md, "Which
 restart, with each person's own version").
+
+With ``--likelihood-figure``: every restart's Hamming distance against its
+log-likelihood, standardised within its seed (so seeds compare), with the
+restart the likelihood keeps of each seed's first 10 marked.
 
 With ``--figure``: the true behaviours and the decoded states of seed 0's kept
 restart (``n_init=3``), states coloured by the behaviour they are matched to.
@@ -292,12 +298,49 @@ def figure(data: LabelledDataset, row: dict, path: Path) -> None:
     plt.close(fig)
 
 
+def likelihood_figure(rows: list[dict], path: Path, title: str, keep: int = 10) -> None:
+    """Hamming against within-seed standardised log-likelihood, one dot per restart."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, ax = plt.subplots(figsize=(5.2, 3.8))
+    seeds = sorted({r["seed"] for r in rows})
+    colours = plt.get_cmap("tab20")(np.linspace(0, 1, 20))
+    for k, seed in enumerate(seeds):
+        g = [r for r in rows if r["seed"] == seed]
+        ll = np.array([r["loglik"] for r in g])
+        z = (ll - ll.mean()) / (ll.std() if ll.std() > 0 else 1.0)
+        h = np.array([r["hamming"] for r in g])
+        colour = colours[k % len(colours)]
+        ax.scatter(z, h, s=9, color=colour, alpha=0.6, linewidths=0)
+        best = int(np.argmax(ll[:keep]))
+        ax.scatter(z[best], h[best], s=40, facecolors="none", edgecolors=[colour], linewidths=1.2)
+    ax.axhline(0.25, color="k", lw=0.6, ls="--")
+    ax.set_xlabel("log-likelihood, standardised within the seed")
+    ax.set_ylabel("normalised Hamming distance")
+    ax.set_title(title, fontsize=9)
+    fig.text(
+        0.01,
+        0.01,
+        f"one colour per seed; circled: the best likelihood of the first {keep}; "
+        "dashed: the 0.25 target",
+        fontsize=7,
+    )
+    fig.tight_layout(rect=(0, 0.04, 1, 1))
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--seeds", type=int, default=10, help="seeds 0 .. N-1")
     parser.add_argument("--restarts", type=int, default=10, help="EM restarts per seed")
     parser.add_argument("--out", type=Path, default=None, help="also write the report here")
     parser.add_argument("--figure", type=Path, default=None)
+    parser.add_argument("--likelihood-figure", type=Path, default=None)
     parser.add_argument(
         "--adapt-prior",
         type=float,
@@ -343,6 +386,24 @@ def main(argv: list[str] | None = None) -> int:
         f'docstring for what is measured, and docs/demo.md ("{section}") for what it '
         "means.\n\n" + report + "\n"
     )
+    if args.likelihood_figure is not None:
+        setting = (
+            "shared states"
+            if args.adapt_prior is None
+            else f"one version per {args.group} ({args.adapt_prior:g} frames)"
+        )
+        likelihood_figure(
+            rows,
+            args.likelihood_figure,
+            f"mocap6, seeds 0–{args.seeds - 1}, {args.restarts} restarts each\n{setting}",
+        )
+        if args.out is not None:
+            where = os.path.relpath(args.likelihood_figure, args.out.parent)
+            text += (
+                "\nEvery restart's Hamming distance against its log-likelihood, "
+                "standardised within its seed.\n\n"
+                f"![mocap6 restarts]({where})\n"
+            )
     if args.figure is not None:
         seed0 = [r for r in rows if r["seed"] == 0][:N_INIT]
         kept = max(seed0, key=lambda r: r["loglik"])

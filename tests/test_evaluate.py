@@ -321,3 +321,25 @@ def test_mocap6_diagnosis_finds_a_behaviour_split_by_person():
     assert table.splitlines()[2].startswith("| x |")  # the channel that differs most
     ratio = float(table.splitlines()[2].split("|")[-2])
     assert 2.0 < ratio < 4.5  # about 3, sampled
+
+
+def test_mocap6_diagnosis_reports_the_likelihood_choice_of_the_first_k_restarts(tmp_path):
+    diag = _script("diagnose_mocap6")
+    data = _two_people()
+    # 12 restarts per seed, each more likely than the one before: the first k keep restart k - 1
+    rows = [
+        dict(seed=s, restart=i, loglik=float(i), hamming=0.1 + 0.01 * i, split=["a"] * (i % 2))
+        for s in (0, 1)
+        for i in range(12)
+    ]
+    text = diag.summarise(data, rows, n_init=12)
+    assert (
+        "| highest log-likelihood of the first 3 (the method, ``n_init=3``) | 0.120 ± 0.000 |"
+        in text
+    )
+    assert "| of the first 10 | 0.190 ± 0.000 |" in text
+    assert "| highest log-likelihood of all 12 | 0.210 ± 0.000 |" in text
+    assert "of the first 20" not in text  # more than were run
+    assert "| the best (oracle: reads the labels) | 0.100 ± 0.000 |" in text
+    diag.likelihood_figure(rows, tmp_path / "restarts.png", "two seeds")
+    assert (tmp_path / "restarts.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
