@@ -23,36 +23,20 @@ from pathlib import Path
 
 import numpy as np
 
-from diagnose_mocap6 import split_by_person
-from keymotion.evaluation import frame_scores
-from keymotion.pipeline import KeyMotionLearner
+from diagnose_mocap6 import N_INIT, restarts
 from keymotion.realdata import LabelledDataset, load_mocap6
 
 
 def score(
     data: LabelledDataset, seed: int, strength: float | None, group: str
 ) -> tuple[float, int]:
-    """Hamming distance and the number of behaviours split by person (diagnose_mocap6.py)."""
-    learner = KeyMotionLearner.from_method(
-        "keymotion",
-        rate=data.rate,
-        n_states=len(data.label_names),
-        random_state=seed,
-        adapt_prior=strength,
-    )
-    if strength is None:
-        groups = None
-    elif group == "person":
-        groups = [name.split("_")[0] for name in data.session_names]
-    else:
-        groups = list(data.session_names)
-    model = learner.sarm.fit(data.sessions, groups=groups)
-    states = model.decode(
-        data.sessions, algorithm=learner.decode, min_duration=learner.min_duration, group=groups
-    )
-    return frame_scores(data.labels, states, skip_first=1).hamming, len(
-        split_by_person(data, states)
-    )
+    """Hamming distance and the number of behaviours split by person of the method's fit.
+
+    The restart the method keeps (the highest log-likelihood of its ``n_init=3``),
+    from :func:`diagnose_mocap6.restarts`.
+    """
+    kept = max(restarts(data, seed, N_INIT, strength, group), key=lambda r: r["loglik"])
+    return kept["hamming"], len(kept["split"])
 
 
 def main(argv: list[str] | None = None) -> int:

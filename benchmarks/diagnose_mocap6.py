@@ -334,6 +334,13 @@ def likelihood_figure(rows: list[dict], path: Path, title: str, keep: int = 10) 
     plt.close(fig)
 
 
+def _figure_link(figure: Path, report: Path | None, caption: str, alt: str) -> str:
+    """Markdown for a figure under the report, its path relative to the report's folder."""
+    if report is None:
+        return ""
+    return f"\n{caption}\n\n![{alt}]({os.path.relpath(figure, report.parent)})\n"
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--seeds", type=int, default=10, help="seeds 0 .. N-1")
@@ -397,24 +404,24 @@ def main(argv: list[str] | None = None) -> int:
             args.likelihood_figure,
             f"mocap6, seeds 0–{args.seeds - 1}, {args.restarts} restarts each\n{setting}",
         )
-        if args.out is not None:
-            where = os.path.relpath(args.likelihood_figure, args.out.parent)
-            text += (
-                "\nEvery restart's Hamming distance against its log-likelihood, "
-                "standardised within its seed.\n\n"
-                f"![mocap6 restarts]({where})\n"
-            )
+        text += _figure_link(
+            args.likelihood_figure,
+            args.out,
+            "Every restart's Hamming distance against its log-likelihood, standardised "
+            "within its seed.",
+            "mocap6 restarts",
+        )
     if args.figure is not None:
         seed0 = [r for r in rows if r["seed"] == 0][:N_INIT]
         kept = max(seed0, key=lambda r: r["loglik"])
         figure(data, kept, args.figure)
-        if args.out is not None:
-            where = os.path.relpath(args.figure, args.out.parent)
-            text += (
-                "\nSeed 0's kept restart (the method's): true behaviours and decoded states, "
-                "states coloured by the behaviour they are matched to.\n\n"
-                f"![mocap6 seed 0]({where})\n"
-            )
+        text += _figure_link(
+            args.figure,
+            args.out,
+            "Seed 0's kept restart (the method's): true behaviours and decoded states, "
+            "states coloured by the behaviour they are matched to.",
+            "mocap6 seed 0",
+        )
     print(text)
     if args.out is not None:
         args.out.write_text(text)

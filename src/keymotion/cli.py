@@ -14,6 +14,7 @@ import re
 import sys
 import time
 import tomllib
+from collections import Counter
 from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
@@ -480,7 +481,7 @@ def _file_groups(
                 "needs a group (e.g. '^(s[0-9]+)_' for s1_a.csv)."
             )
         groups.append(found.group(1) if regex.groups else found.group(0))
-    counts = {g: groups.count(g) for g in dict.fromkeys(groups)}
+    counts = Counter(groups)  # in order of first appearance
     _note(
         f"--group-by: {len(counts)} groups: "
         + ", ".join(f"{g} ({n} file{'s' if n > 1 else ''})" for g, n in counts.items())

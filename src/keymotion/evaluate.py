@@ -1269,7 +1269,7 @@ def evaluate(
         "keymotion-learned-argmax and keymotion-mdl-argmax (the same, decoded per frame), "
         "keymotion-learned-adapted and keymotion-mdl-adapted (every recording's own version "
         "of the states), keymotion-learned-person (each person's own version, told who is who, "
-        "10 restarts), "
+        f"{PERSON_RESTARTS} restarts), "
         "keymotion-trim (for positions: trimmed, joined, cut at rests), keymotion-hdp (sticky "
         "HDP-AR-HMM, infers the number of states), kmeans, gaussian_hmm, ar_hmm, "
         "change_points, change_points_oracle, matrix_profile. "

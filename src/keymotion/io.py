@@ -683,9 +683,8 @@ def _session_groups(learner: KeyMotionLearner) -> list[Any] | None:
     groups = getattr(learner.model_, "session_groups_", None)
     if groups is None:
         return None
-    plain = (str, int, float, bool)
-    return [g.item() if isinstance(g, np.generic) else g if isinstance(g, plain) else str(g)
-            for g in groups]  # fmt: skip
+    # SARM.fit has made NumPy scalars plain; other labels (tuples, ...) are kept as text.
+    return [g if isinstance(g, str | int | float) else str(g) for g in groups]
 
 
 def load_learner(directory: str | Path) -> KeyMotionLearner:
