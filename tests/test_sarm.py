@@ -16,6 +16,7 @@ from keymotion.datasets import make_motif_sessions, make_switching_ar
 from keymotion.errors import InvalidInputError, InvalidTypeError, NotFittedError
 from keymotion.sarm import (
     PAPER_SELF_TRANSITION,
+    annealing_schedule,
     forward_backward,
     forward_filter,
     frame_loglik,
@@ -469,6 +470,10 @@ def test_mismatched_channels_and_unfitted_use(fitted):
         ({"adapt_prior": float("nan")}, "adapt_prior must be None or a finite number"),
         ({"adapt_prior": True}, "adapt_prior must be None or a finite number"),
         ({"adapt_prior": "20"}, "adapt_prior must be None or a finite number"),
+        ({"anneal": 0.0}, r"anneal must be None \(plain EM\) or .* in \(0, 1\], got 0.0"),
+        ({"anneal": 1.5}, r"anneal must be None .* got 1.5; e.g. 0.1"),
+        ({"anneal": True}, "anneal must be None"),
+        ({"anneal": "0.1"}, "anneal must be None"),
     ],
 )
 def test_bad_hyperparameters(kwargs, match):
@@ -878,3 +883,96 @@ def test_bad_groups_give_clear_errors():
     plain = SARM(n_states=2, n_iter=2).fit(data.sessions)
     with pytest.raises(InvalidInputError, match="group=0 needs a model fitted with adapt_prior"):
         plain.posterior(X, group=0)
+
+
+# ----------------------------------------------------------------- deterministic annealing
+
+
+def test_annealing_schedule_rises_geometrically_over_the_first_half():
+    betas = annealing_schedule(0.1, 10)
+    assert betas.shape == (11,)
+    np.testing.assert_allclose(betas[:5], 0.1 ** (1 - np.arange(5) / 5))
+    np.testing.assert_array_equal(betas[5:], 1.0)
+    assert np.all(np.diff(np.log(betas[:6])) == pytest.approx(-np.log(0.1) / 5))
+    for plain in (None, 1.0):
+        np.testing.assert_array_equal(annealing_schedule(plain, 7), np.ones(8))
+    np.testing.assert_array_equal(annealing_schedule(0.1, 1), [1.0, 1.0])  # no half to anneal
+    assert annealing_schedule(0.1, 0).tolist() == [1.0]
+
+
+@pytest.mark.parametrize("beta", [0.05, 0.3, 1.0])
+@pytest.mark.parametrize("seed", [0, 1])
+def test_annealed_e_step_is_the_posterior_of_tempered_emissions(seed, beta):
+    """The kernel's E-step at ``beta`` against enumeration with ``L_t(j) ** beta``."""
+    rng = np.random.default_rng(seed)
+    params = random_params(rng, M=3, D=2, order=1)
+    X = rng.normal(0, 2.0, (6, 2))
+    _, _, _, _, logL = brute_force(params, X)
+    paths = np.array(list(itertools.product(range(3), repeat=len(X) - 1)))
+    logp = np.log(params.pi[paths[:, 0]]) + beta * logL[np.arange(len(X) - 1), paths].sum(axis=1)
+    logp += np.log(params.Z[paths[:, :-1], paths[:, 1:]]).sum(axis=1)
+    prob = np.exp(logp - logp.max())
+    prob /= prob.sum()
+    W_ref = np.stack([np.bincount(paths[:, t], prob, minlength=3) for t in range(len(X) - 1)])
+    xi_ref = np.zeros((3, 3))
+    for t in range(1, len(X) - 1):
+        np.add.at(xi_ref, (paths[:, t - 1], paths[:, t]), prob)
+
+    model = SARM.from_params(params, fit_transitions=True)
+    data = model._prepare([X], fitting=False)
+    ll, _, wsum, xi, w_first = model._e_step_kernel(data, params, True, beta)
+    np.testing.assert_allclose(w_first[0], W_ref[0], atol=1e-12)
+    np.testing.assert_allclose(wsum[0], W_ref.sum(axis=0), atol=1e-12)
+    np.testing.assert_allclose(xi[0], xi_ref, atol=1e-12)
+    # its log-likelihood is the tempered objective's: log sum_paths pi Z... L ** beta
+    tempered = np.log(params.pi[paths[:, 0]]) + beta * logL[np.arange(len(X) - 1), paths].sum(1)
+    tempered += np.log(params.Z[paths[:, :-1], paths[:, 1:]]).sum(axis=1)
+    assert ll.sum() == pytest.approx(np.logaddexp.reduce(tempered), abs=1e-9)
+
+
+def test_anneal_one_is_plain_em_and_annealing_changes_the_fit():
+    data = make_switching_ar(n_sessions=3, n_frames=300, random_state=4)
+    kw = dict(n_states=3, n_iter=12, init="windows", fit_transitions=True, random_state=0)
+    plain = SARM(**kw).fit(data.sessions)
+    one = SARM(**kw, anneal=1.0).fit(data.sessions)
+    np.testing.assert_array_equal(one.params_.A, plain.params_.A)
+    np.testing.assert_array_equal(one.loglik_history_, plain.loglik_history_)
+    hot = SARM(**kw, anneal=0.05).fit(data.sessions)
+    assert not np.allclose(hot.params_.A, plain.params_.A)
+    # the second half is plain EM: its log-likelihoods never decrease
+    tail = hot.loglik_history_[6:]
+    assert np.all(np.diff(tail) >= -1e-7 * np.abs(tail[1:]))
+    assert hot.restart_logliks_[0] == hot.loglik_history_[-1]
+    again = SARM(**kw, anneal=0.05).fit(data.sessions)
+    np.testing.assert_array_equal(again.params_.A, hot.params_.A)
+
+
+def test_annealing_tests_convergence_only_at_full_temperature():
+    data = make_switching_ar(n_sessions=2, n_frames=300, random_state=5)
+    kw = dict(n_states=3, n_iter=40, random_state=1, tol=1e9)  # any gain "converges"
+    assert SARM(**kw).fit(data.sessions).n_iter_ == 1
+    annealed = SARM(**kw, anneal=0.2).fit(data.sessions)
+    assert annealed.n_iter_ == 21  # E-step 20 is the first at beta = 1, 21 the first test
+    assert annealed.converged_
+
+
+def test_annealing_tempers_every_groups_e_step(monkeypatch):
+    data = make_switching_ar(n_sessions=4, n_frames=250, random_state=6)
+    kw = dict(n_states=3, n_iter=10, adapt_prior=20.0, random_state=0)
+    groups = ["a", "a", "b", "b"]
+    plain = SARM(**kw).fit(data.sessions, groups=groups)
+    seen = []
+    kernel = SARM._e_step_kernel
+
+    def spy(self, data_, params, want_stats, beta=1.0):
+        seen.append((len(data_.lengths), beta))
+        return kernel(self, data_, params, want_stats, beta)
+
+    monkeypatch.setattr(SARM, "_e_step_kernel", spy)
+    hot = SARM(**kw, anneal=0.1).fit(data.sessions, groups=groups)
+    assert set(hot.group_params_) == {"a", "b"}
+    # one kernel call per group (two sessions each) per E-step, all at the schedule's beta
+    expected = [b for b in annealing_schedule(0.1, 10) for _ in range(2)]
+    assert [n for n, _ in seen] == [2] * len(expected)
+    np.testing.assert_allclose([b for _, b in seen], expected)
+    assert hot.loglik_history_[0] != pytest.approx(plain.loglik_history_[0], rel=1e-3)

@@ -49,6 +49,7 @@ from .errors import ConvergenceWarning, InvalidInputError, InvalidTypeError, Not
 __all__ = [
     "SARM",
     "SarmParams",
+    "annealing_schedule",
     "forward_backward",
     "forward_filter",
     "frame_loglik",
@@ -215,6 +216,54 @@ def min_duration_for(min_state_s: float, rate: float) -> int:
     """
     _check_positive(min_state_s=min_state_s, rate=rate)
     return max(1, int(round(min_state_s * rate)))
+
+
+def check_anneal(anneal: object) -> float | None:
+    """Validate ``SARM(anneal=...)``: None, or a starting inverse temperature in (0, 1]."""
+    number = isinstance(anneal, int | float | np.floating) and not isinstance(anneal, bool)
+    if anneal is not None and not (number and 0.0 < float(anneal) <= 1.0):  # type: ignore[arg-type]
+        raise InvalidInputError(
+            f"anneal must be None (plain EM) or the starting inverse temperature in (0, 1], "
+            f"got {anneal!r}; e.g. 0.1."
+        )
+    return None if anneal is None else float(anneal)  # type: ignore[arg-type]
+
+
+def annealing_schedule(anneal: float | None, n_iter: int) -> FloatArray:
+    """Inverse temperature of every E-step of EM with deterministic annealing.
+
+    ``beta_i = anneal ** (1 - i / R)`` for the E-steps ``i < R = n_iter // 2``
+    (a geometric rise from ``anneal`` towards 1) and ``beta_i = 1`` from ``R``
+    on, so the second half of the iterations is plain EM and the last E-step,
+    whose log-likelihood ranks the restarts, is untempered. ``None`` (or 1) is
+    plain EM throughout. :class:`SARM` (``anneal``) raises every frame's
+    emission likelihood to the power ``beta_i`` in the E-step.
+
+    Parameters
+    ----------
+    anneal : float in (0, 1] or None
+        The first E-step's inverse temperature ``beta_0``.
+    n_iter : int >= 0
+        EM iterations; there are ``n_iter + 1`` E-steps (the last one scores).
+
+    Returns
+    -------
+    ndarray, shape (n_iter + 1,)
+        Non-decreasing, ending in 1.
+
+    Examples
+    --------
+    >>> annealing_schedule(0.01, 4).round(3).tolist()
+    [0.01, 0.1, 1.0, 1.0, 1.0]
+    >>> annealing_schedule(None, 2).tolist()
+    [1.0, 1.0, 1.0]
+    """
+    betas = np.ones(n_iter + 1)
+    beta0 = check_anneal(anneal)
+    rise = n_iter // 2
+    if beta0 is not None and rise > 0:
+        betas[:rise] = beta0 ** (1.0 - np.arange(rise) / rise)
+    return betas
 
 
 def sticky_transitions(n_states: int, self_transition: float = PAPER_SELF_TRANSITION) -> FloatArray:
@@ -518,6 +567,16 @@ class SARM:
         are those of the groups' versions; :meth:`score` uses the shared states.
         None: one version of every state for all sessions (the paper's model).
         docs/demo.md, "Each recording's own version of the states".
+    anneal : float in (0, 1] or None, default None
+        Deterministic annealing EM (Ueda and Nakano 1998): the E-step raises
+        every frame's emission likelihood ``L_t(j)`` (Eq. 6) to the power
+        ``beta``, which rises geometrically from ``anneal`` to 1 over the first
+        half of the iterations (:func:`annealing_schedule`); the second half
+        is plain EM. A low ``beta`` flattens the posteriors, so the states
+        first settle where the data are clearest and EM depends less on where
+        it started. It helps mocap6 with one version of the states per person
+        (``adapt_prior``) and hurts keyword discovery on the simulated person:
+        docs/demo.md, "Annealing". None: plain EM (the paper's).
     random_state : int, numpy Generator or None
         Seed of the random initialisation (SPEC 2.7).
     progress : bool, default False
@@ -529,7 +588,10 @@ class SARM:
         Learned ``A``, ``Q``, ``Z``, ``pi``.
     loglik_history_ : ndarray, shape (n_iter_ + 1,)
         Log-likelihood after the initial M-step and after every EM iteration;
-        never decreases (up to the ``reg_covar`` ridge).
+        never decreases (up to the ``reg_covar`` ridge). With ``anneal``, the
+        entries of the annealed E-steps are the tempered objective's (the
+        emission log-likelihoods times ``beta``); from ``n_iter // 2`` on they
+        are the model's and never decrease.
     n_iter_ : int
         Iterations run in the kept restart.
     converged_ : bool
@@ -583,6 +645,7 @@ class SARM:
         tol: float | None = None,
         sort_states: bool = False,
         adapt_prior: float | None = None,
+        anneal: float | None = None,
         random_state: int | np.random.Generator | None = None,
         progress: bool = False,
     ) -> None:
@@ -603,6 +666,7 @@ class SARM:
         self.random_state = random_state
         self.sort_states = sort_states
         self.adapt_prior = adapt_prior
+        self.anneal = anneal
         self.progress = progress
 
     def __repr__(self) -> str:
@@ -752,13 +816,20 @@ class SARM:
             self._adapted(params, [params] * len(parts.labels), stats, wsum, parts) if parts else []
         )
         run = _Run(params, group_params=groups)
+        betas = annealing_schedule(self.anneal, self.n_iter)
         bar = _progress_bar(self.progress, self.n_iter)
         for it in range(self.n_iter + 1):
             ll, stats, wsum, xi, w_first = self._e_step(
-                data, params, want_stats=it < self.n_iter, parts=parts, group_params=groups
+                data,
+                params,
+                want_stats=it < self.n_iter,
+                parts=parts,
+                group_params=groups,
+                beta=float(betas[it]),
             )
             run.history.append(ll)
-            if it > 0 and self.tol is not None:
+            # While annealing, the log-likelihoods are the tempered ones: no convergence test.
+            if it > 0 and self.tol is not None and betas[it - 1] == 1.0:
                 if (run.history[-1] - run.history[-2]) / n_modelled < self.tol:
                     run.converged = True
                     break
@@ -862,14 +933,15 @@ class SARM:
         want_stats: bool = True,
         parts: _Groups | None = None,
         group_params: Sequence[SarmParams] = (),
+        beta: float = 1.0,
     ):
         if parts is None:
-            ll, stats, wsum, xi, w_first = self._e_step_kernel(data, params, want_stats)
+            ll, stats, wsum, xi, w_first = self._e_step_kernel(data, params, want_stats, beta)
             return float(ll.sum()), stats, wsum, xi, w_first
         # One kernel call per group with its version of the states, back in session order.
         n = len(data.lengths)
         out = [
-            self._e_step_kernel(d, g, want_stats)
+            self._e_step_kernel(d, g, want_stats, beta)
             for d, g in zip(parts.data, group_params, strict=True)
         ]
         ll = np.zeros(n)
@@ -886,8 +958,12 @@ class SARM:
                 xi[members] = xi_g
         return float(ll.sum()), stats, wsum, xi, w_first
 
-    def _e_step_kernel(self, data: _Data, params: SarmParams, want_stats: bool):
+    def _e_step_kernel(self, data: _Data, params: SarmParams, want_stats: bool, beta: float = 1.0):
         B, Linv, lognorm = _whitening(params)
+        if beta != 1.0:
+            # Tempered emissions: beta * log L_t(j) = beta * lognorm_j - 0.5 |sqrt(beta) r_t|^2.
+            root = math.sqrt(beta)
+            B, Linv, lognorm = B * root, Linv * root, lognorm * beta
         sticky, d, b = _sticky_form(params.Z)
         return _kernels.e_step(
             data.X,
@@ -1273,6 +1349,7 @@ class SARM:
             isinstance(a, int | float) and not isinstance(a, bool) and math.isfinite(a) and a >= 0
         ):
             bad("adapt_prior", a, "None or a finite number >= 0 (frames)")
+        check_anneal(self.anneal)
 
 
 # --------------------------------------------------------------------------- initialisation
