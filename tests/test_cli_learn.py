@@ -376,7 +376,7 @@ def test_yaml_config_with_flags_overriding(tmp_path, capsys, motif, writers):
         (
             "c.toml",
             "stats = 3\n",
-            "c.toml: unknown setting 'stats'; valid settings are adapt-prior, channels,",
+            "c.toml: unknown setting 'stats'; valid settings are adapt-prior, anneal, channels,",
         ),
         ("c.toml", "states = [\n", "c.toml: is not valid TOML"),
         ("c.yaml", "states: [1,\n", "c.yaml: is not valid YAML"),
@@ -1003,6 +1003,24 @@ def test_adapt_prior_flag_reads_every_file_with_its_own_states_like_the_library(
     code, _, err = run(capsys, "learn", *files, "--out", tmp_path / "b", *NO_REPORT,
                        "--adapt-prior", -1)  # fmt: skip
     assert code != 0 and "adapt_prior must be None or a finite number >= 0" in err
+
+
+def test_anneal_flag_fits_like_the_library_and_is_saved(tmp_path, capsys, motif):
+    files = []
+    for i, X in enumerate(motif):
+        np.save(tmp_path / f"s{i}.npy", X)
+        files.append(tmp_path / f"s{i}.npy")
+    code, _, err = run(capsys, "learn", *files, "--out", tmp_path / "a", *NO_REPORT,
+                       "--anneal", 0.1)  # fmt: skip
+    assert code == 0, err
+    saved = load_model(tmp_path / "a").learner
+    ref = KeyMotionLearner(**FAST, anneal=0.1).fit(motif)
+    letters = [d.letters for d in saved.documents_]
+    assert saved.anneal == 0.1 and letters == [d.letters for d in ref.documents_]
+    assert letters != [d.letters for d in reference(motif).documents_], "nothing annealed here"
+    code, _, err = run(capsys, "learn", *files, "--out", tmp_path / "b", *NO_REPORT,
+                       "--anneal", 2)  # fmt: skip
+    assert code != 0 and "anneal must be None (plain EM) or the starting inverse" in err
 
 
 def test_group_by_gives_files_with_one_name_one_version_like_the_library(tmp_path, capsys, motif):

@@ -110,6 +110,7 @@ _LEARN_SETTINGS: dict[str, tuple[Any, str]] = {
     "min-state": (None, "float"),
     "sort-states": (False, "bool"),
     "adapt-prior": (None, "float"),
+    "anneal": (None, "float"),
     "group-by": (None, "str"),
     "trim": (None, "trim"),
     "join-repeats": (False, "bool"),
@@ -699,8 +700,8 @@ def learn(
         "--min-state",
         help="Shortest time in one state, in seconds: decodes with Viterbi and sets "
         "--min-duration to round(seconds x rate); 0 decodes per frame. Needs the rate. It "
-        "removes the chatter that spells one repetition many ways (physio-pted motif F1 "
-        "0.37 -> 0.51 at 0.5 s); on quick gestures recorded as positions it hurts "
+        "removes the chatter that spells one repetition many ways (it helps IMU data such as "
+        "physio-pted); on quick gestures recorded as positions it hurts "
         "(docs/min_state.md). --decode or --min-duration replace the preset's. "
         "(default: 0.5 with --method keymotion; 0 with paper and keymotion-positions)",
     ),
@@ -715,9 +716,19 @@ def learn(
         "--adapt-prior",
         help="Give every state its own version in every input file (e.g. one person each), "
         "tied to the shared state by a prior worth this many frames; the files' documents "
-        "are read with their own version, new recordings with the shared states. mocap6 "
-        "Hamming 0.272 -> 0.256 at 20 frames over 20 seeds, physio-pted level "
-        "(docs/demo.md, 'Each recording's own version'). (default: unset, one version)",
+        "are read with their own version, new recordings with the shared states. It helps "
+        "where people move differently (mocap6), not keyword discovery (physio-pted); "
+        "figures in docs/demo.md, 'Each recording's own version'. (default: unset, one version)",
+    ),
+    anneal: float | None = typer.Option(
+        None,
+        "--anneal",
+        metavar="BETA",
+        help="EM with deterministic annealing: every E-step raises the emission likelihoods "
+        "to a power that rises from BETA (in (0, 1], e.g. 0.1) to 1 over the first half of "
+        "--iters. With --adapt-prior per person it segments mocap6 better; it hurts keyword "
+        "discovery on the simulated person (docs/demo.md, 'Annealing'). (default: unset, "
+        "plain EM)",
     ),
     group_by: str | None = typer.Option(
         None,
@@ -902,6 +913,7 @@ def learn(
         "min-state": min_state,
         "sort-states": sort_states,
         "adapt-prior": adapt_prior,
+        "anneal": anneal,
         "group-by": group_by,
         "trim": trim,
         "join-repeats": join_repeats,
@@ -1056,6 +1068,7 @@ def _sarm_settings(s: dict[str, Any]) -> dict[str, Any]:
         "init_window": s["init-window"],
         "n_init": s["n-init"],
         "tol": s["tol"],
+        "anneal": s["anneal"],
     }
 
 

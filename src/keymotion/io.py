@@ -487,6 +487,7 @@ def _learner_settings(learner: KeyMotionLearner) -> dict[str, Any]:
         "min_duration": int(learner.min_duration),
         "sort_states": bool(learner.sort_states),
         "adapt_prior": None if learner.adapt_prior is None else float(learner.adapt_prior),
+        "anneal": None if learner.anneal is None else float(learner.anneal),
         "trim": None if learner.trim is None else float(learner.trim),
         "trim_window": int(learner.trim_window),
         "join_repeats": bool(learner.join_repeats),

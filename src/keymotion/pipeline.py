@@ -212,6 +212,9 @@ class KeyMotionLearner:
         so :func:`keymotion.io.save_learner` keeps only those: a loaded learner
         recognises as the fitted one does. None: one version for all (the
         paper's model).
+    anneal : float in (0, 1] or None, default None
+        EM with deterministic annealing from this inverse temperature (see
+        :class:`SARM`); None: plain EM.
     trim : float in (0, 1) or None, default None
         Trim every occurrence (training and recognised) to its movement:
         drop the leading and trailing frames whose speed is below ``trim``
@@ -367,6 +370,7 @@ class KeyMotionLearner:
         min_duration: int = 1,
         sort_states: bool = False,
         adapt_prior: float | None = None,
+        anneal: float | None = None,
         trim: float | None = None,
         trim_window: int = 5,
         join_repeats: bool = False,
@@ -403,6 +407,7 @@ class KeyMotionLearner:
         self.min_duration = min_duration
         self.sort_states = sort_states
         self.adapt_prior = adapt_prior
+        self.anneal = anneal
         self.trim = trim
         self.trim_window = trim_window
         self.join_repeats = join_repeats
@@ -477,6 +482,7 @@ class KeyMotionLearner:
             tol=self.tol,
             sort_states=self.sort_states,
             adapt_prior=self.adapt_prior,
+            anneal=self.anneal,
             random_state=self.random_state,
             progress=self.progress,
         )
