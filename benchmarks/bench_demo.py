@@ -124,6 +124,9 @@ SETTINGS: dict[str, dict] = {
     "keymotion, phrases (second MDL search, as METHODS keymotion) + contingency": dict(
         **{**DEMO, "chunker": {"criterion": "gain", "phrases": True}}, **CONFIRMED
     ),
+    "keymotion, annealed EM (anneal=0.1) + contingency": dict(
+        **{**DEMO, "anneal": 0.1}, **CONFIRMED
+    ),
 }
 
 

@@ -226,10 +226,18 @@ def test_person_row_with_one_person_is_the_shared_model_with_its_restarts():
         np.testing.assert_array_equal(a, b)
 
 
-def test_person_row_fits_one_version_per_person_and_reads_each_session_with_it(monkeypatch):
+@pytest.mark.parametrize(
+    ("key", "anneal"),
+    [("keymotion-learned-person", None), ("keymotion-learned-person-annealed", 0.1)],
+)
+def test_person_row_fits_one_version_per_person_and_reads_each_session_with_it(
+    monkeypatch, key, anneal
+):
     from keymotion.datasets import make_switching_ar
-    from keymotion.evaluate import ADAPT_PRIOR, METHODS, PERSON_RESTARTS
+    from keymotion.evaluate import ADAPT_PRIOR, ANNEAL, METHODS, PERSON_RESTARTS
     from keymotion.sarm import SARM
+
+    assert anneal is None or anneal == ANNEAL
 
     fitted: list[SARM] = []
     fit = SARM.fit
@@ -239,13 +247,13 @@ def test_person_row_fits_one_version_per_person_and_reads_each_session_with_it(m
         return fitted[-1]
 
     monkeypatch.setattr(SARM, "fit", spy)
-    row = {(m.task, m.key): m for m in METHODS}[("segment", "keymotion-learned-person")]
+    row = {(m.task, m.key): m for m in METHODS}[("segment", key)]
     data = make_switching_ar(n_sessions=4, n_frames=150, n_regimes=2, random_state=5)
     people = ["ann", "ann", "bob", "bob"]
     unit = SegmentUnit("u", data.sessions, data.states, 2, [1] * 4, rate=10.0, people=people)
     paths = row.run(unit, 0)
     (model,) = fitted
-    assert (model.adapt_prior, model.n_init) == (ADAPT_PRIOR, PERSON_RESTARTS)
+    assert (model.adapt_prior, model.n_init, model.anneal) == (ADAPT_PRIOR, PERSON_RESTARTS, anneal)
     assert model.session_groups_ == tuple(people)
     for X, person, path in zip(data.sessions, people, paths, strict=True):
         own = SARM.from_params(model.group_params_[person])

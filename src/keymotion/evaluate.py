@@ -107,6 +107,9 @@ ADAPT_PRIOR = 20.0
 #: person's own version the likelihood tells the restarts apart (docs/demo.md, "Which
 #: restart, with each person's own version").
 PERSON_RESTARTS = 10
+#: Starting inverse temperature of the ``*-annealed`` rows (``SARM(anneal=...)``,
+#: deterministic annealing EM; docs/demo.md, "Annealing").
+ANNEAL = 0.1
 
 
 # --------------------------------------------------------------------------- units of work
@@ -270,12 +273,12 @@ def _keymotion_method_segment(
     )
 
 
-def _keymotion_person_segment(unit: SegmentUnit, seed: int) -> list[IntArray]:
+def _keymotion_person_segment(unit: SegmentUnit, seed: int, **overrides: Any) -> list[IntArray]:
     """keymotion's method with each person's own version of the states (``adapt_prior``),
     told who performed each session, :data:`PERSON_RESTARTS` restarts kept by likelihood."""
     people = unit.people if unit.people is not None else [0] * len(unit.sessions)
     return _keymotion_method_segment(
-        unit, seed, people, adapt_prior=ADAPT_PRIOR, n_init=PERSON_RESTARTS
+        unit, seed, people, adapt_prior=ADAPT_PRIOR, n_init=PERSON_RESTARTS, **overrides
     )
 
 
@@ -367,6 +370,7 @@ def _oracle_change_points(unit: SegmentUnit, seed: int) -> list[IntArray]:
 
 
 _GIVEN = "n_states"
+_TOLD_PEOPLE = "n_states + who performed each session (one person where the data set does not say)"
 
 #: Every row of the tables, in table order; look one up by ``(task, key)``.
 METHODS: list[Method] = [
@@ -415,8 +419,25 @@ METHODS: list[Method] = [
         f"(``adapt_prior`` {ADAPT_PRIOR:g} frames, ``groups`` = the person), "
         f"{PERSON_RESTARTS} restarts kept by likelihood",
         "segment",
-        "n_states + who performed each session (one person where the data set does not say)",
+        _TOLD_PEOPLE,
         _keymotion_person_segment,
+    ),
+    Method(
+        "keymotion-learned-annealed",
+        "keymotion's method with deterministic annealing EM (emission likelihoods tempered "
+        f"from beta = {ANNEAL:g} to 1 over the first half of the iterations, ``anneal``)",
+        "segment",
+        _GIVEN,
+        lambda unit, seed: _keymotion_method_segment(unit, seed, anneal=ANNEAL),
+    ),
+    Method(
+        "keymotion-learned-person-annealed",
+        "keymotion's method with each person's own version of every state and "
+        f"{PERSON_RESTARTS} restarts kept by likelihood, as above, and deterministic "
+        f"annealing EM (beta from {ANNEAL:g})",
+        "segment",
+        _TOLD_PEOPLE,
+        lambda unit, seed: _keymotion_person_segment(unit, seed, anneal=ANNEAL),
     ),
     Method(
         "keymotion-hdp",
@@ -488,6 +509,14 @@ METHODS: list[Method] = [
         "motif",
         "nothing (unsupervised)",
         lambda unit, seed: _keymotion_motifs(unit, seed, "keymotion", adapt_prior=ADAPT_PRIOR),
+    ),
+    Method(
+        "keymotion-mdl-annealed",
+        "keymotion's method with deterministic annealing EM (emission likelihoods tempered "
+        f"from beta = {ANNEAL:g} to 1 over the first half of the iterations, ``anneal``)",
+        "motif",
+        "nothing (unsupervised)",
+        lambda unit, seed: _keymotion_motifs(unit, seed, "keymotion", anneal=ANNEAL),
     ),
     Method(
         "keymotion-trim",
@@ -1269,7 +1298,9 @@ def evaluate(
         "keymotion-learned-argmax and keymotion-mdl-argmax (the same, decoded per frame), "
         "keymotion-learned-adapted and keymotion-mdl-adapted (every recording's own version "
         "of the states), keymotion-learned-person (each person's own version, told who is who, "
-        f"{PERSON_RESTARTS} restarts), "
+        f"{PERSON_RESTARTS} restarts), keymotion-learned-annealed and "
+        "keymotion-learned-person-annealed and keymotion-mdl-annealed (the same with "
+        "deterministic annealing EM), "
         "keymotion-trim (for positions: trimmed, joined, cut at rests), keymotion-hdp (sticky "
         "HDP-AR-HMM, infers the number of states), kmeans, gaussian_hmm, ar_hmm, "
         "change_points, change_points_oracle, matrix_profile. "
