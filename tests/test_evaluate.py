@@ -377,3 +377,21 @@ def test_mocap6_diagnosis_reports_the_likelihood_choice_of_the_first_k_restarts(
     assert "| the best (oracle: reads the labels) | 0.100 ± 0.000 |" in text
     diag.likelihood_figure(rows, tmp_path / "restarts.png", "two seeds")
     assert (tmp_path / "restarts.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+def test_two_people_benchmark_shifts_only_the_second_persons_regimes():
+    bench = _script("bench_anneal")
+
+    def regime_means(shift):
+        sessions, states, people = bench.two_people(np.random.default_rng(0), shift, 0.0)
+        assert people == [0, 0, 0, 1, 1, 1] and len(sessions) == 6
+        assert all(X.shape == (bench.FRAMES, bench.N_CHANNELS) for X in sessions)
+        assert {int(j) for z in states for j in z} == set(range(bench.N_REGIMES))
+        X, z = np.vstack(sessions), np.concatenate(states)
+        who = np.repeat(people, bench.FRAMES)
+        return np.array([[X[(z == j) & (who == p)].mean(0) for j in range(6)] for p in (0, 1)])
+
+    # with no shift the people's regimes differ only by transients and noise
+    same = np.abs(np.subtract(*regime_means(0.0))).mean()
+    moved = np.abs(np.subtract(*regime_means(6.0))).mean()
+    assert moved > 3 * same
