@@ -9,7 +9,8 @@ import sys
 import numpy as np
 import pytest
 
-from keymotion import KeyMotionLearner, plotting
+from keymotion import SARM, KeyMotionLearner, plotting
+from keymotion.datasets import make_motif_sessions
 from keymotion.errors import InvalidInputError
 from keymotion.io import SessionInfo, load_model, save_learner
 from keymotion.report import choose_session, render_report, write_report
@@ -237,6 +238,26 @@ def test_loglik_and_duration_figures(fitted):
     )
     assert counted == runs
     assert any("run duration (s)" == ax.get_xlabel() for ax in fig.axes)
+
+
+def test_loglik_figure_marks_the_annealed_iterations():
+    data = make_motif_sessions(n_per_topic=2, n_frames=200, random_state=3)
+    model = SARM(n_states=4, n_iter=8, anneal=0.1, random_state=0).fit(data.sessions)
+    fig = plotting.plot_loglik(model.loglik_history_, annealed=4)
+    solid, hollow = fig.axes[0].lines
+    np.testing.assert_array_equal(solid.get_xdata(), np.arange(4, 9))  # the model's own
+    np.testing.assert_array_equal(hollow.get_xdata(), np.arange(5))  # tempered, joined on
+    assert hollow.get_markerfacecolor() == "white"
+    assert "once annealing ends" in fig.axes[0].get_title()
+    assert len(plotting.plot_loglik(model.loglik_history_).axes[0].lines) == 1
+
+
+def test_report_of_an_annealed_model_says_which_values_are_tempered(tmp_path, motif, html):
+    learner = KeyMotionLearner(**FAST, anneal=0.1).fit(motif)
+    save_learner(learner, tmp_path / "m")
+    text = render_report(load_model(tmp_path / "m"), max_keywords=0)
+    assert f"the first {FAST['n_iter'] // 2} values (hollow) are those of the tempered" in text
+    assert "EM was annealed" not in html  # a plain fit says nothing of it
 
 
 def test_missing_matplotlib_names_the_extra(monkeypatch):

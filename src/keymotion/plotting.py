@@ -523,18 +523,36 @@ def _equal_axes(ax: Any, paths: list[FloatArray], dims: int) -> None:
         ax.set_aspect("equal", adjustable="box")
 
 
-def plot_loglik(history: Sequence[float] | FloatArray, *, title: str | None = None) -> Figure:
-    """EM log-likelihood after the initial M-step (iteration 0) and every iteration."""
+def plot_loglik(
+    history: Sequence[float] | FloatArray, *, title: str | None = None, annealed: int = 0
+) -> Figure:
+    """EM log-likelihood after the initial M-step (iteration 0) and every iteration.
+
+    ``annealed``: how many first entries are the tempered objective's
+    (``SARM(anneal=...)``; :func:`keymotion.sarm.annealing_schedule`). They are
+    drawn hollow on a shaded band, and only the rest must never decrease.
+    """
     h = np.asarray(history, dtype=np.float64)
+    a = min(max(int(annealed), 0), len(h))
     fig = _figure(5.5, 3.4)
     ax = fig.subplots()
-    ax.plot(np.arange(len(h)), h, "o-", color="#1f77b4")
+    x = np.arange(len(h))
+    ax.plot(x[a:], h[a:], "o-", color="#1f77b4")
+    if a:
+        ax.plot(x[: a + 1], h[: a + 1], "o--", color="#1f77b4", mfc="white", label="annealed")
+        ax.axvspan(-0.5, a - 0.5, color="0.92", zorder=0)
+        ax.legend(loc="lower right", fontsize="small")
     ax.set_xlabel("EM iteration")
     ax.set_ylabel("log-likelihood")
     ax.grid(alpha=0.3)
     if len(h) <= 20:
         ax.set_xticks(range(len(h)))
-    ax.set_title(title or "EM log-likelihood (must never decrease)", fontsize="medium")
+    default = (
+        "EM log-likelihood (never decreases once annealing ends)"
+        if a
+        else "EM log-likelihood (must never decrease)"
+    )
+    ax.set_title(title or default, fontsize="medium")
     return fig
 
 

@@ -24,6 +24,7 @@ from ._types import FloatArray, Letters
 from .errors import InvalidInputError
 from .io import SavedModel, letters_key, load_model
 from .keywords import ExtractorConfig
+from .sarm import annealing_schedule
 
 __all__ = ["choose_session", "render_report", "write_report"]
 
@@ -491,7 +492,15 @@ def render_report(
         "never decoded is unused; many very short runs mean the state flickers.</div>"
     )
     if hist.size:
-        add(_img(plotting.plot_loglik(hist), "EM log-likelihood"))
+        annealed = int((annealing_schedule(learner.anneal, learner.n_iter) < 1.0).sum())
+        if annealed:
+            add(
+                '<div class="explain">EM was annealed (<code>--anneal '
+                f"{learner.anneal:g}</code>): the first {annealed} values (hollow) are those of "
+                "the tempered model, whose emission likelihoods count less, so they may fall; "
+                "from there on the log-likelihood is the model's own.</div>"
+            )
+        add(_img(plotting.plot_loglik(hist, annealed=annealed), "EM log-likelihood"))
     selection = _selection(saved.path)
     if selection is not None:
         add(
