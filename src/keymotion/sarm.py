@@ -31,6 +31,7 @@ from __future__ import annotations
 import copy
 import dataclasses
 import math
+import numbers
 import warnings
 from collections.abc import Hashable, Sequence
 from dataclasses import dataclass, field
@@ -218,15 +219,20 @@ def min_duration_for(min_state_s: float, rate: float) -> int:
     return max(1, int(round(min_state_s * rate)))
 
 
-def check_anneal(anneal: object) -> float | None:
+def _check_anneal(anneal: object) -> float | None:
     """Validate ``SARM(anneal=...)``: None, or a starting inverse temperature in (0, 1]."""
-    number = isinstance(anneal, int | float | np.floating) and not isinstance(anneal, bool)
-    if anneal is not None and not (number and 0.0 < float(anneal) <= 1.0):  # type: ignore[arg-type]
+    if anneal is None:
+        return None
+    if (
+        isinstance(anneal, bool)
+        or not isinstance(anneal, numbers.Real)
+        or not 0.0 < float(anneal) <= 1.0
+    ):
         raise InvalidInputError(
             f"anneal must be None (plain EM) or the starting inverse temperature in (0, 1], "
             f"got {anneal!r}; e.g. 0.1."
         )
-    return None if anneal is None else float(anneal)  # type: ignore[arg-type]
+    return float(anneal)
 
 
 def annealing_schedule(anneal: float | None, n_iter: int) -> FloatArray:
@@ -259,7 +265,7 @@ def annealing_schedule(anneal: float | None, n_iter: int) -> FloatArray:
     [1.0, 1.0, 1.0]
     """
     betas = np.ones(n_iter + 1)
-    beta0 = check_anneal(anneal)
+    beta0 = _check_anneal(anneal)
     rise = n_iter // 2
     if beta0 is not None and rise > 0:
         betas[:rise] = beta0 ** (1.0 - np.arange(rise) / rise)
@@ -572,9 +578,9 @@ class SARM:
         every frame's emission likelihood ``L_t(j)`` (Eq. 6) to the power
         ``beta``, which rises geometrically from ``anneal`` to 1 over the first
         half of the iterations (:func:`annealing_schedule`); the second half
-        is plain EM. A low ``beta`` flattens the posteriors, so the states
-        first settle where the data are clearest and EM depends less on where
-        it started. It helps mocap6 with one version of the states per person
+        is plain EM. A low ``beta`` flattens the posteriors, so the early
+        iterations share every frame among several states and EM depends less
+        on where it started. It helps mocap6 with one version of the states per person
         (``adapt_prior``) and hurts keyword discovery on the simulated person:
         docs/demo.md, "Annealing". None: plain EM (the paper's).
     random_state : int, numpy Generator or None
@@ -1349,7 +1355,7 @@ class SARM:
             isinstance(a, int | float) and not isinstance(a, bool) and math.isfinite(a) and a >= 0
         ):
             bad("adapt_prior", a, "None or a finite number >= 0 (frames)")
-        check_anneal(self.anneal)
+        _check_anneal(self.anneal)
 
 
 # --------------------------------------------------------------------------- initialisation
