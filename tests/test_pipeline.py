@@ -343,6 +343,36 @@ def test_variant_groups_follow_chains_and_pick_the_most_frequent_spelling():
         variant_groups([a], [1, 2])
 
 
+def test_inside_is_a_contiguous_proper_part():
+    import itertools
+
+    from keymotion.pipeline import inside
+
+    words = [w for n in range(5) for w in itertools.product(range(2), repeat=n)]
+    for a in words:
+        for b in words:
+            parts = {b[i:j] for i in range(len(b)) for j in range(i + 1, len(b) + 1)} - {b}
+            assert inside(a, b) == (len(a) > 0 and a in parts), (a, b)
+
+
+def test_variant_groups_join_a_keyword_of_four_letters_or_more_to_one_holding_it():
+    from keymotion.pipeline import MIN_INSIDE, variant_groups
+
+    assert MIN_INSIDE == 4
+    whole, part = (5, 7, 8, 6, 7, 0), (7, 8, 6, 7)  # two letters short at each end
+    groups = variant_groups([whole, part], [20, 26])
+    assert groups == {part: (part, whole)}  # the more frequent spelling stands for both
+    # a three-letter keyword inside longer ones stays alone: a shared stroke, not a motion
+    stroke, up, square = (2, 3, 4), (0, 2, 3, 4, 1, 0), (9, 2, 3, 4, 8, 9)
+    assert variant_groups([up, square, stroke], [9, 8, 30]) == {
+        k: (k,) for k in (up, square, stroke)
+    }
+    # but a four-letter one links every keyword that holds it, in chains
+    shared = (2, 3, 4, 1)
+    groups = variant_groups([(0, 2, 3, 4, 1, 0), (2, 3, 4, 1, 8, 9), shared], [9, 8, 30])
+    assert groups == {shared: (shared, (0, 2, 3, 4, 1, 0), (2, 3, 4, 1, 8, 9))}
+
+
 @pytest.fixture(scope="module")
 def grouped_mdl(fitted_mdl):
     data, plain = fitted_mdl

@@ -785,8 +785,8 @@ def learn(
         None,
         "--group-variants/--no-group-variants",
         help="Keywords of three or more letters one letter apart (inserted, dropped or "
-        "changed) are spellings of one key motion: one keyword, the most frequent spelling, "
-        "with the occurrences of all. "
+        "changed), or one of four or more letters inside a longer one, are spellings of one "
+        "key motion: one keyword, the most frequent spelling, with the occurrences of all. "
         "(default: no; yes with --method keymotion-positions)",
     ),
     joined_motions: bool | None = typer.Option(

@@ -261,9 +261,10 @@ class KeyMotionLearner:
         rests"). Without ``trim`` or ``join_repeats``, ``"auto"`` cuts nothing.
     group_variants : bool, default False
         Treat keywords one edit apart (a letter inserted, dropped or
-        substituted, the edits the MDL chunker's recogniser forgives) as
-        spellings of one key motion: keywords of three or more letters are
-        grouped by chains of such pairs (:func:`variant_groups`), each group
+        substituted, the edits the MDL chunker's recogniser forgives), or one
+        of four or more letters inside a longer one, as spellings of one key
+        motion: keywords of three or more letters are grouped by chains of
+        such pairs (:func:`variant_groups`), each group
         is represented by its most frequent spelling, and its occurrences are
         those of all its spellings (joined across spellings with
         ``join_repeats``). A motion read with an extra letter now and then (a
@@ -1111,16 +1112,41 @@ def one_edit_apart(a: Sequence[int], b: Sequence[int]) -> bool:
     return a[i:] == b[i + 1 :]
 
 
+def inside(short: Sequence[int], long: Sequence[int]) -> bool:
+    """Whether ``short`` is a contiguous part of the longer keyword ``long``.
+
+    Examples
+    --------
+    >>> inside((5, 7, 8, 6), (5, 7, 8, 6, 7, 0)), inside((5, 8), (5, 7, 8)), inside((1,), (1,))
+    (True, False, False)
+    """
+    a, b = tuple(short), tuple(long)
+    n = len(a)
+    return 0 < n < len(b) and any(b[i : i + n] == a for i in range(len(b) - n + 1))
+
+
+#: The shortest keyword that :func:`variant_groups` groups with a longer one holding it.
+MIN_INSIDE = 4
+
+
 def variant_groups(
     keywords: Sequence[Letters], counts: Sequence[int]
 ) -> dict[Letters, tuple[Letters, ...]]:
-    """Keywords grouped into spellings of one key motion by chains of one-edit pairs.
+    """Keywords grouped into spellings of one key motion by chains of linked pairs.
 
-    Two keywords are in one group when a chain of keywords, each
-    :func:`one_edit_apart` from the next, links them (connected components of
-    the one-edit graph). Keywords of two letters stay alone: one edit changes
-    half of them, and a pair is one edit from every three-letter keyword that
-    holds both its letters (a rest pair would gather motions). Each group is
+    Two keywords of three or more letters are linked when they are
+    :func:`one_edit_apart`, or when the shorter one has at least
+    :data:`MIN_INSIDE` letters and lies :func:`inside` the longer one: a
+    motion whose repetitions sometimes stop early or start late gives the
+    chunker both the whole reading and the part (the held-out circle reads
+    ``5 7 8 6 7 0``, and ``5 7 8 6`` where a pause at a via-point follows).
+    Two keywords are in one group when a chain of linked keywords joins them
+    (connected components of the graph). Keywords of two letters stay alone:
+    one edit changes half of them, and a pair is one edit from every
+    three-letter keyword that holds both its letters (a rest pair would
+    gather motions); for the same reason a three-letter keyword is not grouped
+    with the longer ones holding it (a stroke that two motions share would
+    join them: on fresh seeds of the paper's vocabulary it did). Each group is
     keyed by its representative, the spelling with the most occurrences
     (``counts``, ties: the earlier in ``keywords``); the groups come in the
     order of their representatives in ``keywords`` and list the
@@ -1141,6 +1167,8 @@ def variant_groups(
     >>> groups = variant_groups([(3, 4, 8, 6, 9), (3, 8, 6, 9), (4, 1, 5), (4, 5)], [13, 34, 7, 83])
     >>> groups[(3, 8, 6, 9)], groups[(4, 1, 5)], groups[(4, 5)]
     (((3, 8, 6, 9), (3, 4, 8, 6, 9)), ((4, 1, 5),), ((4, 5),))
+    >>> variant_groups([(5, 7, 8, 6, 7, 0), (5, 7, 8, 6), (8, 6, 7)], [20, 26, 9])
+    {(5, 7, 8, 6): ((5, 7, 8, 6), (5, 7, 8, 6, 7, 0)), (8, 6, 7): ((8, 6, 7),)}
     """
     keywords = [tuple(k) for k in keywords]
     if len(counts) != len(keywords):
@@ -1156,10 +1184,14 @@ def variant_groups(
             i = root[i]
         return i
 
+    def linked(a: Letters, b: Letters) -> bool:
+        short, longer = (a, b) if len(a) <= len(b) else (b, a)
+        return one_edit_apart(a, b) or (len(short) >= MIN_INSIDE and inside(short, longer))
+
     long = [i for i, k in enumerate(keywords) if len(k) >= 3]
     for n, i in enumerate(long):
         for j in long[n + 1 :]:
-            if one_edit_apart(keywords[i], keywords[j]):
+            if linked(keywords[i], keywords[j]):
                 root[find(i)] = find(j)
     members: dict[int, list[int]] = {}
     for i in range(len(keywords)):
