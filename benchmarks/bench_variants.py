@@ -13,9 +13,13 @@ group's occurrences are those of all its keywords, joined where they touch
 planted motion. Rules:
 
 - ``none``: every keyword alone (``group_variants=False``);
-- ``one edit, 3+ letters``: :func:`keymotion.pipeline.variant_groups` (through
-  ``keyword_variants``), what ``group_variants=True`` does (chains of one-edit
-  pairs among keywords of three or more letters);
+- ``one edit or inside``: :func:`keymotion.pipeline.variant_groups` (through
+  ``keyword_variants``), what ``group_variants=True`` does: chains of pairs
+  among keywords of three or more letters that are one edit apart, or of which
+  the shorter, of four or more letters, lies inside the longer;
+- ``one edit, 3+ letters``: the same without ``inside`` (``group_variants``
+  until 2026-12-17);
+- ``one edit or inside, 3+ letters``: ``inside`` for three-letter keywords too;
 - ``one edit``: the same chains, two-letter keywords included;
 - ``one edit to the most frequent``: a keyword joins the most frequent
   spelling one edit from it (no chains), three or more letters;
@@ -43,6 +47,7 @@ from keymotion.experiment import true_spans
 from keymotion.pipeline import (
     KeyMotionLearner,
     Occurrence,
+    inside,
     keyword_variants,
     method_settings,
     training_occurrences,
@@ -125,7 +130,19 @@ def run_seed(vocabulary: str, seed: int) -> dict[str, float]:
     library = keyword_variants(learner.extraction_, True)
     rules: dict[str, Groups] = {
         "none": [[k] for k in keywords],
-        "one edit, 3+ letters (group_variants)": [list(v) for v in library.values()],
+        "one edit or 4+ letters inside, 3+ letters (group_variants)": [
+            list(v) for v in library.values()
+        ],
+        "one edit, 3+ letters (group_variants until 2026-12-17)": chains(
+            keywords, lambda a, b: min(len(a), len(b)) >= 3 and levenshtein(a, b) == 1
+        ),
+        "one edit or inside, 3+ letters": chains(
+            keywords,
+            lambda a, b: (
+                min(len(a), len(b)) >= 3
+                and (levenshtein(a, b) == 1 or inside(a, b) or inside(b, a))
+            ),
+        ),
         "one edit": chains(keywords, lambda a, b: levenshtein(a, b) == 1),
         "one edit to the most frequent": to_most_frequent(keywords, counts),
         "two edits": chains(keywords, lambda a, b: levenshtein(a, b) <= 2),

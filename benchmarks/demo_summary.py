@@ -1,0 +1,101 @@
+"""The summary table of docs/demo.md, copied from bench_demo.py's three JSON files.
+
+    python benchmarks/demo_summary.py                # print it
+    python benchmarks/demo_summary.py --write docs/demo.md
+
+Reads ``docs/demo_{paper,alternative,held-out}.json`` (written by
+``bench_demo.py``) and prints one row per vocabulary and chosen setting:
+motif-set F1 (mean ± sd over seeds), in how many seeds the filter kept exactly
+the meaningful keywords, and in how many both meaningful motions were kept.
+With ``--write FILE`` the table in FILE (the one whose header is
+:data:`HEADER`) is replaced instead. Nothing in the table is typed by hand.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+from pathlib import Path
+
+import numpy as np
+
+VOCABULARIES = ("paper", "alternative", "held-out")
+#: Short name in the summary -> setting of bench_demo.SETTINGS, in display order.
+ROWS = {
+    "paper (SPEC)": "paper",
+    "keymotion (`keymotion-positions`, confirmed filter)": "keymotion (learned Z, 50 it., "
+    "3 restarts, MDL gain, trim, join, variants, joined motions) + contingency, confirmed",
+    "keymotion, repeats joined only where they touch (`split_rest=0`, the method before)": (
+        "keymotion, repeats joined only where they touch (split_rest=0, the method before "
+        "the rest was chosen) + contingency"
+    ),
+    "keymotion, one round of demonstrations": "keymotion, one round of demonstrations (no "
+    "confirmation) + contingency",
+    "keymotion, no joined motions": "keymotion, motions of the keywords themselves (no joined "
+    "motions) + contingency",
+    "keymotion + joined across pauses up to 0.4 s (`join_gap=10`, not a default)": (
+        "keymotion, repeats joined across pauses of up to 10 frames (0.4 s, join_gap=10) "
+        "+ contingency"
+    ),
+    "keymotion + joined across stills under 0.48 s and cut at longer ones (`join_gap=11, "
+    "split_rest=12`, not a default)": "keymotion, stills under 12 frames joined across, from "
+    "12 frames cut at (0.48 s, join_gap=11, split_rest=12) + contingency",
+    "keymotion, no variant groups": "keymotion, no variant groups + contingency",
+    "keymotion, no join": "keymotion, trim, no join + contingency",
+    "keymotion, no trim": "keymotion, no trim + contingency",
+    "keymotion, random EM start (SPEC 2.7)": "keymotion, random init (SPEC 2.7) + contingency",
+    'keymotion + phrases (second MDL search, as `METHODS["keymotion"]`)': "keymotion, "
+    "phrases (second MDL search, as METHODS keymotion) + contingency",
+    "keymotion + words shifted along their cycles (`shift`, not a default)": "keymotion, words "
+    "shifted along the cycles they repeat in (chunker shift) + contingency",
+    "keymotion + sticky prior on Z (`transition_weight` 0.5)": "keymotion, sticky prior on Z "
+    "(transition_weight 0.5, as METHODS keymotion)",
+    "keymotion + annealed EM (`anneal=0.1`, not a default)": "keymotion, annealed EM "
+    "(anneal=0.1) + contingency",
+    "keymotion, MDL topical criterion": "keymotion, MDL topical + contingency",
+}
+HEADER = "| vocabulary | method | motif-set F1 | kept = meaningful | both motions kept |"
+
+
+def table(folder: Path) -> str:
+    lines = [HEADER, "|---|---|---|---|---|"]
+    for vocabulary in VOCABULARIES:
+        results = json.loads((folder / f"demo_{vocabulary}.json").read_text())
+        by_setting = {r["setting"]: r["runs"] for r in results}
+        for short, setting in ROWS.items():
+            if setting not in by_setting:
+                raise SystemExit(f"demo_{vocabulary}.json has no setting {setting!r}")
+            runs = by_setting[setting]
+            f1 = np.array([r["motif_f1"] for r in runs])
+            exact = sum(r["exact"] for r in runs)
+            both = sum(r["all_motions_kept"] for r in runs)
+            sd = f1.std(ddof=1) if f1.size > 1 else 0.0
+            lines.append(
+                f"| {vocabulary} | {short} | {f1.mean():.2f} ± {sd:.2f} | {exact}/{len(runs)} | "
+                f"{both}/{len(runs)} |"
+            )
+    return "\n".join(lines)
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--docs", type=Path, default=Path("docs"), help="folder of the JSON")
+    parser.add_argument("--write", type=Path, default=None, help="replace the table in FILE")
+    args = parser.parse_args(argv)
+    text = table(args.docs)
+    if args.write is None:
+        print(text)
+        return 0
+    lines = args.write.read_text().split("\n")
+    if HEADER not in lines:
+        raise SystemExit(f"{args.write} has no table headed {HEADER!r}")
+    start = lines.index(HEADER)
+    stop = start
+    while stop < len(lines) and lines[stop].startswith("|"):
+        stop += 1
+    args.write.write_text("\n".join([*lines[:start], text, *lines[stop:]]))
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
