@@ -985,42 +985,33 @@ def test_rest_sets_the_cut_and_the_join_in_frames(tmp_path, capsys, motif):
     assert code == 2 and "--rest needs --trim and --join-repeats" in err
 
 
-def test_adapt_prior_flag_reads_every_file_with_its_own_states_like_the_library(
-    tmp_path, capsys, motif
+@pytest.mark.parametrize(
+    ("flag", "value", "bad", "message"),
+    [
+        ("adapt-prior", 5.0, -1, "adapt_prior must be None or a finite number >= 0"),
+        ("anneal", 0.1, 2, "anneal must be None (plain EM) or the starting inverse"),
+    ],
+)
+def test_fit_flags_fit_like_the_library_and_are_saved(
+    tmp_path, capsys, motif, flag, value, bad, message
 ):
+    """--adapt-prior (every file read with its own states) and --anneal (annealed EM)."""
     files = []
     for i, X in enumerate(motif):
         np.save(tmp_path / f"s{i}.npy", X)
         files.append(tmp_path / f"s{i}.npy")
     code, _, err = run(capsys, "learn", *files, "--out", tmp_path / "a", *NO_REPORT,
-                       "--adapt-prior", 5)  # fmt: skip
+                       f"--{flag}", value)  # fmt: skip
     assert code == 0, err
     saved = load_model(tmp_path / "a").learner
-    ref = KeyMotionLearner(**FAST, adapt_prior=5.0).fit(motif)
+    name = flag.replace("-", "_")
+    ref = KeyMotionLearner(**FAST, **{name: value}).fit(motif)
     letters = [d.letters for d in saved.documents_]
-    assert saved.adapt_prior == 5.0 and letters == [d.letters for d in ref.documents_]
-    assert letters != [d.letters for d in reference(motif).documents_], "nothing adapted here"
+    assert getattr(saved, name) == value and letters == [d.letters for d in ref.documents_]
+    assert letters != [d.letters for d in reference(motif).documents_], f"--{flag} did nothing"
     code, _, err = run(capsys, "learn", *files, "--out", tmp_path / "b", *NO_REPORT,
-                       "--adapt-prior", -1)  # fmt: skip
-    assert code != 0 and "adapt_prior must be None or a finite number >= 0" in err
-
-
-def test_anneal_flag_fits_like_the_library_and_is_saved(tmp_path, capsys, motif):
-    files = []
-    for i, X in enumerate(motif):
-        np.save(tmp_path / f"s{i}.npy", X)
-        files.append(tmp_path / f"s{i}.npy")
-    code, _, err = run(capsys, "learn", *files, "--out", tmp_path / "a", *NO_REPORT,
-                       "--anneal", 0.1)  # fmt: skip
-    assert code == 0, err
-    saved = load_model(tmp_path / "a").learner
-    ref = KeyMotionLearner(**FAST, anneal=0.1).fit(motif)
-    letters = [d.letters for d in saved.documents_]
-    assert saved.anneal == 0.1 and letters == [d.letters for d in ref.documents_]
-    assert letters != [d.letters for d in reference(motif).documents_], "nothing annealed here"
-    code, _, err = run(capsys, "learn", *files, "--out", tmp_path / "b", *NO_REPORT,
-                       "--anneal", 2)  # fmt: skip
-    assert code != 0 and "anneal must be None (plain EM) or the starting inverse" in err
+                       f"--{flag}", bad)  # fmt: skip
+    assert code != 0 and message in err
 
 
 def test_group_by_gives_files_with_one_name_one_version_like_the_library(tmp_path, capsys, motif):
