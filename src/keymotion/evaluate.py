@@ -432,9 +432,9 @@ METHODS: list[Method] = [
     ),
     Method(
         "keymotion-learned-person-annealed",
-        "keymotion's method with each person's own version of every state and "
-        f"{PERSON_RESTARTS} restarts kept by likelihood, as above, and deterministic "
-        f"annealing EM (beta from {ANNEAL:g})",
+        "keymotion's method with each person's own version of every state (``adapt_prior`` "
+        f"{ADAPT_PRIOR:g} frames, ``groups`` = the person), {PERSON_RESTARTS} restarts kept by "
+        f"likelihood, and deterministic annealing EM (beta from {ANNEAL:g})",
         "segment",
         _TOLD_PEOPLE,
         lambda unit, seed: _keymotion_person_segment(unit, seed, anneal=ANNEAL),
@@ -1298,7 +1298,7 @@ def evaluate(
         "keymotion-learned-argmax and keymotion-mdl-argmax (the same, decoded per frame), "
         "keymotion-learned-adapted and keymotion-mdl-adapted (every recording's own version "
         "of the states), keymotion-learned-person (each person's own version, told who is who, "
-        f"{PERSON_RESTARTS} restarts), keymotion-learned-annealed and "
+        f"{PERSON_RESTARTS} restarts), keymotion-learned-annealed, "
         "keymotion-learned-person-annealed and keymotion-mdl-annealed (the same with "
         "deterministic annealing EM), "
         "keymotion-trim (for positions: trimmed, joined, cut at rests), keymotion-hdp (sticky "
