@@ -395,3 +395,19 @@ def test_two_people_benchmark_shifts_only_the_second_persons_regimes():
     same = np.abs(np.subtract(*regime_means(0.0))).mean()
     moved = np.abs(np.subtract(*regime_means(6.0))).mean()
     assert moved > 3 * same
+
+
+def test_demo_summary_table_is_the_one_in_the_docs():
+    """docs/demo.md's summary table is demo_summary.py's copy of the committed JSON files."""
+    from pathlib import Path
+
+    summary = _script("demo_summary")
+    docs = Path(__file__).resolve().parents[1] / "docs"
+    if not all((docs / f"demo_{v}.json").exists() for v in summary.VOCABULARIES):
+        pytest.skip("the bench_demo JSON files are not in this checkout")
+    table = summary.table(docs)
+    assert table.startswith(summary.HEADER)
+    assert table in (docs / "demo.md").read_text(), (
+        "docs/demo.md's summary table is stale: run python benchmarks/demo_summary.py "
+        "--write docs/demo.md"
+    )
