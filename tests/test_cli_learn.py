@@ -1009,6 +1009,11 @@ def test_fit_flags_fit_like_the_library_and_are_saved(
     letters = [d.letters for d in saved.documents_]
     assert getattr(saved, name) == value and letters == [d.letters for d in ref.documents_]
     assert letters != [d.letters for d in reference(motif).documents_], f"--{flag} did nothing"
+    if flag == "anneal":  # the summary says how EM ran
+        loud = [f for f in NO_REPORT if f != "--quiet"]
+        code, out, _ = run(capsys, "learn", *files, "--out", tmp_path / "c", *loud,
+                           "--anneal", value)  # fmt: skip
+        assert code == 0 and "10 EM iterations (annealed from 0.1) in" in " ".join(out.split())
     code, _, err = run(capsys, "learn", *files, "--out", tmp_path / "b", *NO_REPORT,
                        f"--{flag}", bad)  # fmt: skip
     assert code != 0 and message in err

@@ -1040,7 +1040,8 @@ def learn(
     console.print(
         f"[bold]keymotion learn[/]: {len(recs)} sessions, {n_frames} frames "
         f"({len(first.channels)} channels{f' at {rate_used:g} Hz' if rate_used else ''}); "
-        f"{learner.n_states} states{shortest}, {learner.model_.n_iter_} EM iterations in "
+        f"{learner.n_states} states{shortest}, {learner.model_.n_iter_} EM iterations"
+        f"{f' (annealed from {learner.anneal:g})' if learner.anneal is not None else ''} in "
         f"{elapsed:.1f} s, "
         f"log-likelihood {learner.model_.loglik_history_[-1]:.6g}; "
         f"{len(learner.keywords_)} keywords"
