@@ -1033,6 +1033,7 @@ def learn(
         reader={k: v for k, v in reader.items() if k != "format"},
     )
     n_frames = sum(r.n_frames for r in recs)
+    annealed = "" if learner.anneal is None else f" (annealed from {learner.anneal:g})"
     shortest = ""
     if learner.decode == "viterbi" and learner.min_duration > 1:
         secs = f", {learner.min_duration / rate_used:.2f} s" if rate_used else ""
@@ -1041,8 +1042,7 @@ def learn(
         f"[bold]keymotion learn[/]: {len(recs)} sessions, {n_frames} frames "
         f"({len(first.channels)} channels{f' at {rate_used:g} Hz' if rate_used else ''}); "
         f"{learner.n_states} states{shortest}, {learner.model_.n_iter_} EM iterations"
-        f"{f' (annealed from {learner.anneal:g})' if learner.anneal is not None else ''} in "
-        f"{elapsed:.1f} s, "
+        f"{annealed} in {elapsed:.1f} s, "
         f"log-likelihood {learner.model_.loglik_history_[-1]:.6g}; "
         f"{len(learner.keywords_)} keywords"
     )

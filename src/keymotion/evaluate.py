@@ -371,6 +371,10 @@ def _oracle_change_points(unit: SegmentUnit, seed: int) -> list[IntArray]:
 
 _GIVEN = "n_states"
 _TOLD_PEOPLE = "n_states + who performed each session (one person where the data set does not say)"
+_ANNEALED = (
+    "keymotion's method with deterministic annealing EM (emission likelihoods tempered "
+    f"from beta = {ANNEAL:g} to 1 over the first half of the iterations, ``anneal``)"
+)
 
 #: Every row of the tables, in table order; look one up by ``(task, key)``.
 METHODS: list[Method] = [
@@ -424,8 +428,7 @@ METHODS: list[Method] = [
     ),
     Method(
         "keymotion-learned-annealed",
-        "keymotion's method with deterministic annealing EM (emission likelihoods tempered "
-        f"from beta = {ANNEAL:g} to 1 over the first half of the iterations, ``anneal``)",
+        _ANNEALED,
         "segment",
         _GIVEN,
         lambda unit, seed: _keymotion_method_segment(unit, seed, anneal=ANNEAL),
@@ -512,8 +515,7 @@ METHODS: list[Method] = [
     ),
     Method(
         "keymotion-mdl-annealed",
-        "keymotion's method with deterministic annealing EM (emission likelihoods tempered "
-        f"from beta = {ANNEAL:g} to 1 over the first half of the iterations, ``anneal``)",
+        _ANNEALED,
         "motif",
         "nothing (unsupervised)",
         lambda unit, seed: _keymotion_motifs(unit, seed, "keymotion", anneal=ANNEAL),

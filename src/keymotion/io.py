@@ -972,6 +972,10 @@ def _split(flat: np.ndarray, offsets: np.ndarray, name: str) -> list[list[int]]:
     return [lst[a:b] for a, b in zip(offsets[:-1].tolist(), offsets[1:].tolist(), strict=True)]
 
 
+#: SARM settings that :meth:`SARM.from_params` takes from the saved parameters themselves.
+_FROM_PARAMS = ("n_states", "order", "constant")
+
+
 def _build(root: Path, meta: dict[str, Any]) -> SavedModel:
     npz = root / str(meta.get("arrays", MODEL_NPZ))
     a = _load_npz(
@@ -1007,21 +1011,9 @@ def _build(root: Path, meta: dict[str, Any]) -> SavedModel:
             f"{root}: the settings in {MODEL_JSON} do not fit the arrays in {npz.name}."
         )
     learner = KeyMotionLearner(**settings)
-    model = SARM.from_params(
-        params,
-        n_iter=learner.n_iter,
-        self_transition=learner.self_transition,
-        fit_transitions=learner.fit_transitions,
-        transition_prior=learner.transition_prior,
-        transition_weight=learner.transition_weight,
-        fit_pi=learner.fit_pi,
-        reg_covar=learner.reg_covar,
-        init=learner.init,
-        init_window=learner.init_window,
-        n_init=learner.n_init,
-        tol=learner.tol,
-        random_state=learner.random_state,
-    )
+    # The learner's own SARM settings (KeyMotionLearner.sarm), less what the arrays fix.
+    hyper = {k: v for k, v in vars(learner.sarm).items() if k not in _FROM_PARAMS}
+    model = SARM.from_params(params, **hyper)
     model._check_hyperparameters()
     model.loglik_history_ = a["loglik_history"]
     model.restart_logliks_ = a["restart_logliks"]
