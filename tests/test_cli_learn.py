@@ -1008,6 +1008,7 @@ def test_fit_flags_fit_like_the_library_and_are_saved(
     ref = KeyMotionLearner(**FAST, **{name: value}).fit(motif)
     letters = [d.letters for d in saved.documents_]
     assert getattr(saved, name) == value and letters == [d.letters for d in ref.documents_]
+    assert getattr(saved.model_, name) == value  # the loaded SARM keeps it too
     assert letters != [d.letters for d in reference(motif).documents_], f"--{flag} did nothing"
     if flag == "anneal":  # the summary says how EM ran
         loud = [f for f in NO_REPORT if f != "--quiet"]
