@@ -376,7 +376,7 @@ def test_yaml_config_with_flags_overriding(tmp_path, capsys, motif, writers):
         (
             "c.toml",
             "stats = 3\n",
-            "c.toml: unknown setting 'stats'; valid settings are adapt-prior, anneal, channels,",
+            "c.toml: unknown setting 'stats'; valid settings are adapt-prior, align, anneal,",
         ),
         ("c.toml", "states = [\n", "c.toml: is not valid TOML"),
         ("c.yaml", "states: [1,\n", "c.yaml: is not valid YAML"),
@@ -753,6 +753,8 @@ def test_method_presets_and_transition_weight_reach_the_model(tmp_path, capsys, 
                         ("spelled", ["--method", "keymotion-positions", "--no-group-variants"]),
                         ("grouped", ["--group-variants"]),
                         ("own", ["--method", "keymotion-positions", "--no-joined-motions"]),
+                        ("unaligned", ["--method", "keymotion-positions", "--no-align"]),
+                        ("aligned", ["--align"]),
                         ("apart", ["--method", "keymotion-positions", "--no-join-repeats"]),
                         ("whole", ["--trim", "0.05", "--join-repeats",
                                    "--joined-motions"]),
@@ -769,6 +771,10 @@ def test_method_presets_and_transition_weight_reach_the_model(tmp_path, capsys, 
     assert [stored[k].group_variants for k in ("default", "positions", "spelled", "grouped")] == [
         False, True, False, True
     ]  # fmt: skip
+    assert [stored[k].align for k in ("default", "positions", "unaligned", "aligned")] == [
+        False, True, False, True
+    ]  # fmt: skip
+    assert stored["aligned"].templates_ and not stored["unaligned"].templates_
     # --no-join-repeats turns the preset's joined motions off (they need joined occurrences)
     names = ("default", "positions", "own", "apart", "whole")
     assert [stored[k].joined_motions for k in names] == [False, True, False, False, True]

@@ -216,7 +216,8 @@ def test_learner_with_a_join_gap_recognizes_its_training_and_round_trips(
 
     tutor = SimulatedTutor(vocabulary=alternative_vocabulary())
     sessions = [r.X for r in tutor.record_sessions(np.random.default_rng(1), n_per_topic=3)]
-    kwargs = dict(random_state=1, n_init=1, split_rest=0)  # joining alone, no rest chosen
+    # joining alone: no rest chosen, occurrences as the letters give them (no alignment)
+    kwargs = dict(random_state=1, n_init=1, split_rest=0, align=False)
     touching = KeyMotionLearner.from_method("keymotion-positions", **kwargs).fit(sessions)
     paused = KeyMotionLearner.from_method("keymotion-positions", **kwargs, join_gap=10)
     paused.fit(sessions)
@@ -318,7 +319,7 @@ def test_learner_cut_at_rests_finds_each_repetition_recognizes_and_round_trips(
     # beckons: strokes through the rest posture, so a word can run over a rest
     tutor = SimulatedTutor(vocabulary=held_out_vocabulary())
     sessions = [r.X for r in tutor.record_sessions(np.random.default_rng(0), n_per_topic=3)]
-    kwargs = dict(random_state=0, n_init=1, join_gap=11)
+    kwargs = dict(random_state=0, n_init=1, join_gap=11, align=False)
     whole = KeyMotionLearner.from_method("keymotion-positions", **kwargs, split_rest=0)
     whole.fit(sessions)
     cut = KeyMotionLearner.from_method("keymotion-positions", **kwargs, split_rest=12)
@@ -366,7 +367,8 @@ def test_joined_occurrences_are_runs_of_trimmed_ones_and_round_trip(
     # waves: the person's side-to-side cycles follow each other without a rest
     tutor = SimulatedTutor(vocabulary=alternative_vocabulary())
     sessions = [r.X for r in tutor.record_sessions(np.random.default_rng(1), n_per_topic=3)]
-    kwargs = dict(random_state=1, n_init=1, split_rest=0)  # for positions, never cut at rests
+    # for positions, never cut at rests; occurrences as the letters give them
+    kwargs = dict(random_state=1, n_init=1, split_rest=0, align=False)
     cut = KeyMotionLearner.from_method("keymotion-positions", **kwargs, join_repeats=False)
     cut.fit(sessions)
     joined = KeyMotionLearner.from_method("keymotion-positions", **kwargs).fit(sessions)
@@ -438,7 +440,7 @@ def test_auto_rest_picks_the_candidate_with_the_most_alike_occurrences(
     tutor = SimulatedTutor(vocabulary=held_out_vocabulary())
     sessions = [r.X for r in tutor.record_sessions(np.random.default_rng(0), n_per_topic=3)]
     auto = KeyMotionLearner.from_method(
-        "keymotion-positions", random_state=0, n_init=1, split_rest="auto"
+        "keymotion-positions", random_state=0, n_init=1, split_rest="auto", align=False
     ).fit(sessions)
     curve = auto.rest_curve_
     assert curve.shape[1] == 2 and np.all(np.diff(curve[:, 0]) > 0) and curve[0, 0] == 2

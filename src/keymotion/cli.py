@@ -119,6 +119,7 @@ _LEARN_SETTINGS: dict[str, tuple[Any, str]] = {
     "rest": (None, "rest"),
     "group-variants": (False, "bool"),
     "joined-motions": (False, "bool"),
+    "align": (False, "bool"),
     "ub": (0.9, "float"),
     "ma": (2, "int"),
     "fmax": (0.4, "float"),
@@ -328,6 +329,7 @@ _PRESET_KEYS = {
     "join_repeats": "join-repeats",
     "group_variants": "group-variants",
     "joined_motions": "joined-motions",
+    "align": "align",
     "restart_criterion": "restart-criterion",
     "sort_states": "sort-states",
     "split_rest": "split-rest",
@@ -797,6 +799,15 @@ def learn(
         "most frequent joined reading, what the person performs in one go. (default: no; yes "
         "with --method keymotion-positions)",
     ),
+    align: bool | None = typer.Option(
+        None,
+        "--align/--no-align",
+        help="Re-align every key motion's occurrences to its own trajectory: the medoid "
+        "occurrence is matched along the recordings by subsequence DTW, and a match that "
+        "overlaps an occurrence by half or more and is at least as long replaces it (a "
+        "circle found as its half grows to the whole circle). Only the occurrences move. "
+        "(default: no; yes with --method keymotion-positions)",
+    ),
     extractor: str | None = typer.Option(
         None,
         help="Keyword extractor: 'mdl' (minimum description length, no thresholds) or "
@@ -922,6 +933,7 @@ def learn(
         "rest": _rest(rest),
         "group-variants": group_variants,
         "joined-motions": joined_motions,
+        "align": align,
         "ub": ub,
         "ma": ma,
         "fmax": fmax,
@@ -1009,6 +1021,7 @@ def learn(
         split_rest=s["split-rest"],
         group_variants=s["group-variants"],
         joined_motions=s["joined-motions"],
+        align=s["align"],
         extractor=s["extractor"],
         restart_criterion=s["restart-criterion"],
         chunker=_chunker_settings(s),

@@ -495,6 +495,7 @@ def _learner_settings(learner: KeyMotionLearner) -> dict[str, Any]:
         "split_rest": "auto" if learner.split_rest == "auto" else int(learner.split_rest),
         "group_variants": bool(learner.group_variants),
         "joined_motions": bool(learner.joined_motions),
+        "align": bool(learner.align),
         "restart_criterion": learner.restart_criterion,
         "random_state": int(rs) if isinstance(rs, int | np.integer) else None,
         "extractor": learner.extractor,
@@ -558,6 +559,12 @@ def _model_arrays(learner: KeyMotionLearner) -> dict[str, Any]:
     flat = [span for spans in occ for span in spans]
     arrays["occ_spans"] = np.array(flat, dtype=np.int64).reshape(len(flat), 3)
     arrays["occ_offsets"] = np.concatenate(([0], np.cumsum([len(o) for o in occ]))).astype(np.int64)
+    if learner.align:
+        tpl = [learner.templates_.get(k, np.zeros((0, D))) for k in kws]
+        arrays["tpl"] = np.concatenate(tpl).astype(np.float64)
+        arrays["tpl_offsets"] = np.concatenate(([0], np.cumsum([len(t) for t in tpl]))).astype(
+            np.int64
+        )
     return arrays
 
 
@@ -826,10 +833,17 @@ def _occurrences(
     ):
         raise ModelFileError(f"{npz}: the stored occurrences do not match the keywords.")
     out: dict[Letters, list[Occurrence]] = {}
+    ends = [int(d.starts[-1] + d.durations[-1]) if len(d.letters) else 0 for d in documents]
     for k, kw in enumerate(kws):
         rows = [tuple(r) for r in spans[offsets[k] : offsets[k + 1]].tolist()]
         trimmed, join = learner.trim is not None, learner.join_repeats
-        if not _spans_fit(rows, whole[kw], trimmed, join, bool(learner.split_rest_)):
+        if learner.align:
+            if not _aligned_fit(rows, whole[kw], ends):
+                raise ModelFileError(
+                    f"{npz}: an aligned occurrence of {list(kw)} lies outside its session or "
+                    "away from the keyword's letters."
+                )
+        elif not _spans_fit(rows, whole[kw], trimmed, join, bool(learner.split_rest_)):
             raise ModelFileError(f"{npz}: an occurrence of {list(kw)} does not match its letters.")
         out[kw] = [Occurrence(d, start, stop, keyword=kw) for d, start, stop in rows]
     return out
@@ -866,6 +880,49 @@ def _fitted_rest(root: Path, learner: KeyMotionLearner, fit: dict[str, Any]) -> 
     if (arr is None) == learner._chooses_rest():  # a curve exactly when fit made one
         raise bad
     learner.split_rest_, learner.join_gap_, learner.rest_curve_ = int(rest), int(gap), arr
+
+
+def _templates(
+    npz: Path, a: dict[str, np.ndarray], learner: KeyMotionLearner, kws: Sequence[Letters], D: int
+) -> dict[Letters, FloatArray]:
+    """The key motions' templates (``align=True``), one run of frames per keyword or none."""
+    if not learner.align:
+        return {}
+    if not all(k in a for k in _TEMPLATE_KEYS):
+        raise ModelFileError(f"{npz}: align is on but the templates (tpl) are missing.")
+    tpl, offsets = a["tpl"], a["tpl_offsets"]
+    _check_array(npz, "tpl_offsets", offsets, "i", 1)
+    if (
+        tpl.shape[1:] != (D,)
+        or offsets.shape != (len(kws) + 1,)
+        or offsets[0] != 0
+        or offsets[-1] != len(tpl)
+        or np.any(np.diff(offsets) < 0)
+    ):
+        raise ModelFileError(f"{npz}: the stored templates do not match the keywords.")
+    return {
+        kw: tpl[offsets[k] : offsets[k + 1]].copy()
+        for k, kw in enumerate(kws)
+        if offsets[k + 1] > offsets[k]
+    }
+
+
+def _aligned_fit(
+    rows: Sequence[tuple[int, int, int]], whole: Sequence[Occurrence], ends: Sequence[int]
+) -> bool:
+    """Whether aligned spans are time-ordered, inside their sessions and on the letters' spans.
+
+    An aligned span (``align=True``) may reach past the letters, but it always
+    overlaps a span of the keyword's letters.
+    """
+    if rows != sorted(rows):
+        return False
+    return all(
+        0 <= d < len(ends)
+        and 0 <= a < b <= ends[d]
+        and any(o.session == d and min(b, o.stop) > max(a, o.start) for o in whole)
+        for d, a, b in rows
+    )
 
 
 def _spans_fit(
@@ -944,6 +1001,8 @@ def _check_array(path: Path, name: str, arr: np.ndarray, kind: str, ndim: int) -
 _OCCURRENCE_KEYS = ("occ_spans", "occ_offsets")
 _EXTRACTED_KEYS = ("ex_letters", "ex_offsets")
 _MOTION_KEYS = ("mo_letters", "mo_offsets")
+# With align=True: every keyword's template (tpl_offsets[k] == tpl_offsets[k + 1]: none).
+_TEMPLATE_KEYS = ("tpl", "tpl_offsets")
 
 _KINDS = {
     "occ_spans": ("i", 2),
@@ -957,6 +1016,7 @@ _KINDS = {
     "seg_totals": ("f", 1),
     "kw_start": ("f", 3),
     "kw_traj": ("f", 2),
+    "tpl": ("f", 2),
 }
 
 
@@ -982,9 +1042,10 @@ def _build(root: Path, meta: dict[str, Any]) -> SavedModel:
         npz,
         meta.get("sha256"),
         _MODEL_KEYS,
-        optional=(*_OCCURRENCE_KEYS, *_EXTRACTED_KEYS, *_MOTION_KEYS),
+        optional=(*_OCCURRENCE_KEYS, *_EXTRACTED_KEYS, *_MOTION_KEYS, *_TEMPLATE_KEYS),
     )
-    for key in (*_MODEL_KEYS, *(k for k in (*_EXTRACTED_KEYS, *_MOTION_KEYS) if k in a)):
+    optional = (*_EXTRACTED_KEYS, *_MOTION_KEYS, *_TEMPLATE_KEYS)
+    for key in (*_MODEL_KEYS, *(k for k in optional if k in a)):
         kind, ndim = _KINDS.get(key, ("i", 1))
         _check_array(npz, key, a[key], kind, ndim)
     settings = dict(meta["learner"])
@@ -1147,6 +1208,7 @@ def _build(root: Path, meta: dict[str, Any]) -> SavedModel:
     learner.keywords_ = tuple(kws)
     learner.variants_ = variants
     learner.motions_ = motions
+    learner.templates_ = _templates(npz, a, learner, kws, D)
     learner.occurrences_ = _occurrences(npz, a, learner, extraction, documents, kws)
     channels = tuple(str(c) for c in meta["channels"])
     if len(channels) != D:

@@ -18,6 +18,7 @@ from typing import Any, Literal
 import numpy as np
 
 from ._types import FloatArray, Letters
+from .alignment import align_to_template, key_motion_template
 from .chunking import ChunkerConfig, ChunkExtraction, extract_keywords_mdl
 from .documents import Document, as_letters, compress
 from .errors import InvalidInputError, InvalidTypeError, NotFittedError
@@ -114,6 +115,7 @@ METHODS: Mapping[str, Mapping[str, Any]] = {
         "restart_criterion": "likelihood",
         "sort_states": False,
         "min_state": None,
+        "align": False,
     },
     "keymotion": {
         "n_states": 10,
@@ -132,6 +134,7 @@ METHODS: Mapping[str, Mapping[str, Any]] = {
         "restart_criterion": "description_length",
         "sort_states": True,
         "min_state": 0.5,
+        "align": False,
     },
     "keymotion-positions": {
         "n_states": 10,
@@ -150,6 +153,7 @@ METHODS: Mapping[str, Mapping[str, Any]] = {
         "restart_criterion": "description_length",
         "sort_states": True,
         "min_state": None,
+        "align": True,
     },
 }
 
@@ -284,6 +288,19 @@ class KeyMotionLearner:
         keyword's own. The keyword, its occurrences and its recognition are
         unchanged. Without it the robot performs the half circle, which the
         person does not answer (docs/demo.md, "Joined motions").
+    align : bool, default False
+        Re-align every key motion's training occurrences to its own trajectory
+        (:mod:`keymotion.alignment`): the medoid of its occurrences under DTW is
+        looked for along the sessions with subsequence DTW, and a match that
+        overlaps an occurrence by half or more and is at least as long replaces
+        it. The letters still say where a key motion was performed; the
+        trajectory says where it starts and stops, whatever pauses and letters
+        a repetition has: a circle found as its half circle grows to the whole
+        circle. On the simulated tutor's held-out vocabulary motif-set F1 rises
+        (0.76 -> 0.81 on seeds 0-9, 0.65 -> 0.75 on unseen seeds 100-119),
+        the other two stay level, and physio-pted's IMU is level
+        (docs/demo.md, "Aligned occurrences"). Letters, keywords, motions and
+        recognition are unchanged; only ``occurrences_`` moves.
     restart_criterion : {"likelihood", "description_length"}, default "likelihood"
         Which of the ``n_init`` EM restarts the learner keeps. ``"likelihood"``
         is the SARM's own choice, the highest log-likelihood.
@@ -325,7 +342,12 @@ class KeyMotionLearner:
         Where each keyword stands in the training sessions; with
         ``extractor="mdl"`` this includes repetitions read with one edit
         (:meth:`ChunkExtraction.occurrence_spans`), while ``motions_`` are
-        learned from the exact repetitions only.
+        learned from the exact repetitions only. With ``align`` the spans are
+        the aligned ones.
+    templates_ : dict keyword -> ndarray, shape (m, D)
+        With ``align``: every key motion's template, the medoid of its
+        occurrences under DTW (:func:`keymotion.alignment.key_motion_template`;
+        none for a keyword with fewer than two occurrences); empty otherwise.
     split_rest_, join_gap_ : int
         The rest (frames) at which occurrences are cut and the gap they are
         joined across, in training and in recognition: ``split_rest`` and
@@ -379,6 +401,7 @@ class KeyMotionLearner:
         split_rest: int | Literal["auto"] = 0,
         group_variants: bool = False,
         joined_motions: bool = False,
+        align: bool = False,
         restart_criterion: Literal["likelihood", "description_length"] = "likelihood",
         random_state: int | np.random.Generator | None = None,
         progress: bool = False,
@@ -416,6 +439,7 @@ class KeyMotionLearner:
         self.split_rest = split_rest
         self.group_variants = group_variants
         self.joined_motions = joined_motions
+        self.align = align
         self.restart_criterion = restart_criterion
         self.random_state = random_state
         self.progress = progress
@@ -588,6 +612,8 @@ class KeyMotionLearner:
                 "joined_motions=True needs join_repeats=True (and trim): a key motion is "
                 "learned from the joined occurrences."
             )
+        if not isinstance(self.align, bool | np.bool_):
+            raise InvalidTypeError(f"align must be True or False, got {self.align!r}.")
         check_window(self.trim_window)
         if self.restart_criterion not in RESTART_CRITERIA:
             raise InvalidInputError(
@@ -627,6 +653,8 @@ class KeyMotionLearner:
             self.join_repeats, self.variants_, self.join_gap_, self.split_rest_,
         )  # fmt: skip
         self.occurrences_ = {kw: [t.occurrence for t in toks] for kw, toks in tokens.items()}
+        self.templates_ = key_motion_templates(self.occurrences_, sessions) if self.align else {}
+        self.occurrences_ = aligned_occurrences(self.occurrences_, sessions, self.templates_)
         self.motions_ = {}
         for kw in self.keywords_:
             letters, where = kw, self.extraction_.occurrences(kw)
@@ -685,7 +713,9 @@ class KeyMotionLearner:
         training word list (no recount) and returns the segments that are
         keywords, in time order. ``Occurrence.session`` is 0. With
         ``extractor="mdl"`` a keyword read with one edit is recognised too
-        (:meth:`keymotion.chunking.ChunkExtraction.recognize_spans`).
+        (:meth:`keymotion.chunking.ChunkExtraction.recognize_spans`). With
+        ``align`` the occurrences are aligned to ``templates_`` as in training,
+        so a training session is recognised with its training occurrences.
         """
         doc = self.document(X)
         if isinstance(self.extraction_, ChunkExtraction):
@@ -707,7 +737,15 @@ class KeyMotionLearner:
             found = _split_tokens(found, [doc], [speed], self.trim, self.split_rest_)
         if self.join_repeats:
             found = _join_tokens(found, self.join_gap_)
-        return [t.occurrence for t in found]
+        occurrences = [t.occurrence for t in found]
+        if not self.templates_:
+            return occurrences
+        by_keyword: dict[Letters, list[Occurrence]] = {}
+        for o in occurrences:
+            by_keyword.setdefault(o.keyword, []).append(o)
+        frames = [np.asarray(X, dtype=np.float64)]
+        aligned = aligned_occurrences(by_keyword, frames, self.templates_)
+        return sorted((o for occ in aligned.values() for o in occ), key=lambda o: (o.start, o.stop))
 
     def _chooses_rest(self) -> bool:
         """Whether ``fit`` chooses the rest (``split_rest="auto"``, trimmed and joined)."""
@@ -1041,6 +1079,43 @@ def training_occurrences(
         split_rest,
     )  # fmt: skip
     return {kw: [t.occurrence for t in toks] for kw, toks in tokens.items()}
+
+
+def key_motion_templates(
+    occurrences: Mapping[Letters, Sequence[Occurrence]], sessions: Sequence[FloatArray]
+) -> dict[Letters, FloatArray]:
+    """Every key motion's template for ``align=True``: the medoid of its occurrences.
+
+    :func:`keymotion.alignment.key_motion_template` of each keyword's spans; a
+    keyword with fewer than two occurrences of two frames or more has none.
+    """
+    out: dict[Letters, FloatArray] = {}
+    for kw, occ in occurrences.items():
+        template = key_motion_template(sessions, [(o.session, o.start, o.stop) for o in occ])
+        if template is not None:
+            out[kw] = template
+    return out
+
+
+def aligned_occurrences(
+    occurrences: Mapping[Letters, Sequence[Occurrence]],
+    sessions: Sequence[FloatArray],
+    templates: Mapping[Letters, FloatArray],
+) -> dict[Letters, list[Occurrence]]:
+    """Every key motion's occurrences re-aligned to its template (``align=True``).
+
+    :func:`keymotion.alignment.align_to_template` for each keyword that has a
+    template; the others keep their occurrences.
+    """
+    out: dict[Letters, list[Occurrence]] = {}
+    for kw, occ in occurrences.items():
+        if kw not in templates:
+            out[kw] = list(occ)
+            continue
+        given = [(o.session, o.start, o.stop) for o in occ]
+        spans = align_to_template(templates[kw], sessions, given)
+        out[kw] = [Occurrence(d, a, b, keyword=kw) for d, a, b in spans]
+    return out
 
 
 def typical_reading(
