@@ -70,12 +70,15 @@ SETTINGS: dict[str, dict] = {
     ),
     # keymotion's method as ``keymotion demo`` runs it: METHODS["keymotion-positions"]
     # (occurrences trimmed to the movement, repeats without a rest joined, spelling variants
-    # grouped, motions learned from what is performed in one go, no prior on Z), the
+    # grouped, motions learned from what is performed in one go, no prior on Z, occurrences
+    # aligned to each key motion's trajectory), the
     # contingency filter with a confirmation round. The rows below it change one thing
     # each; "+ contingency" in them is the confirmed filter too (not in the two rows about
     # the filter's rule, which have one round).
     "keymotion (learned Z, 50 it., 3 restarts, MDL gain, trim, join, variants, joined "
     "motions) + contingency, confirmed": dict(**DEMO, **CONFIRMED),
+    "keymotion, occurrences as the letters give them (no alignment, align=False, the method "
+    "before) + contingency": dict(**{**DEMO, "align": False}, **CONFIRMED),
     "keymotion, repeats joined only where they touch (split_rest=0, the method before the "
     "rest was chosen) + contingency": dict(**{**DEMO, "split_rest": 0}, **CONFIRMED),
     "keymotion, one round of demonstrations (no confirmation) + contingency": dict(

@@ -25,6 +25,10 @@ ROWS = {
     "paper (SPEC)": "paper",
     "keymotion (`keymotion-positions`, confirmed filter)": "keymotion (learned Z, 50 it., "
     "3 restarts, MDL gain, trim, join, variants, joined motions) + contingency, confirmed",
+    "keymotion, occurrences as the letters give them (`align=False`, the method before)": (
+        "keymotion, occurrences as the letters give them (no alignment, align=False, the "
+        "method before) + contingency"
+    ),
     "keymotion, repeats joined only where they touch (`split_rest=0`, the method before)": (
         "keymotion, repeats joined only where they touch (split_rest=0, the method before "
         "the rest was chosen) + contingency"
