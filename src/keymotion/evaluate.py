@@ -526,7 +526,8 @@ METHODS: list[Method] = [
         f"no prior on Z, no phrases, occurrences trimmed to the movement "
         f"(trim {POSITION_TRIM:g}), "
         "repeats without a rest joined, cut at rests (the rest chosen from the data), "
-        "spelling variants grouped",
+        "spelling variants grouped, occurrences aligned to each key motion's trajectory "
+        "(``align``)",
         "motif",
         "nothing (unsupervised)",
         lambda unit, seed: _keymotion_motifs(unit, seed, "keymotion-positions"),
