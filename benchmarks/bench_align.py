@@ -24,13 +24,16 @@ aligned ones.
 from __future__ import annotations
 
 import argparse
-import inspect
 import time
 from pathlib import Path
 
 import numpy as np
 
-from bench_demo import VOCABULARIES  # sibling scripts: Python puts this folder on sys.path
+from bench_demo import (  # sibling scripts: Python puts this folder on sys.path
+    VOCABULARIES,
+    add_person_options,
+    person_options,
+)
 from keymotion.evaluation import motif_set_score
 from keymotion.experiment import true_spans
 from keymotion.pipeline import (
@@ -157,18 +160,9 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--first-seed", type=int, default=0, help="seeds first .. first + N - 1")
     parser.add_argument("--vocabulary", choices=list(VOCABULARIES), action="append")
     parser.add_argument("--figure", type=Path, help="also draw the held-out circle figure here")
-    defaults = inspect.signature(SimulatedTutor).parameters
-    for name in ("dwell_s", "rest_s"):
-        low, high = defaults[name].default
-        parser.add_argument(
-            f"--{name.replace('_', '-')}",
-            type=float,
-            nargs=2,
-            metavar=("MIN", "MAX"),
-            help=f"the simulated person's {name} in seconds (default {low:g} {high:g})",
-        )
+    add_person_options(parser)
     args = parser.parse_args(argv)
-    person = {k: tuple(v) for k, v in (("dwell_s", args.dwell_s), ("rest_s", args.rest_s)) if v}
+    person = person_options(args)
     seeds = range(args.first_seed, args.first_seed + args.seeds)
     vocabularies = args.vocabulary or list(VOCABULARIES)
     if args.figure is not None and "held-out" not in vocabularies:

@@ -182,13 +182,8 @@ HEADER = (
 )
 
 
-def main(argv: list[str] | None = None) -> int:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--seeds", type=int, default=10, help="number of seeds")
-    parser.add_argument("--first-seed", type=int, default=0, help="seeds first .. first + N - 1")
-    parser.add_argument("--only", nargs="*", help="setting names (default: all)")
-    parser.add_argument("--vocabulary", choices=list(VOCABULARIES), default="paper")
-    parser.add_argument("--out", type=Path, default=Path("docs"))
+def add_person_options(parser: argparse.ArgumentParser) -> None:
+    """``--dwell-s`` and ``--rest-s``: a simulated person who pauses and rests otherwise."""
     person_defaults = inspect.signature(SimulatedTutor).parameters
     for name, what in (("dwell_s", "pauses at via points"), ("rest_s", "rests between gestures")):
         low, high = person_defaults[name].default
@@ -199,6 +194,21 @@ def main(argv: list[str] | None = None) -> int:
             metavar=("MIN", "MAX"),
             help=f"the simulated person's {what}, in seconds (default {low:g} {high:g})",
         )
+
+
+def person_options(args: argparse.Namespace) -> dict:
+    """The SimulatedTutor arguments given by :func:`add_person_options` (empty: the default)."""
+    return {k: tuple(v) for k, v in (("dwell_s", args.dwell_s), ("rest_s", args.rest_s)) if v}
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--seeds", type=int, default=10, help="number of seeds")
+    parser.add_argument("--first-seed", type=int, default=0, help="seeds first .. first + N - 1")
+    parser.add_argument("--only", nargs="*", help="setting names (default: all)")
+    parser.add_argument("--vocabulary", choices=list(VOCABULARIES), default="paper")
+    parser.add_argument("--out", type=Path, default=Path("docs"))
+    add_person_options(parser)
     parser.add_argument(
         "--merge",
         action="store_true",
@@ -207,7 +217,7 @@ def main(argv: list[str] | None = None) -> int:
     args = parser.parse_args(argv)
     seeds = list(range(args.first_seed, args.first_seed + args.seeds))
     names = args.only or list(SETTINGS)
-    person = {k: tuple(v) for k, v in (("dwell_s", args.dwell_s), ("rest_s", args.rest_s)) if v}
+    person = person_options(args)
     if person and args.out == Path("docs"):
         parser.error("--dwell-s/--rest-s: give --out, the committed tables use the default person")
     results = []

@@ -51,7 +51,7 @@ from numba import njit
 
 from ._types import FloatArray, IntArray
 from .errors import InvalidInputError
-from .evaluation import dtw_distance
+from .evaluation import _as_motion, dtw_distance
 
 __all__ = [
     "MAX_TEMPLATE",
@@ -110,17 +110,6 @@ def _matching_function(template, series):  # pragma: no cover - compiled
     return prev / m, prev_start
 
 
-def _as_frames(x: npt.ArrayLike, what: str) -> FloatArray:
-    arr = np.asarray(x, dtype=np.float64)
-    if arr.ndim == 1:
-        arr = arr[:, None]
-    if arr.ndim != 2 or arr.shape[0] == 0:
-        raise InvalidInputError(f"{what} has shape {arr.shape}; expected a non-empty (T, D) array.")
-    if not np.all(np.isfinite(arr)):
-        raise InvalidInputError(f"{what} contains NaN or inf; fill or drop those frames first.")
-    return np.ascontiguousarray(arr)
-
-
 def subsequence_dtw(template: npt.ArrayLike, series: npt.ArrayLike) -> tuple[FloatArray, IntArray]:
     """Matching function of a template along a series (subsequence DTW).
 
@@ -150,7 +139,7 @@ def subsequence_dtw(template: npt.ArrayLike, series: npt.ArrayLike) -> tuple[Flo
     >>> int(np.argmin(cost)), int(start[np.argmin(cost)]), float(cost.min())
     (3, 2, 0.0)
     """
-    q, x = _as_frames(template, "template"), _as_frames(series, "series")
+    q, x = _as_motion(template, "template"), _as_motion(series, "series")
     if q.shape[1] != x.shape[1]:
         raise InvalidInputError(
             f"template has {q.shape[1]} channels and series has {x.shape[1]}; "
@@ -294,7 +283,7 @@ def align_to_template(
         least as long as every input span it replaced.
     """
     frames = _sessions(sessions)
-    q = _as_frames(template, "template")
+    q = _as_motion(template, "template")
     if q.shape[1] != frames[0].shape[1]:
         raise InvalidInputError(
             f"template has {q.shape[1]} channels and the sessions {frames[0].shape[1]}; "
@@ -355,7 +344,7 @@ def _sessions(sessions: Sequence[npt.ArrayLike]) -> list[FloatArray]:
         raise InvalidInputError(
             f"sessions is one array of shape {sessions.shape}; pass a list of recordings: [X]."
         )
-    frames = [_as_frames(x, f"sessions[{i}]") for i, x in enumerate(sessions)]
+    frames = [_as_motion(x, f"sessions[{i}]") for i, x in enumerate(sessions)]
     if not frames:
         raise InvalidInputError("sessions is empty; give the recordings the spans index.")
     channels = sorted({f.shape[1] for f in frames})
