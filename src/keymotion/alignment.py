@@ -23,15 +23,20 @@ shorter of the two, when it is at least as long as each of them. So:
 - the letters still decide *whether* and *roughly where* the motion was
   performed: a candidate that no occurrence anchors is not one;
 - the trajectory decides where it starts and stops: a half circle grows to the
-  whole circle, an occurrence that starts in the rest moves to the movement;
+  whole circle, an occurrence read out of phase (the end of one repetition and
+  the start of the next) moves onto one repetition;
 - an occurrence is never shortened (a template read from half motions cannot
-  cut the whole ones found by joining, :func:`keymotion.pipeline.join_occurrences`),
-  and none is lost: one that anchors no candidate stays as it was.
+  cut the whole ones that joining repeats found, ``join_repeats``), and none is
+  lost: one that anchors no candidate stays as it was.
 
 Nothing is thresholded, so nothing depends on the data's units beyond the
 distance itself: frames are compared by their Euclidean distance over all
 channels, which is right for positions (one unit); standardise channels of
-different units first if one kind would dominate.
+different units first if one kind would dominate. The template is only as good
+as the occurrences: where they are runs of several repetitions (positions with
+15 mm of sensor noise, where stillness is lost in the noise), so is the
+template, and its matches replace single repetitions with runs
+(docs/demo.md, "Aligned occurrences", "Where it costs").
 
 References
 ----------
