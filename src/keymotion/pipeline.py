@@ -95,7 +95,10 @@ RESTART_CRITERIA = ("likelihood", "description_length")
 #: two half circles, is performed whole; docs/demo.md, "Joined motions"), and no
 #: prior on ``Z`` (on the tutor's hand positions the prior lowered motif F1 over 40
 #: unseen seeds, 0.76 -> 0.71 on the paper's vocabulary; docs/demo.md) and no
-#: phrases (no gain on the tutor; docs/demo.md).
+#: phrases (no gain on the tutor; docs/demo.md), and every occurrence aligned to its
+#: key motion's own trajectory by subsequence DTW (``align``: held-out vocabulary
+#: 0.76 -> 0.84, 0.68 -> 0.77 on 40 unseen seeds, the other two level; docs/demo.md,
+#: "Aligned occurrences").
 
 METHODS: Mapping[str, Mapping[str, Any]] = {
     "paper": {
@@ -297,10 +300,12 @@ class KeyMotionLearner:
         trajectory says where it starts and stops, whatever pauses and letters
         a repetition has: a circle found as its half circle grows to the whole
         circle. On the simulated tutor's held-out vocabulary motif-set F1 rises
-        (0.76 -> 0.81 on seeds 0-9, 0.65 -> 0.75 on unseen seeds 100-119),
-        the other two stay level, and physio-pted's IMU is level
-        (docs/demo.md, "Aligned occurrences"). Letters, keywords, motions and
-        recognition are unchanged; only ``occurrences_`` moves.
+        (0.76 -> 0.84 on seeds 0-19, 0.68 -> 0.77 on unseen seeds 100-139),
+        the other two stay level, and physio-pted's IMU is level; with 15 mm
+        of sensor noise it falls (0.53 -> 0.48), where the letters'
+        occurrences are already runs of repetitions (docs/demo.md, "Aligned
+        occurrences"). Letters, keywords and motions are unchanged; the
+        training occurrences and the spans :meth:`recognize` returns move.
     restart_criterion : {"likelihood", "description_length"}, default "likelihood"
         Which of the ``n_init`` EM restarts the learner keeps. ``"likelihood"``
         is the SARM's own choice, the highest log-likelihood.
