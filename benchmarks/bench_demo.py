@@ -33,6 +33,7 @@ from keymotion.reactions import ContingencyRule
 from keymotion.tutor import (
     SimulatedTutor,
     alternative_vocabulary,
+    fourth_vocabulary,
     held_out_vocabulary,
     paper_vocabulary,
 )
@@ -41,6 +42,7 @@ VOCABULARIES = {
     "paper": paper_vocabulary,
     "alternative": alternative_vocabulary,
     "held-out": held_out_vocabulary,
+    "fourth": fourth_vocabulary,  # written after aligned occurrences, evaluated once
 }
 
 CONTINGENCY = dict(rule=ContingencyRule(), n_baseline=10)

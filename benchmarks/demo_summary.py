@@ -1,9 +1,9 @@
-"""The summary table of docs/demo.md, copied from bench_demo.py's three JSON files.
+"""The summary table of docs/demo.md, copied from bench_demo.py's JSON files.
 
     python benchmarks/demo_summary.py                # print it
     python benchmarks/demo_summary.py --write docs/demo.md
 
-Reads ``docs/demo_{paper,alternative,held-out}.json`` (written by
+Reads ``docs/demo_{paper,alternative,held-out,fourth}.json`` (written by
 ``bench_demo.py``) and prints one row per vocabulary and chosen setting:
 motif-set F1 (mean ± sd over seeds), in how many seeds the filter kept exactly
 the meaningful keywords, and in how many both meaningful motions were kept.
@@ -19,7 +19,7 @@ from pathlib import Path
 
 import numpy as np
 
-VOCABULARIES = ("paper", "alternative", "held-out")
+VOCABULARIES = ("paper", "alternative", "held-out", "fourth")
 #: Short name in the summary -> setting of bench_demo.SETTINGS, in display order.
 ROWS = {
     "paper (SPEC)": "paper",

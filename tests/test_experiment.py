@@ -125,3 +125,18 @@ def test_demo_command_writes_the_result_files(tmp_path, capsys):
     for action, response in inter["responses"].items():
         assert [int(a) for a in action.split(",")] in inter["kept"]
         assert response in letters
+
+
+def test_demo_runs_the_fourth_vocabulary_and_names_the_choices_when_wrong(tmp_path, capsys):
+    from keymotion.tutor import fourth_vocabulary
+
+    out = tmp_path / "fourth"
+    argv = ["demo", "--out", str(out), "--vocabulary", "fourth", "--quiet", "--no-report"]
+    assert main(argv) == 0
+    inter = json.loads((out / "interaction.json").read_text())
+    assert inter["kept"] or inter["dropped"]
+    assert fourth_vocabulary().meaningful_names == ("zigzag", "figure-eight")
+    capsys.readouterr()
+    assert main(["demo", "--out", str(tmp_path / "x"), "--vocabulary", "eights"]) == 2
+    err = capsys.readouterr().err
+    assert "'alternative', 'fourth', 'held-out', 'paper'" in err and "'eights'" in err

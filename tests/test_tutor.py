@@ -15,6 +15,7 @@ from keymotion.tutor import (
     SimulatedTutor,
     Vocabulary,
     alternative_vocabulary,
+    fourth_vocabulary,
     held_out_vocabulary,
     minimum_jerk,
     paper_vocabulary,
@@ -24,6 +25,7 @@ VOCABS = {
     "paper": paper_vocabulary,
     "alternative": alternative_vocabulary,
     "held-out": held_out_vocabulary,
+    "fourth": fourth_vocabulary,
 }
 
 

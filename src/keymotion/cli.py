@@ -1555,7 +1555,7 @@ def demo(
     vocabulary: str = typer.Option(
         "paper",
         help="Simulated person's motions: 'paper' (up-down, square), 'alternative' (wave, "
-        "triangle) or 'held-out' (beckon, circle).",
+        "triangle), 'held-out' (beckon, circle) or 'fourth' (zigzag, figure-eight).",
     ),
     report: bool = typer.Option(
         True, "--report/--no-report", help="Write report.html (needs matplotlib)."
@@ -1578,6 +1578,7 @@ def demo(
     from .tutor import (
         SimulatedTutor,
         alternative_vocabulary,
+        fourth_vocabulary,
         held_out_vocabulary,
         paper_vocabulary,
     )
@@ -1586,6 +1587,7 @@ def demo(
         "paper": paper_vocabulary,
         "alternative": alternative_vocabulary,
         "held-out": held_out_vocabulary,
+        "fourth": fourth_vocabulary,
     }
     if vocabulary not in vocabularies:
         raise InvalidInputError(

@@ -43,6 +43,7 @@ __all__ = [
     "SimulatedTutor",
     "Vocabulary",
     "alternative_vocabulary",
+    "fourth_vocabulary",
     "held_out_vocabulary",
     "minimum_jerk",
     "paper_vocabulary",
@@ -511,6 +512,40 @@ def held_out_vocabulary() -> Vocabulary:
             Gesture("brush", [[40, 0, 0], [0, 0, 0], [40, 0, 0], [0, 0, 0]], 0.15),
             Gesture("lift", [[0, 0, 60], [0, 0, 0]], 0.4),
             Gesture("reach-right", [[70, 60, 0], [0, 0, 0]], 0.5),
+        )
+    )
+
+
+def fourth_vocabulary() -> Vocabulary:
+    """A fourth repertoire, written after aligned occurrences (``align``) were designed.
+
+    Like :func:`held_out_vocabulary`, a check of choices made on the other
+    vocabularies, evaluated once as it is (docs/demo.md, "Aligned
+    occurrences"). Meaningful: ``"zigzag"`` (up-right, down-right, up-right by
+    60 mm steps, then straight back, in the x-z plane) and ``"figure-eight"``
+    (two 50 mm loops, above and below the start, through eight via-points).
+    Meaningless: ``"poke"`` (60 mm forward and back), ``"sweep"`` (80 mm to
+    the left and back) and ``"nod"`` (two quick 30 mm lifts). The person
+    answers with ``"zigzag"``.
+
+    Returns
+    -------
+    Vocabulary
+    """
+    eight = [[50, 0, 50], [0, 0, 100], [-50, 0, 50], [0, 0, 0]]
+    eight += [[50, 0, -50], [0, 0, -100], [-50, 0, -50], [0, 0, 0]]
+    return Vocabulary(
+        (
+            Gesture(
+                "zigzag",
+                [[60, 0, 60], [120, 0, 0], [180, 0, 60], [0, 0, 0]],
+                [0.3, 0.3, 0.3, 0.7],
+                meaningful=True,
+            ),
+            Gesture("figure-eight", eight, 0.22, meaningful=True),
+            Gesture("poke", [[0, 60, 0], [0, 0, 0]], 0.3),
+            Gesture("sweep", [[-80, 0, 0], [0, 0, 0]], 0.4),
+            Gesture("nod", [[0, 0, 30], [0, 0, 0], [0, 0, 30], [0, 0, 0]], 0.15),
         )
     )
 
