@@ -890,8 +890,7 @@ def _templates(
         return {}
     if not all(k in a for k in _TEMPLATE_KEYS):
         raise ModelFileError(f"{npz}: align is on but the templates (tpl) are missing.")
-    tpl, offsets = a["tpl"], a["tpl_offsets"]
-    _check_array(npz, "tpl_offsets", offsets, "i", 1)
+    tpl, offsets = a["tpl"], a["tpl_offsets"]  # dtype and shape checked with the others
     if (
         tpl.shape[1:] != (D,)
         or offsets.shape != (len(kws) + 1,)
