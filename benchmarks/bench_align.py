@@ -23,7 +23,6 @@ aligned ones.
 
 from __future__ import annotations
 
-import argparse
 import time
 from pathlib import Path
 
@@ -31,8 +30,8 @@ import numpy as np
 
 from bench_demo import (  # sibling scripts: Python puts this folder on sys.path
     VOCABULARIES,
-    add_person_options,
-    person_options,
+    save_figure,
+    study_options,
 )
 from keymotion.evaluation import motif_set_score
 from keymotion.experiment import true_spans
@@ -148,25 +147,13 @@ def figure(rows: list[dict], out: Path) -> None:
         f"Held-out vocabulary, seed {row['seed']}, session {s}: the circle's key motion "
         f"{list(kw)}, as the letters read it and aligned to its template"
     )
-    fig.tight_layout()
-    out.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(out, dpi=100)
-    print(f"wrote {out}")
+    save_figure(fig, out)
 
 
 def main(argv: list[str] | None = None) -> int:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--seeds", type=int, default=20, help="number of seeds")
-    parser.add_argument("--first-seed", type=int, default=0, help="seeds first .. first + N - 1")
-    parser.add_argument("--vocabulary", choices=list(VOCABULARIES), action="append")
-    parser.add_argument("--figure", type=Path, help="also draw the held-out circle figure here")
-    add_person_options(parser)
-    args = parser.parse_args(argv)
-    person = person_options(args)
-    seeds = range(args.first_seed, args.first_seed + args.seeds)
-    vocabularies = args.vocabulary or list(VOCABULARIES)
-    if args.figure is not None and "held-out" not in vocabularies:
-        parser.error("--figure draws the held-out vocabulary's circle; include it")
+    seeds, vocabularies, person, figure_path = study_options(
+        __doc__.splitlines()[0], "the held-out vocabulary's circle", argv
+    )
     print(f"Motif-set F1 (precision, recall), mean ± sd over seeds {seeds.start}-{seeds.stop - 1}")
     if person:
         print(f"person: {person}")
@@ -182,8 +169,8 @@ def main(argv: list[str] | None = None) -> int:
                 else ms([row["align_s"] for row in rows])
             )
             print(f"| {vocabulary} | {which} | {ms(f)} | {ms(p)} | {ms(r)} | {secs} |", flush=True)
-        if args.figure is not None and vocabulary == "held-out":
-            figure(rows, args.figure)
+        if figure_path is not None and vocabulary == "held-out":
+            figure(rows, figure_path)
     return 0
 
 

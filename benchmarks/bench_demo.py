@@ -30,20 +30,10 @@ import numpy as np
 from keymotion.experiment import run_experiment
 from keymotion.pipeline import method_settings
 from keymotion.reactions import ContingencyRule
-from keymotion.tutor import (
-    SimulatedTutor,
-    alternative_vocabulary,
-    fourth_vocabulary,
-    held_out_vocabulary,
-    paper_vocabulary,
-)
+from keymotion.tutor import VOCABULARIES, SimulatedTutor
 
-VOCABULARIES = {
-    "paper": paper_vocabulary,
-    "alternative": alternative_vocabulary,
-    "held-out": held_out_vocabulary,
-    "fourth": fourth_vocabulary,  # written after aligned occurrences, evaluated once
-}
+# "held-out", "fourth" and "fifth" were each written after a change to the method (joining
+# and trimming, aligned occurrences, exemplars) and evaluated once as they were.
 
 CONTINGENCY = dict(rule=ContingencyRule(), n_baseline=10)
 # keymotion's filter: the contingency rule, and the keywords it keeps demonstrated again
@@ -73,7 +63,8 @@ SETTINGS: dict[str, dict] = {
     # keymotion's method as ``keymotion demo`` runs it: METHODS["keymotion-positions"]
     # (occurrences trimmed to the movement, repeats without a rest joined, spelling variants
     # grouped, motions learned from what is performed in one go, no prior on Z, occurrences
-    # aligned to each key motion's trajectory), the
+    # aligned to each key motion's trajectory, each key motion performed as its most typical
+    # recorded occurrence), the
     # contingency filter with a confirmation round. The rows below it change one thing
     # each; "+ contingency" in them is the confirmed filter too (not in the two rows about
     # the filter's rule, which have one round).
@@ -81,6 +72,8 @@ SETTINGS: dict[str, dict] = {
     "motions) + contingency, confirmed": dict(**DEMO, **CONFIRMED),
     "keymotion, occurrences as the letters give them (no alignment, align=False, the method "
     "before) + contingency": dict(**{**DEMO, "align": False}, **CONFIRMED),
+    "keymotion, the robot performs each keyword's AR rollout (perform='rollout', the method "
+    "before) + contingency": dict(**{**DEMO, "perform": "rollout"}, **CONFIRMED),
     "keymotion, repeats joined only where they touch (split_rest=0, the method before the "
     "rest was chosen) + contingency": dict(**{**DEMO, "split_rest": 0}, **CONFIRMED),
     "keymotion, one round of demonstrations (no confirmation) + contingency": dict(
@@ -201,6 +194,38 @@ def add_person_options(parser: argparse.ArgumentParser) -> None:
 def person_options(args: argparse.Namespace) -> dict:
     """The SimulatedTutor arguments given by :func:`add_person_options` (empty: the default)."""
     return {k: tuple(v) for k, v in (("dwell_s", args.dwell_s), ("rest_s", args.rest_s)) if v}
+
+
+def study_options(
+    description: str, figure: str, argv: list[str] | None
+) -> tuple[range, list[str], dict, Path | None]:
+    """The options of the studies over seeds and vocabularies (bench_align.py, bench_perform.py).
+
+    ``--seeds``, ``--first-seed``, ``--vocabulary`` (repeatable; default all),
+    the person's options and ``--figure PATH`` (``figure`` says what it draws,
+    always of the held-out vocabulary). Returns the seeds, the vocabularies,
+    the person's options and the figure's path (None without ``--figure``).
+    """
+    parser = argparse.ArgumentParser(description=description)
+    parser.add_argument("--seeds", type=int, default=20, help="number of seeds")
+    parser.add_argument("--first-seed", type=int, default=0, help="seeds first .. first + N - 1")
+    parser.add_argument("--vocabulary", choices=list(VOCABULARIES), action="append")
+    parser.add_argument("--figure", type=Path, help=f"also draw {figure} here")
+    add_person_options(parser)
+    args = parser.parse_args(argv)
+    vocabularies = args.vocabulary or list(VOCABULARIES)
+    if args.figure is not None and "held-out" not in vocabularies:
+        parser.error(f"--figure draws {figure}; include the held-out vocabulary")
+    seeds = range(args.first_seed, args.first_seed + args.seeds)
+    return seeds, vocabularies, person_options(args), args.figure
+
+
+def save_figure(fig, out: Path) -> None:
+    """Write a study's figure (100 dpi, the folder made if needed) and say so."""
+    fig.tight_layout()
+    out.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(out, dpi=100)
+    print(f"wrote {out}")
 
 
 def main(argv: list[str] | None = None) -> int:

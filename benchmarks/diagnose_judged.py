@@ -10,13 +10,14 @@ keyword the motif score matched to it. Two questions tell apart the two ways
 the robot can fail to perform the motion:
 
 - ``judged``: does the simulated person deem the keyword's *performed* motion
-  (the AR rollout, executed by the robot) that motion? If not, the robot
-  cannot earn the answer, whatever the filter does.
+  (executed by the robot: the preset's exemplar, its most typical occurrence,
+  since ``perform="exemplar"``; before, the AR rollout) that motion? If not,
+  the robot cannot earn the answer, whatever the filter does.
 - ``own``: the share of the keyword's training occurrences whose *recorded*
   movement (the person's own hand over the occurrence's frames, executed by the
   same robot) the person deems that motion. A low share means the
   occurrences themselves cover too little of the motion (discovery); a high
-  share with ``judged`` false means the rollout loses it (generation).
+  share with ``judged`` false means the performed motion loses it (generation).
 
 Prints one line per seed and motion, then the mean ``own`` share and how often
 ``judged`` holds, per motion.

@@ -378,6 +378,7 @@ def test_yaml_config_with_flags_overriding(tmp_path, capsys, motif, writers):
             "stats = 3\n",
             "c.toml: unknown setting 'stats'; valid settings are adapt-prior, align, anneal,",
         ),
+        ("c.toml", "perform = 'replay'\n", "c.toml: perform = 'replay' should be 'rollout' or"),
         ("c.toml", "states = [\n", "c.toml: is not valid TOML"),
         ("c.yaml", "states: [1,\n", "c.yaml: is not valid YAML"),
         ("c.yaml", "- 1\n- 2\n", "c.yaml: must hold key = value settings"),
@@ -755,6 +756,8 @@ def test_method_presets_and_transition_weight_reach_the_model(tmp_path, capsys, 
                         ("own", ["--method", "keymotion-positions", "--no-joined-motions"]),
                         ("unaligned", ["--method", "keymotion-positions", "--no-align"]),
                         ("aligned", ["--align"]),
+                        ("rolled", ["--method", "keymotion-positions", "--perform", "rollout"]),
+                        ("exemplar", ["--perform", "exemplar"]),
                         ("apart", ["--method", "keymotion-positions", "--no-join-repeats"]),
                         ("whole", ["--trim", "0.05", "--join-repeats",
                                    "--joined-motions"]),
@@ -775,6 +778,11 @@ def test_method_presets_and_transition_weight_reach_the_model(tmp_path, capsys, 
         False, True, False, True
     ]  # fmt: skip
     assert stored["aligned"].templates_ and not stored["unaligned"].templates_
+    names = ("default", "positions", "rolled", "exemplar")
+    assert [stored[k].perform for k in names] == ["rollout", "exemplar", "rollout", "exemplar"]
+    sources = {k: {m.source for m in stored[k].motions_.values()} for k in names}
+    assert sources["rolled"] == sources["default"] == {"rollout"}
+    assert sources["exemplar"] == {"exemplar"}  # every keyword has occurrences to perform
     # --no-join-repeats turns the preset's joined motions off (they need joined occurrences)
     names = ("default", "positions", "own", "apart", "whole")
     assert [stored[k].joined_motions for k in names] == [False, True, False, False, True]

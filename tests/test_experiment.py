@@ -127,16 +127,17 @@ def test_demo_command_writes_the_result_files(tmp_path, capsys):
         assert response in letters
 
 
-def test_demo_runs_the_fourth_vocabulary_and_names_the_choices_when_wrong(tmp_path, capsys):
-    from keymotion.tutor import fourth_vocabulary
+def test_demo_runs_every_named_vocabulary_and_names_the_choices_when_wrong(tmp_path, capsys):
+    from keymotion.tutor import VOCABULARIES, fifth_vocabulary
 
-    out = tmp_path / "fourth"
-    argv = ["demo", "--out", str(out), "--vocabulary", "fourth", "--quiet", "--no-report"]
+    assert set(VOCABULARIES) == {"paper", "alternative", "held-out", "fourth", "fifth"}
+    out = tmp_path / "fifth"
+    argv = ["demo", "--out", str(out), "--vocabulary", "fifth", "--quiet", "--no-report"]
     assert main(argv) == 0
     inter = json.loads((out / "interaction.json").read_text())
     assert inter["kept"] or inter["dropped"]
-    assert fourth_vocabulary().meaningful_names == ("zigzag", "figure-eight")
+    assert fifth_vocabulary().meaningful_names == ("chop", "stir")
     capsys.readouterr()
     assert main(["demo", "--out", str(tmp_path / "x"), "--vocabulary", "eights"]) == 2
     err = capsys.readouterr().err
-    assert "'alternative', 'fourth', 'held-out', 'paper'" in err and "'eights'" in err
+    assert "'alternative', 'fifth', 'fourth', 'held-out', 'paper'" in err and "'eights'" in err

@@ -10,23 +10,17 @@ import pytest
 
 from keymotion.errors import InvalidInputError, InvalidTypeError
 from keymotion.tutor import (
+    VOCABULARIES,
     Gesture,
     Recording,
     SimulatedTutor,
     Vocabulary,
     alternative_vocabulary,
-    fourth_vocabulary,
-    held_out_vocabulary,
     minimum_jerk,
     paper_vocabulary,
 )
 
-VOCABS = {
-    "paper": paper_vocabulary,
-    "alternative": alternative_vocabulary,
-    "held-out": held_out_vocabulary,
-    "fourth": fourth_vocabulary,
-}
+VOCABS = VOCABULARIES
 
 
 @pytest.fixture(scope="module")

@@ -65,6 +65,7 @@ __all__ = [
     "best_matches",
     "key_motion_template",
     "medoid",
+    "medoid_occurrence",
     "subsequence_dtw",
 ]
 
@@ -259,12 +260,44 @@ def key_motion_template(
         occurrences of two frames or more (nothing to compare).
     """
     frames = _sessions(sessions)
+    if sum(b - a >= 2 for _, a, b in _checked(spans, frames, "spans")) < 2:
+        return None
+    span = medoid_occurrence(frames, spans)
+    assert span is not None
+    d, a, b = span
+    return frames[d][a:b].copy()
+
+
+def medoid_occurrence(sessions: Sequence[npt.ArrayLike], spans: Sequence[Span]) -> Span | None:
+    """The occurrence with the least summed DTW distance to the others (:func:`medoid`).
+
+    Parameters
+    ----------
+    sessions : sequence of array_like, each shape (T_s, D)
+    spans : sequence of (session, start, stop)
+        Occurrences of one key motion. Of those at least two frames long, at
+        most :data:`MAX_TEMPLATE`, evenly spaced in time order, are compared.
+
+    Returns
+    -------
+    (session, start, stop) or None
+        The medoid (ties: the earliest); the only one with a single occurrence
+        of two frames or more; None with none.
+
+    Examples
+    --------
+    >>> X = np.c_[[0.0, 1, 2, 0, 0, 1, 2, 3, 0, 1, 2, 0]]
+    >>> medoid_occurrence([X], [(0, 4, 8), (0, 0, 3), (0, 8, 11)])
+    (0, 0, 3)
+    """
+    frames = _sessions(sessions)
     usable = [s for s in _checked(spans, frames, "spans") if s[2] - s[1] >= 2]
-    if len(usable) < 2:
+    if not usable:
         return None
     picks = np.unique(np.linspace(0, len(usable) - 1, min(MAX_TEMPLATE, len(usable))).round())
-    segments = [frames[d][a:b] for d, a, b in (usable[int(i)] for i in picks)]
-    return segments[medoid(segments)].copy()
+    chosen = [usable[int(i)] for i in picks]
+    segments = [frames[d][a:b] for d, a, b in chosen]
+    return chosen[medoid(segments)]
 
 
 def align_to_template(

@@ -55,6 +55,13 @@ class Decode(enum.StrEnum):
     viterbi = "viterbi"
 
 
+class Perform(enum.StrEnum):
+    """What the robot performs for a keyword (``KeyMotionLearner(perform=...)``)."""
+
+    rollout = "rollout"
+    exemplar = "exemplar"
+
+
 def _version(value: bool) -> None:
     if value:
         typer.echo(f"keymotion {__version__}")
@@ -120,6 +127,7 @@ _LEARN_SETTINGS: dict[str, tuple[Any, str]] = {
     "group-variants": (False, "bool"),
     "joined-motions": (False, "bool"),
     "align": (False, "bool"),
+    "perform": ("rollout", "perform"),
     "ub": (0.9, "float"),
     "ma": (2, "int"),
     "fmax": (0.4, "float"),
@@ -247,6 +255,10 @@ def _coerce(key: str, value: Any, kind: str, where: str) -> Any:
         if value not in ("map", "viterbi"):
             raise bad("'map' or 'viterbi'")
         return value
+    if kind == "perform":
+        if value not in ("rollout", "exemplar"):
+            raise bad("'rollout' or 'exemplar'")
+        return value
     if kind == "trim":
         return _trim(value, f"{where}: {key}")
     if kind == "constant":
@@ -330,6 +342,7 @@ _PRESET_KEYS = {
     "group_variants": "group-variants",
     "joined_motions": "joined-motions",
     "align": "align",
+    "perform": "perform",
     "restart_criterion": "restart-criterion",
     "sort_states": "sort-states",
     "split_rest": "split-rest",
@@ -808,6 +821,13 @@ def learn(
         "circle found as its half grows to the whole circle). Only the occurrences move. "
         "(default: no; yes with --method keymotion-positions)",
     ),
+    perform: Perform | None = typer.Option(
+        None,
+        help="What the robot performs for a keyword: 'rollout', the AR rollout of its letters "
+        "with their mean durations (the paper), or 'exemplar', its most typical recorded "
+        "occurrence (the medoid under DTW). (default: rollout; exemplar with --method "
+        "keymotion-positions)",
+    ),
     extractor: str | None = typer.Option(
         None,
         help="Keyword extractor: 'mdl' (minimum description length, no thresholds) or "
@@ -934,6 +954,7 @@ def learn(
         "group-variants": group_variants,
         "joined-motions": joined_motions,
         "align": align,
+        "perform": None if perform is None else perform.value,
         "ub": ub,
         "ma": ma,
         "fmax": fmax,
@@ -1022,6 +1043,7 @@ def learn(
         group_variants=s["group-variants"],
         joined_motions=s["joined-motions"],
         align=s["align"],
+        perform=s["perform"],
         extractor=s["extractor"],
         restart_criterion=s["restart-criterion"],
         chunker=_chunker_settings(s),
@@ -1555,7 +1577,8 @@ def demo(
     vocabulary: str = typer.Option(
         "paper",
         help="Simulated person's motions: 'paper' (up-down, square), 'alternative' (wave, "
-        "triangle), 'held-out' (beckon, circle) or 'fourth' (zigzag, figure-eight).",
+        "triangle), 'held-out' (beckon, circle), 'fourth' (zigzag, figure-eight) or 'fifth' "
+        "(chop, stir).",
     ),
     report: bool = typer.Option(
         True, "--report/--no-report", help="Write report.html (needs matplotlib)."
@@ -1575,23 +1598,11 @@ def demo(
     from .experiment import run_experiment
     from .io import SessionInfo, interaction_record, write_json
     from .reactions import ContingencyRule
-    from .tutor import (
-        SimulatedTutor,
-        alternative_vocabulary,
-        fourth_vocabulary,
-        held_out_vocabulary,
-        paper_vocabulary,
-    )
+    from .tutor import VOCABULARIES, SimulatedTutor
 
-    vocabularies = {
-        "paper": paper_vocabulary,
-        "alternative": alternative_vocabulary,
-        "held-out": held_out_vocabulary,
-        "fourth": fourth_vocabulary,
-    }
-    if vocabulary not in vocabularies:
+    if vocabulary not in VOCABULARIES:
         raise InvalidInputError(
-            f"--vocabulary must be one of {sorted(vocabularies)}, got {vocabulary!r}."
+            f"--vocabulary must be one of {sorted(VOCABULARIES)}, got {vocabulary!r}."
         )
     if method not in ("keymotion", "paper"):
         raise InvalidInputError(
@@ -1605,7 +1616,7 @@ def demo(
     settings.update({k: v for k, v in given.items() if v is not None})
     states, iters = settings["n_states"], settings["n_iter"]
     console = Console()
-    tutor = SimulatedTutor(vocabulary=vocabularies[vocabulary]())
+    tutor = SimulatedTutor(vocabulary=VOCABULARIES[vocabulary]())
     # The paper keeps a keyword when any keyword is recognised in most reactions (SPEC R3);
     # keymotion compares reactions with what the person does when nothing is shown.
     rule = ContingencyRule() if method == "keymotion" else None

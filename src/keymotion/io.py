@@ -147,8 +147,10 @@ def keywords_record(
 
     ``variants`` lists the other spellings a keyword stands for
     (``group_variants``; empty otherwise). ``performed`` are the letters of
-    the key motion the robot performs, one per entry of ``durations``: the
-    keyword itself, or with ``joined_motions`` possibly its typical reading.
+    the key motion's rollout, one per entry of ``durations``: the keyword
+    itself, or with ``joined_motions`` possibly its typical reading. With
+    ``perform="exemplar"``, ``exemplar`` is the occurrence the robot performs
+    instead (as an occurrence; absent for a keyword that performs its rollout).
 
     ``occurrences`` are ``{"session", "start", "stop"}`` with 0-based frame rows
     of that session, stop exclusive; ``session`` is its name when
@@ -180,6 +182,13 @@ def keywords_record(
                 for o in learner.occurrences_[kw]
             ],
         }
+        if motion.exemplar is not None:
+            d, a, b = motion.exemplar
+            row["exemplar"] = {
+                "session": names[d] if names else d,
+                "start": a + shift[d],
+                "stop": b + shift[d],
+            }
         if kept is not None:
             row["kept"] = kw in set(kept)
         rows.append(row)
@@ -496,6 +505,7 @@ def _learner_settings(learner: KeyMotionLearner) -> dict[str, Any]:
         "group_variants": bool(learner.group_variants),
         "joined_motions": bool(learner.joined_motions),
         "align": bool(learner.align),
+        "perform": str(learner.perform),
         "restart_criterion": learner.restart_criterion,
         "random_state": int(rs) if isinstance(rs, int | np.integer) else None,
         "extractor": learner.extractor,
@@ -559,6 +569,13 @@ def _model_arrays(learner: KeyMotionLearner) -> dict[str, Any]:
     flat = [span for spans in occ for span in spans]
     arrays["occ_spans"] = np.array(flat, dtype=np.int64).reshape(len(flat), 3)
     arrays["occ_offsets"] = np.concatenate(([0], np.cumsum([len(o) for o in occ]))).astype(np.int64)
+    if learner.perform == "exemplar":
+        # The occurrence each keyword performs; (-1, -1, -1): its rollout (no occurrence
+        # of two frames).
+        arrays["kw_exemplar"] = np.array(
+            [m.exemplar if m.exemplar is not None else (-1, -1, -1) for m in motions],
+            dtype=np.int64,
+        ).reshape(len(motions), 3)
     if learner.align:
         tpl = [learner.templates_.get(k, np.zeros((0, D))) for k in kws]
         arrays["tpl"] = np.concatenate(tpl).astype(np.float64)
@@ -906,6 +923,30 @@ def _templates(
     }
 
 
+def _exemplars(
+    npz: Path, a: dict[str, np.ndarray], learner: KeyMotionLearner, n_kw: int
+) -> list[tuple[int, int, int] | None]:
+    """The occurrence each key motion performs (``perform="exemplar"``), None for a rollout."""
+    if learner.perform not in ("rollout", "exemplar"):
+        raise ModelFileError(f"{npz}: perform={learner.perform!r} is not 'rollout' or 'exemplar'.")
+    if learner.perform == "rollout":
+        return [None] * n_kw
+    if not all(k in a for k in _EXEMPLAR_KEYS):
+        raise ModelFileError(f"{npz}: perform is 'exemplar' but kw_exemplar is missing.")
+    rows = a["kw_exemplar"]
+    if rows.shape != (n_kw, 3):
+        raise ModelFileError(f"{npz}: kw_exemplar has shape {rows.shape}, not ({n_kw}, 3).")
+    out: list[tuple[int, int, int] | None] = []
+    for d, start, stop in rows.tolist():
+        if (d, start, stop) == (-1, -1, -1):
+            out.append(None)
+        elif d < 0 or not 0 <= start < stop:
+            raise ModelFileError(f"{npz}: kw_exemplar holds {[d, start, stop]}, not a span.")
+        else:
+            out.append((d, start, stop))
+    return out
+
+
 def _aligned_fit(
     rows: Sequence[tuple[int, int, int]], whole: Sequence[Occurrence], ends: Sequence[int]
 ) -> bool:
@@ -1002,9 +1043,12 @@ _EXTRACTED_KEYS = ("ex_letters", "ex_offsets")
 _MOTION_KEYS = ("mo_letters", "mo_offsets")
 # With align=True: every keyword's template (tpl_offsets[k] == tpl_offsets[k + 1]: none).
 _TEMPLATE_KEYS = ("tpl", "tpl_offsets")
+# With perform="exemplar": the occurrence every keyword performs, (-1, -1, -1) for none.
+_EXEMPLAR_KEYS = ("kw_exemplar",)
 
 _KINDS = {
     "occ_spans": ("i", 2),
+    "kw_exemplar": ("i", 2),
     "A": ("f", 3),
     "Q": ("f", 3),
     "Z": ("f", 2),
@@ -1041,9 +1085,15 @@ def _build(root: Path, meta: dict[str, Any]) -> SavedModel:
         npz,
         meta.get("sha256"),
         _MODEL_KEYS,
-        optional=(*_OCCURRENCE_KEYS, *_EXTRACTED_KEYS, *_MOTION_KEYS, *_TEMPLATE_KEYS),
+        optional=(
+            *_OCCURRENCE_KEYS,
+            *_EXTRACTED_KEYS,
+            *_MOTION_KEYS,
+            *_TEMPLATE_KEYS,
+            *_EXEMPLAR_KEYS,
+        ),
     )
-    optional = (*_EXTRACTED_KEYS, *_MOTION_KEYS, *_TEMPLATE_KEYS)
+    optional = (*_EXTRACTED_KEYS, *_MOTION_KEYS, *_TEMPLATE_KEYS, *_EXEMPLAR_KEYS)
     for key in (*_MODEL_KEYS, *(k for k in optional if k in a)):
         kind, ndim = _KINDS.get(key, ("i", 1))
         _check_array(npz, key, a[key], kind, ndim)
@@ -1146,6 +1196,7 @@ def _build(root: Path, meta: dict[str, Any]) -> SavedModel:
         or traj_off[-1] != trajs.shape[0]
     ):
         raise ModelFileError(f"{npz}: key motion arrays do not fit {n_kw} keywords.")
+    exemplars = _exemplars(npz, a, learner, n_kw)
     extraction: Extraction | ChunkExtraction
     if isinstance(extractor, ChunkerConfig):
         # The MDL search is deterministic: run it again on the stored documents (well
@@ -1177,7 +1228,8 @@ def _build(root: Path, meta: dict[str, Any]) -> SavedModel:
         if kw not in wordlist:
             raise ModelFileError(f"{npz}: keyword {list(kw)} is not in the word list.")
         traj = trajs[traj_off[k] : traj_off[k + 1]]
-        if len(traj) != p + sum(kw_durs[k]):
+        span = exemplars[k]
+        if len(traj) != (p + sum(kw_durs[k]) if span is None else span[2] - span[1]):
             raise ModelFileError(f"{npz}: the motion of {list(kw)} has the wrong length.")
         if not learner.joined_motions and motion_letters[k] != kw:
             raise ModelFileError(
@@ -1190,6 +1242,8 @@ def _build(root: Path, meta: dict[str, Any]) -> SavedModel:
             start=a["kw_start"][k],
             trajectory=traj,
             n_occurrences=int(a["kw_n_occurrences"][k]),
+            source="rollout" if span is None else "exemplar",
+            exemplar=span,
         )
     learner.model_ = model
     learner.documents_ = documents
@@ -1209,6 +1263,14 @@ def _build(root: Path, meta: dict[str, Any]) -> SavedModel:
     learner.motions_ = motions
     learner.templates_ = _templates(npz, a, learner, kws, D)
     learner.occurrences_ = _occurrences(npz, a, learner, extraction, documents, kws)
+    for kw, motion in motions.items():
+        if motion.exemplar is not None and motion.exemplar not in {
+            (o.session, o.start, o.stop) for o in learner.occurrences_[kw]
+        }:
+            raise ModelFileError(
+                f"{npz}: the motion of {list(kw)} performs frames {list(motion.exemplar)}, "
+                "which are not one of its occurrences; the file was edited."
+            )
     channels = tuple(str(c) for c in meta["channels"])
     if len(channels) != D:
         raise ModelFileError(f"{root}: {len(channels)} channel names for {D} channels.")

@@ -4,21 +4,33 @@ A keyword's letters fix which AR regime runs in which order. What the letters
 do not fix, how long each regime runs and where the motion starts, is learned
 from the keyword's occurrences in the training documents (SPEC M1–M2); a
 noise-free AR rollout then produces the motion (SPEC M3).
+
+A rollout of linear regimes with mean durations is the paper's motion, but not
+always one the person would recognise: a regime that covers a whole stroke
+rolls out to wherever its matrix leads, and mean durations of letters that the
+person spells differently each time do not add up to one repetition. So a key
+motion can also be performed as an *exemplar* (:func:`exemplar_motion`): the
+recorded frames of its most typical occurrence, the one with the least summed
+DTW distance to the others (:func:`keymotion.alignment.medoid_occurrence`), as
+programming by demonstration replays a demonstration. On the simulated tutor
+the person answers the exemplar of both meaningful motions far more often than
+their rollouts (docs/demo.md, "Performed as an exemplar").
 """
 
 from __future__ import annotations
 
 from collections.abc import Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 
 from ._types import FloatArray, IntArray, Letters
+from .alignment import Span, medoid_occurrence
 from .documents import Document
 from .errors import InvalidInputError
 from .sarm import SarmParams
 
-__all__ = ["KeyMotion", "keyword_motion", "rollout"]
+__all__ = ["KeyMotion", "exemplar_motion", "keyword_motion", "rollout"]
 
 
 @dataclass(frozen=True, eq=False)
@@ -37,11 +49,21 @@ class KeyMotion:
     start : ndarray, shape (p, D)
         Starting point ``x_0``: the mean over occurrences of the ``p`` frames just
         before the first run (the AR input of that run).
-    trajectory : ndarray, shape (p + sum(durations), D)
-        ``start`` followed by the noise-free rollout; ``(1 + sum d_k, D)`` for
-        the paper's order-1 model.
+    trajectory : ndarray, shape (n, D)
+        What the robot performs. With ``source="rollout"``: ``start`` followed by
+        the noise-free rollout, ``n = p + sum(durations)`` (``1 + sum d_k`` for
+        the paper's order-1 model). With ``source="exemplar"``: the recorded
+        frames of the occurrence ``exemplar``, ``n = stop - start``.
     n_occurrences : int
         Occurrences the durations and start were averaged over.
+    source : {"rollout", "exemplar"}, default "rollout"
+        How ``trajectory`` was made: the AR rollout of ``letters`` (SPEC M3),
+        or a recorded occurrence (:func:`exemplar_motion`). ``letters``,
+        ``durations`` and ``start`` are the rollout's either way, so
+        :func:`rollout` gives the paper's motion back.
+    exemplar : (session, start, stop) or None, default None
+        With ``source="exemplar"``: the occurrence performed, frames
+        ``start:stop`` of a training session.
     """
 
     letters: Letters
@@ -49,6 +71,8 @@ class KeyMotion:
     start: FloatArray
     trajectory: FloatArray
     n_occurrences: int
+    source: str = "rollout"
+    exemplar: Span | None = None
 
 
 def rollout(
@@ -166,3 +190,49 @@ def keyword_motion(
         trajectory=rollout(params, letters, mean_d, start),
         n_occurrences=len(occurrences),
     )
+
+
+def exemplar_motion(
+    motion: KeyMotion, sessions: Sequence[FloatArray], occurrences: Sequence[Span]
+) -> KeyMotion:
+    """The key motion performed as its most typical recorded occurrence.
+
+    The occurrence with the least summed DTW distance to the others
+    (:func:`keymotion.alignment.medoid_occurrence`; of at most
+    :data:`keymotion.alignment.MAX_TEMPLATE`, evenly spaced in time) becomes the
+    trajectory, its frames copied; letters, durations and start stay the
+    rollout's. The robot then performs what the person performed, at the
+    person's speed and size, instead of where linear regimes with mean
+    durations lead (module docstring).
+
+    Parameters
+    ----------
+    motion : KeyMotion
+        The keyword's motion from :func:`keyword_motion`.
+    sessions : sequence of ndarray, each (T_i, D)
+        The training sessions.
+    occurrences : sequence of (session, start, stop)
+        The key motion's occurrences in them, ``stop`` exclusive.
+
+    Returns
+    -------
+    KeyMotion
+        With ``source="exemplar"``; ``motion`` itself when no occurrence is
+        two frames or longer (nothing to perform but the rollout).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from keymotion.motion import KeyMotion, exemplar_motion
+    >>> X = np.c_[np.r_[0.0, 1, 2, 0, 0, 1, 2, 3, 0, 1, 2, 0]]
+    >>> m = KeyMotion((0,), np.array([2]), np.zeros((1, 1)), np.zeros((3, 1)), 3)
+    >>> e = exemplar_motion(m, [X], [(0, 0, 3), (0, 4, 8), (0, 8, 11)])
+    >>> e.source, e.exemplar, e.trajectory.ravel().tolist()
+    ('exemplar', (0, 0, 3), [0.0, 1.0, 2.0])
+    """
+    span = medoid_occurrence(sessions, occurrences)
+    if span is None:
+        return motion
+    d, a, b = span
+    frames = np.array(np.asarray(sessions[d], dtype=np.float64)[a:b])
+    return replace(motion, trajectory=frames, source="exemplar", exemplar=span)

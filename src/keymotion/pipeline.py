@@ -23,7 +23,7 @@ from .chunking import ChunkerConfig, ChunkExtraction, extract_keywords_mdl
 from .documents import Document, as_letters, compress
 from .errors import InvalidInputError, InvalidTypeError, NotFittedError
 from .keywords import Extraction, ExtractorConfig, extract_keywords
-from .motion import KeyMotion, keyword_motion
+from .motion import KeyMotion, exemplar_motion, keyword_motion
 from .movement import (
     POSITION_TRIM,
     check_fraction,
@@ -49,6 +49,7 @@ __all__ = [
 
 #: Values of ``KeyMotionLearner(restart_criterion=...)``.
 RESTART_CRITERIA = ("likelihood", "description_length")
+PERFORM = ("rollout", "exemplar")
 
 #: Named configurations (``KeyMotionLearner.from_method``, ``keymotion learn --method``).
 #:
@@ -98,7 +99,9 @@ RESTART_CRITERIA = ("likelihood", "description_length")
 #: phrases (no gain on the tutor; docs/demo.md), and every occurrence aligned to its
 #: key motion's own trajectory by subsequence DTW (``align``: held-out vocabulary
 #: 0.76 -> 0.84, 0.68 -> 0.77 on 40 unseen seeds, the other two level; docs/demo.md,
-#: "Aligned occurrences").
+#: "Aligned occurrences"), and the robot performing each key motion's most typical
+#: recorded occurrence instead of its AR rollout (``perform="exemplar"``; docs/demo.md,
+#: "Performed as an exemplar").
 
 METHODS: Mapping[str, Mapping[str, Any]] = {
     "paper": {
@@ -119,6 +122,7 @@ METHODS: Mapping[str, Mapping[str, Any]] = {
         "sort_states": False,
         "min_state": None,
         "align": False,
+        "perform": "rollout",
     },
     "keymotion": {
         "n_states": 10,
@@ -138,6 +142,7 @@ METHODS: Mapping[str, Mapping[str, Any]] = {
         "sort_states": True,
         "min_state": 0.5,
         "align": False,
+        "perform": "rollout",
     },
     "keymotion-positions": {
         "n_states": 10,
@@ -157,6 +162,7 @@ METHODS: Mapping[str, Mapping[str, Any]] = {
         "sort_states": True,
         "min_state": None,
         "align": True,
+        "perform": "exemplar",
     },
 }
 
@@ -306,6 +312,19 @@ class KeyMotionLearner:
         occurrences are already runs of repetitions (docs/demo.md, "Aligned
         occurrences"). Letters, keywords and motions are unchanged; the
         training occurrences and the spans :meth:`recognize` returns move.
+    perform : {"rollout", "exemplar"}, default "rollout"
+        What the robot performs for a keyword (:attr:`KeyMotion.trajectory`).
+        ``"rollout"``: the noise-free AR rollout of its letters with their mean
+        durations (SPEC M1-M3, the paper). ``"exemplar"``: the recorded frames
+        of its most typical occurrence, the medoid of its (with ``align``,
+        aligned) occurrences under DTW (:func:`keymotion.motion.exemplar_motion`).
+        A rollout of linear regimes need not look like the motion the letters
+        were read from; the exemplar is one the person performed. On the
+        simulated tutor's held-out vocabulary, the seeds in which both
+        meaningful motions are kept rose from 7 to 15 of 20 (docs/demo.md,
+        "Performed as an exemplar"). Only what is performed changes; letters,
+        keywords and occurrences do not. Meant for positions: an exemplar of
+        IMU channels is no more a command than their rollout.
     restart_criterion : {"likelihood", "description_length"}, default "likelihood"
         Which of the ``n_init`` EM restarts the learner keeps. ``"likelihood"``
         is the SARM's own choice, the highest log-likelihood.
@@ -342,7 +361,8 @@ class KeyMotionLearner:
         None otherwise.
     motions_ : dict keyword -> KeyMotion
         What the robot performs for each keyword (its letters are the
-        keyword's, or with ``joined_motions`` possibly its typical reading).
+        keyword's, or with ``joined_motions`` possibly its typical reading;
+        with ``perform="exemplar"`` its trajectory is a recorded occurrence).
     occurrences_ : dict keyword -> list of Occurrence
         Where each keyword stands in the training sessions; with
         ``extractor="mdl"`` this includes repetitions read with one edit
@@ -407,6 +427,7 @@ class KeyMotionLearner:
         group_variants: bool = False,
         joined_motions: bool = False,
         align: bool = False,
+        perform: Literal["rollout", "exemplar"] = "rollout",
         restart_criterion: Literal["likelihood", "description_length"] = "likelihood",
         random_state: int | np.random.Generator | None = None,
         progress: bool = False,
@@ -445,6 +466,7 @@ class KeyMotionLearner:
         self.group_variants = group_variants
         self.joined_motions = joined_motions
         self.align = align
+        self.perform = perform
         self.restart_criterion = restart_criterion
         self.random_state = random_state
         self.progress = progress
@@ -619,6 +641,12 @@ class KeyMotionLearner:
             )
         if not isinstance(self.align, bool | np.bool_):
             raise InvalidTypeError(f"align must be True or False, got {self.align!r}.")
+        if self.perform not in PERFORM:
+            raise InvalidInputError(
+                f"perform must be one of {', '.join(map(repr, PERFORM))}, got {self.perform!r}: "
+                "'rollout' for the AR rollout of the keyword (the paper), 'exemplar' for its "
+                "most typical recorded occurrence."
+            )
         check_window(self.trim_window)
         if self.restart_criterion not in RESTART_CRITERIA:
             raise InvalidInputError(
@@ -666,9 +694,11 @@ class KeyMotionLearner:
             typical = typical_reading(tokens[kw], self.documents_) if self.joined_motions else None
             if typical is not None:
                 letters, where = typical
-            self.motions_[kw] = keyword_motion(
-                self.model_.params_, letters, self.documents_, where, sessions
-            )
+            motion = keyword_motion(self.model_.params_, letters, self.documents_, where, sessions)
+            if self.perform == "exemplar":
+                spans = [(o.session, o.start, o.stop) for o in self.occurrences_[kw]]
+                motion = exemplar_motion(motion, sessions, spans)
+            self.motions_[kw] = motion
         return self
 
     def _extract(

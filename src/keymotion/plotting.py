@@ -424,7 +424,9 @@ def plot_keyword_motion(
     Left: the path in 3-D (the first three channels; 2-D for two channels).
     Right: each channel over time. The generated motion is coloured by the
     state that produces each step; the occurrences are grey, each aligned at
-    its start (the frame before its first run, like the motion's start).
+    its start (the frame before its first run, like the motion's start). A
+    motion performed as a recorded occurrence (``source="exemplar"``) is drawn
+    in black.
 
     Parameters
     ----------
@@ -436,12 +438,16 @@ def plot_keyword_motion(
     n, D = traj.shape
     names = _channel_names(D, channels)
     M = int(n_states if n_states is not None else max(motion.letters) + 1)
-    colors = state_colors(M)
-    p = n - int(np.sum(motion.durations))
-    step_state = np.concatenate(
-        [np.full(p, motion.letters[0])]
-        + [np.full(int(d), a) for a, d in zip(motion.letters, motion.durations, strict=True)]
-    )
+    exemplar = motion.source == "exemplar"
+    colors: list[Any] = ["black"] if exemplar else list(state_colors(M))
+    if exemplar:  # recorded frames: no state per step
+        step_state = np.zeros(n, dtype=np.int64)
+    else:
+        p = n - int(np.sum(motion.durations))
+        step_state = np.concatenate(
+            [np.full(p, motion.letters[0])]
+            + [np.full(int(d), a) for a, d in zip(motion.letters, motion.durations, strict=True)]
+        )
     shown = min(D, MAX_CHANNEL_PANELS)
     three_d = D >= 2
     fig = _figure(11, max(3.6, 1.25 * shown + 0.8))
@@ -490,10 +496,14 @@ def plot_keyword_motion(
     from matplotlib.lines import Line2D
 
     handles = [Line2D([], [], color="0.7", label=f"occurrences in the data ({len(occurrences)})")]
-    handles += [
-        Line2D([], [], color=colors[a], lw=2.2, label=f"generated, state {a}")
-        for a in dict.fromkeys(motion.letters)
-    ]
+    handles += (
+        [Line2D([], [], color="black", lw=2.2, label="performed: its most typical occurrence")]
+        if exemplar
+        else [
+            Line2D([], [], color=colors[a], lw=2.2, label=f"generated, state {a}")
+            for a in dict.fromkeys(motion.letters)
+        ]
+    )
     fig.legend(
         handles=handles, loc="outside lower center", ncol=min(len(handles), 5), fontsize="small"
     )

@@ -440,7 +440,13 @@ def render_report(
         "mean starting point of those occurrences (a noise-free rollout; the colours are the "
         "states). Grey: the keyword's occurrences in the recordings, each aligned at its "
         "start. If the coloured path follows the grey bundle, the keyword is a consistent "
-        "motion. This is what a robot would perform (<code>keymotion generate</code>).</div>"
+        "motion. This is what a robot would perform (<code>keymotion generate</code>)"
+        + (
+            "; this model performs instead each keyword's most typical recorded occurrence, "
+            "drawn in black (<code>perform=exemplar</code>).</div>"
+            if learner.perform == "exemplar"
+            else ".</div>"
+        )
     )
     shown = learner.keywords_[: max(0, max_keywords)]
     if len(learner.keywords_) > len(shown):
@@ -465,6 +471,15 @@ def render_report(
                 f"<p>Performed as {_e(list(motion.letters))}: what the person typically does "
                 "in one go, the most frequent reading of the keyword's joined occurrences "
                 "(<code>joined_motions</code>).</p>"
+            )
+        if motion.exemplar is not None:
+            sess, lo, hi = motion.exemplar
+            first = saved.sessions[sess].first_row
+            add(
+                f"<p>The robot performs its most typical occurrence (black), {_e(names[sess])} "
+                f"rows {lo + first}-{hi - 1 + first}, {_e(_seconds(hi - lo, rate))}: the one "
+                "with the least summed DTW distance to the others "
+                "(<code>perform=exemplar</code>).</p>"
             )
         add(
             f"<p>{len(motion.letters)} states, {_e(_seconds(len(motion.trajectory), rate))}; "

@@ -26,7 +26,7 @@ Every random choice comes from the ``rng`` passed in.
 from __future__ import annotations
 
 import math
-from collections.abc import Iterator, Mapping, Sequence
+from collections.abc import Callable, Iterator, Mapping, Sequence
 from dataclasses import dataclass
 
 import numpy as np
@@ -37,12 +37,14 @@ from ._types import FloatArray, IntArray
 from .errors import InvalidInputError, InvalidTypeError
 
 __all__ = [
+    "VOCABULARIES",
     "Gesture",
     "Match",
     "Recording",
     "SimulatedTutor",
     "Vocabulary",
     "alternative_vocabulary",
+    "fifth_vocabulary",
     "fourth_vocabulary",
     "held_out_vocabulary",
     "minimum_jerk",
@@ -548,6 +550,46 @@ def fourth_vocabulary() -> Vocabulary:
             Gesture("nod", [[0, 0, 30], [0, 0, 0], [0, 0, 30], [0, 0, 0]], 0.15),
         )
     )
+
+
+def fifth_vocabulary() -> Vocabulary:
+    """A fifth repertoire, written after exemplar performance (``perform``) was designed.
+
+    A check of that choice and of everything before it, evaluated once as it
+    is (docs/demo.md, "Performed as an exemplar"). Meaningful: ``"chop"`` (a
+    quick 140 mm stroke down, 0.25 s, and a slow return, 0.6 s) and ``"stir"``
+    (a horizontal circle of 70 mm radius in the x-y plane through six
+    via-points). Meaningless: ``"knock"`` (three quick 40 mm pokes forward),
+    ``"raise"`` (90 mm up and back, the chop's opposite) and ``"sway"`` (60 mm
+    to the right, to the left, and back). The person answers with ``"chop"``.
+
+    Returns
+    -------
+    Vocabulary
+    """
+    angles = 2 * np.pi * np.arange(1, 7) / 6
+    stir = np.c_[70 * np.sin(angles), 70 - 70 * np.cos(angles), np.zeros(6)]
+    stir[-1] = 0.0
+    knock = [[0, 40, 0], [0, 0, 0]] * 3
+    return Vocabulary(
+        (
+            Gesture("chop", [[0, 0, -140], [0, 0, 0]], [0.25, 0.6], meaningful=True),
+            Gesture("stir", np.round(stir, 6), 0.25, meaningful=True),
+            Gesture("knock", knock, 0.15),
+            Gesture("raise", [[0, 0, 90], [0, 0, 0]], 0.5),
+            Gesture("sway", [[60, 0, 0], [-60, 0, 0], [0, 0, 0]], 0.4),
+        )
+    )
+
+
+#: Every repertoire by the name ``keymotion demo --vocabulary`` and the benchmarks use.
+VOCABULARIES: Mapping[str, Callable[[], Vocabulary]] = {
+    "paper": paper_vocabulary,
+    "alternative": alternative_vocabulary,
+    "held-out": held_out_vocabulary,
+    "fourth": fourth_vocabulary,
+    "fifth": fifth_vocabulary,
+}
 
 
 # ------------------------------------------------------------------ recordings

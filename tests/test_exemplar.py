@@ -1,0 +1,213 @@
+"""Key motions performed as their most typical recorded occurrence (perform="exemplar")."""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from keymotion import KeyMotionLearner
+from keymotion.alignment import MAX_TEMPLATE, key_motion_template, medoid_occurrence
+from keymotion.errors import InvalidInputError
+from keymotion.evaluation import dtw_distance
+from keymotion.motion import KeyMotion, exemplar_motion, rollout
+
+
+@settings(max_examples=40, deadline=None)
+@given(
+    st.lists(st.integers(0, 40), min_size=3, max_size=3),
+    st.lists(st.tuples(st.integers(0, 2), st.integers(0, 35), st.integers(1, 8)), max_size=7),
+    st.integers(0, 2**31 - 1),
+)
+def test_the_medoid_occurrence_is_the_least_summed_distance_by_brute_force(lengths, raw, seed):
+    rng = np.random.default_rng(seed)
+    sessions = [rng.normal(size=(n + 9, 2)).cumsum(axis=0) for n in lengths]
+    starts = [(d, min(a, len(sessions[d]) - 1), w) for d, a, w in raw]
+    spans = sorted({(d, a, min(a + w, len(sessions[d]))) for d, a, w in starts})
+    usable = [s for s in spans if s[2] - s[1] >= 2]
+    got = medoid_occurrence(sessions, spans)
+    if not usable:
+        assert got is None
+        return
+    segs = [sessions[d][a:b] for d, a, b in usable]
+    sums = [sum(dtw_distance(x, y) for y in segs) for x in segs]
+    assert got == usable[int(np.argmin(sums))]  # ties: the earliest
+    template = key_motion_template(sessions, spans)
+    if len(usable) < 2:
+        assert template is None  # a template needs something to compare
+    else:
+        np.testing.assert_array_equal(template, sessions[got[0]][got[1] : got[2]])
+
+
+def test_at_most_max_template_occurrences_are_compared_evenly_spaced():
+    X = np.sin(np.linspace(0, 60, 2000))[:, None]
+    spans = [(0, 10 * i, 10 * i + 8) for i in range(150)]
+    got = medoid_occurrence([X], spans)
+    picks = np.unique(np.linspace(0, 149, MAX_TEMPLATE).round()).astype(int)
+    segs = [X[spans[i][1] : spans[i][2]] for i in picks]
+    sums = [sum(dtw_distance(x, y) for y in segs) for x in segs]
+    assert got == spans[picks[int(np.argmin(sums))]]
+
+
+def _motion(n_channels=1):
+    return KeyMotion(
+        letters=(0, 1),
+        durations=np.array([2, 3]),
+        start=np.zeros((1, n_channels)),
+        trajectory=np.zeros((6, n_channels)),
+        n_occurrences=4,
+    )
+
+
+def test_the_exemplar_is_the_recorded_medoid_and_the_rollout_stays_described():
+    # Three ramps of different speeds and a flat stretch: the middle-speed ramp is typical.
+    X = np.r_[np.arange(6.0), np.zeros(3), np.arange(0, 6, 1.2), np.zeros(3), np.arange(0, 6, 0.8),
+              np.zeros(4)][:, None]  # fmt: skip
+    spans = [(0, 0, 6), (0, 9, 14), (0, 17, 25), (0, 25, 29)]
+    m = _motion()
+    e = exemplar_motion(m, [X], spans)
+    assert e.source == "exemplar" and e.exemplar == (0, 9, 14)
+    d, a, b = e.exemplar
+    np.testing.assert_array_equal(e.trajectory, X[a:b])
+    assert e.trajectory is not X and not np.shares_memory(e.trajectory, X)
+    assert e.letters == m.letters and e.n_occurrences == m.n_occurrences
+    np.testing.assert_array_equal(e.durations, m.durations)
+    assert m.source == "rollout" and m.exemplar is None  # the input is not changed
+    # Nothing of two frames: nothing to perform but the rollout.
+    assert exemplar_motion(m, [X], [(0, 3, 4), (0, 7, 8)]) is m
+
+
+def test_exemplar_errors_name_the_bad_span():
+    X = np.zeros((10, 1))
+    with pytest.raises(InvalidInputError, match=r"\(0, 5, 99\)"):
+        exemplar_motion(_motion(), [X], [(0, 5, 99)])
+
+
+@pytest.fixture(scope="module")
+def held_out():
+    from keymotion.tutor import SimulatedTutor, held_out_vocabulary
+
+    tutor = SimulatedTutor(vocabulary=held_out_vocabulary())
+    return [r.X for r in tutor.record_sessions(np.random.default_rng(1), n_per_topic=3)]
+
+
+@pytest.fixture(scope="module")
+def pair(held_out):
+    kwargs = dict(random_state=0, n_init=1)
+    rolled = KeyMotionLearner.from_method("keymotion-positions", perform="rollout", **kwargs)
+    shown = KeyMotionLearner.from_method("keymotion-positions", **kwargs)
+    return rolled.fit(held_out), shown.fit(held_out)
+
+
+def test_the_learner_performs_the_medoid_of_its_aligned_occurrences(held_out, pair):
+    rolled, shown = pair
+    assert shown.perform == "exemplar" and rolled.perform == "rollout"
+    assert shown.keywords_ == rolled.keywords_ and shown.occurrences_ == rolled.occurrences_
+    assert shown.keywords_
+    for kw in shown.keywords_:
+        m, r = shown.motion(kw), rolled.motion(kw)
+        spans = [(o.session, o.start, o.stop) for o in shown.occurrences_[kw]]
+        assert m.source == "exemplar" and m.exemplar == medoid_occurrence(held_out, spans)
+        assert m.exemplar in spans
+        d, a, b = m.exemplar
+        np.testing.assert_array_equal(m.trajectory, held_out[d][a:b])
+        # letters, durations and start are the rollout's: the paper's motion comes back
+        assert r.source == "rollout" and m.letters == r.letters
+        np.testing.assert_array_equal(
+            rollout(shown.model_.params_, m.letters, m.durations, m.start), r.trajectory
+        )
+
+
+def test_the_keyword_record_names_the_performed_occurrence(pair):
+    from keymotion.io import keywords_record
+
+    rolled, shown = pair
+    rows = keywords_record(shown)["keywords"]
+    assert len(rows) == len(shown.keywords_)
+    for row, kw in zip(rows, shown.keywords_, strict=True):
+        d, a, b = shown.motion(kw).exemplar
+        assert row["exemplar"] == {"session": d, "start": a, "stop": b}
+        assert row["exemplar"] in row["occurrences"]
+    assert all("exemplar" not in row for row in keywords_record(rolled)["keywords"])
+
+
+def test_perform_must_be_named(held_out):
+    with pytest.raises(InvalidInputError, match="perform must be one of 'rollout', 'exemplar', "
+                       "got 'replay'"):  # fmt: skip
+        KeyMotionLearner(perform="replay").fit(held_out[:2])
+
+
+def test_an_exemplar_model_round_trips_and_forged_exemplars_are_refused(
+    tmp_path, held_out, pair, forge_model
+):
+    from keymotion.io import ModelFileError, load_model, save_learner
+
+    _, a = pair
+    save_learner(a, tmp_path / "m", data=held_out)
+    b = load_model(tmp_path / "m").learner
+    assert b.perform == "exemplar"
+    for kw in a.keywords_:
+        assert (b.motion(kw).source, b.motion(kw).exemplar) == ("exemplar", a.motion(kw).exemplar)
+        np.testing.assert_array_equal(b.motion(kw).trajectory, a.motion(kw).trajectory)
+    assert json.loads((tmp_path / "m" / "model.json").read_text())["learner"]["perform"] == (
+        "exemplar"
+    )
+
+    def moved(arrays):  # the exemplar moved one frame: no longer an occurrence
+        arrays["kw_exemplar"][0, 1:] += 1
+
+    forge_model(tmp_path / "m", moved)
+    with pytest.raises(ModelFileError, match="which are not one of its occurrences"):
+        load_model(tmp_path / "m")
+    save_learner(a, tmp_path / "m2", data=held_out)
+
+    def missing(arrays):
+        del arrays["kw_exemplar"]
+
+    forge_model(tmp_path / "m2", missing)
+    with pytest.raises(ModelFileError, match="kw_exemplar is missing"):
+        load_model(tmp_path / "m2")
+    save_learner(a, tmp_path / "m3", data=held_out)
+
+    def longer(arrays):  # the stored frames no longer fit the span
+        arrays["kw_exemplar"][0, 2] += 1
+
+    forge_model(tmp_path / "m3", longer)
+    with pytest.raises(ModelFileError, match="wrong length"):
+        load_model(tmp_path / "m3")
+
+
+def test_a_model_without_perform_loads_as_a_rollout(tmp_path, held_out, pair, forge_model):
+    from keymotion.io import load_model, save_learner
+
+    rolled, _ = pair
+    save_learner(rolled, tmp_path / "m", data=held_out)
+    path = tmp_path / "m" / "model.json"
+    meta = json.loads(path.read_text())
+    del meta["learner"]["perform"]  # a file written before perform existed
+    path.write_text(json.dumps(meta))
+    b = load_model(tmp_path / "m").learner
+    assert b.perform == "rollout"
+    assert all(m.source == "rollout" and m.exemplar is None for m in b.motions_.values())
+
+
+def test_the_report_and_figure_show_the_exemplar(tmp_path, held_out, pair):
+    import matplotlib
+
+    matplotlib.use("Agg")
+    from keymotion.io import load_model, save_learner
+    from keymotion.plotting import plot_keyword_motion
+    from keymotion.report import render_report
+
+    _, a = pair
+    save_learner(a, tmp_path / "m", data=held_out)
+    text = render_report(load_model(tmp_path / "m"), max_keywords=len(a.keywords_))
+    assert text.count("The robot performs its most typical occurrence") == len(a.keywords_)
+    kw = a.keywords_[0]
+    fig = plot_keyword_motion(a.motion(kw), [held_out[0][:20]])
+    labels = [t.get_text() for t in fig.legends[0].get_texts()]
+    assert "performed: its most typical occurrence" in labels
+    assert not any(t.startswith("generated") for t in labels)
