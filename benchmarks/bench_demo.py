@@ -178,8 +178,15 @@ HEADER = (
 
 
 def add_person_options(parser: argparse.ArgumentParser) -> None:
-    """``--dwell-s`` and ``--rest-s``: a simulated person who pauses and rests otherwise."""
+    """``--dwell-s``, ``--rest-s``, ``--noise-mm``: a person who pauses and rests otherwise,
+    seen through a noisier sensor."""
     person_defaults = inspect.signature(SimulatedTutor).parameters
+    parser.add_argument(
+        "--noise-mm",
+        type=float,
+        help="white sensor noise on the hand's position, in mm "
+        f"(default {person_defaults['noise_mm'].default:g})",
+    )
     for name, what in (("dwell_s", "pauses at via points"), ("rest_s", "rests between gestures")):
         low, high = person_defaults[name].default
         parser.add_argument(
@@ -193,7 +200,10 @@ def add_person_options(parser: argparse.ArgumentParser) -> None:
 
 def person_options(args: argparse.Namespace) -> dict:
     """The SimulatedTutor arguments given by :func:`add_person_options` (empty: the default)."""
-    return {k: tuple(v) for k, v in (("dwell_s", args.dwell_s), ("rest_s", args.rest_s)) if v}
+    out: dict = {k: tuple(v) for k, v in (("dwell_s", args.dwell_s), ("rest_s", args.rest_s)) if v}
+    if args.noise_mm is not None:
+        out["noise_mm"] = args.noise_mm
+    return out
 
 
 def study_options(
@@ -246,7 +256,9 @@ def main(argv: list[str] | None = None) -> int:
     names = args.only or list(SETTINGS)
     person = person_options(args)
     if person and args.out == Path("docs"):
-        parser.error("--dwell-s/--rest-s: give --out, the committed tables use the default person")
+        parser.error(
+            "--dwell-s/--rest-s/--noise-mm: give --out, the committed tables use the default person"
+        )
     results = []
     print(HEADER)
     for name in names:
