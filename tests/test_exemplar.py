@@ -181,7 +181,7 @@ def test_an_exemplar_model_round_trips_and_forged_exemplars_are_refused(
 
 
 def test_a_model_without_perform_loads_as_a_rollout(tmp_path, held_out, pair, forge_model):
-    from keymotion.io import load_model, save_learner
+    from keymotion.io import ModelFileError, load_model, save_learner
 
     rolled, _ = pair
     save_learner(rolled, tmp_path / "m", data=held_out)
@@ -192,6 +192,10 @@ def test_a_model_without_perform_loads_as_a_rollout(tmp_path, held_out, pair, fo
     b = load_model(tmp_path / "m").learner
     assert b.perform == "rollout"
     assert all(m.source == "rollout" and m.exemplar is None for m in b.motions_.values())
+    meta["learner"]["perform"] = "replay"  # an edited file
+    path.write_text(json.dumps(meta))
+    with pytest.raises(ModelFileError, match="perform='replay' is not one of"):
+        load_model(tmp_path / "m")
 
 
 def test_the_report_and_figure_show_the_exemplar(tmp_path, held_out, pair):

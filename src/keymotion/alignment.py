@@ -74,7 +74,8 @@ K = TypeVar("K")
 
 MAX_TEMPLATE = 60
 """At most this many occurrences, evenly spaced in time order, are compared to find
-the template (the medoid needs every pair: 1,770 DTW distances at 60)."""
+the medoid (the template, and the exemplar a key motion performs; the medoid needs
+every pair: 1,770 DTW distances at 60)."""
 
 
 @njit(cache=True)

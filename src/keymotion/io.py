@@ -44,7 +44,13 @@ from .errors import InvalidInputError
 from .interaction import RoleReversalResult
 from .keywords import Extraction, ExtractorConfig, WordEntry, WordList
 from .motion import KeyMotion
-from .pipeline import KeyMotionLearner, Occurrence, keyword_variants, training_occurrences
+from .pipeline import (
+    PERFORM,
+    KeyMotionLearner,
+    Occurrence,
+    keyword_variants,
+    training_occurrences,
+)
 from .reactions import Evidence
 from .sarm import SARM, SarmParams
 
@@ -927,8 +933,8 @@ def _exemplars(
     npz: Path, a: dict[str, np.ndarray], learner: KeyMotionLearner, n_kw: int
 ) -> list[tuple[int, int, int] | None]:
     """The occurrence each key motion performs (``perform="exemplar"``), None for a rollout."""
-    if learner.perform not in ("rollout", "exemplar"):
-        raise ModelFileError(f"{npz}: perform={learner.perform!r} is not 'rollout' or 'exemplar'.")
+    if learner.perform not in PERFORM:
+        raise ModelFileError(f"{npz}: perform={learner.perform!r} is not one of {PERFORM}.")
     if learner.perform == "rollout":
         return [None] * n_kw
     if not all(k in a for k in _EXEMPLAR_KEYS):

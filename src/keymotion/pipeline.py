@@ -49,6 +49,7 @@ __all__ = [
 
 #: Values of ``KeyMotionLearner(restart_criterion=...)``.
 RESTART_CRITERIA = ("likelihood", "description_length")
+#: Values of ``KeyMotionLearner(perform=...)``: what the robot performs for a keyword.
 PERFORM = ("rollout", "exemplar")
 
 #: Named configurations (``KeyMotionLearner.from_method``, ``keymotion learn --method``).
