@@ -74,6 +74,10 @@ SETTINGS: dict[str, dict] = {
     "before) + contingency": dict(**{**DEMO, "align": False}, **CONFIRMED),
     "keymotion, the robot performs each keyword's AR rollout (perform='rollout', the method "
     "before) + contingency": dict(**{**DEMO, "perform": "rollout"}, **CONFIRMED),
+    "keymotion, responses counted only where recognised (ContingencyRule(inside=False), the "
+    "filter before) + contingency": dict(
+        **DEMO, **{**CONFIRMED, "rule": ContingencyRule(inside=False)}
+    ),
     "keymotion, repeats joined only where they touch (split_rest=0, the method before the "
     "rest was chosen) + contingency": dict(**{**DEMO, "split_rest": 0}, **CONFIRMED),
     "keymotion, one round of demonstrations (no confirmation) + contingency": dict(

@@ -33,6 +33,10 @@ ROWS = {
         "keymotion, the robot performs each keyword's AR rollout (perform='rollout', the method "
         "before) + contingency"
     ),
+    "keymotion, responses counted only where recognised (`inside=False`, the filter before)": (
+        "keymotion, responses counted only where recognised (ContingencyRule(inside=False), the "
+        "filter before) + contingency"
+    ),
     "keymotion, repeats joined only where they touch (`split_rest=0`, the method before)": (
         "keymotion, repeats joined only where they touch (split_rest=0, the method before "
         "the rest was chosen) + contingency"

@@ -165,3 +165,26 @@ def test_smoothing_robot_removes_outliers_and_keeps_length():
     assert np.linalg.norm(np.diff(slow, axis=0), axis=1).max() <= 1.0 + 1e-9
     with pytest.raises(InvalidInputError, match="rate"):
         SmoothingRobot(rate=0)
+
+
+def test_the_contingency_rule_counts_what_the_reactions_perform(setup):
+    from keymotion.reactions import collect_evidence, performed_keywords
+
+    learner, positive, rest, recognised = setup
+    n = len(learner.keywords_)
+
+    class Idle(ScriptedTutor):
+        def idle(self, rng):
+            return positive  # the same keywords at baseline: nothing is contingent
+
+    for inside in (True, False):
+        tutor = Idle([positive, rest] * (5 * n // 2) + [rest] * (5 * n % 2))
+        rule = ContingencyRule(inside=inside)
+        result = role_reversal(learner, tutor, n_demos=5, rule=rule, n_baseline=3)
+        trials = [d.trial for d in result.demonstrations]
+        expected = collect_evidence(trials, learner.keywords_ if inside else None)
+        assert result.evidence == expected
+        assert result.kept == ()  # the idle windows perform the same: nothing is contingent
+        first = result.evidence[learner.keywords_[0]]
+        counted = performed_keywords(recognised, learner.keywords_) if inside else recognised
+        assert set(first.responses) == set(counted)

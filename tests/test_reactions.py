@@ -128,3 +128,51 @@ def test_contingency_rule_needs_a_response_specific_to_the_action():
     assert rule.keep(ev[X], baseline) and rule.keep(ev[X], baseline, others=[ev[X]])
     with pytest.raises(InvalidInputError, match="against must be 'idle' or 'idle\\+others'"):
         ContingencyRule(against="others")
+
+
+def _inside_by_brute_force(short, long):
+    return len(long) > len(short) and any(
+        tuple(long[i : i + len(short)]) == tuple(short) for i in range(len(long))
+    )
+
+
+def test_performed_keywords_are_the_recognised_and_those_inside_them():
+    from itertools import product
+
+    from keymotion.reactions import performed_keywords
+
+    keywords = [(2, 0), (1, 0), (0, 2, 0), (1, 0, 2, 0, 2, 0), (0, 3), (2,)]
+    for recognised in product([(), ((1, 0, 2, 0, 2, 0),), ((0, 2, 0), (0, 3)), ((2, 0), (2, 0))],
+                              repeat=2):  # fmt: skip
+        rec = [r for group in recognised for r in group]
+        got = performed_keywords(rec, keywords)
+        seen = list(dict.fromkeys(rec))
+        expected = seen + [
+            k for k in keywords if k not in seen and any(_inside_by_brute_force(k, r) for r in seen)
+        ]
+        assert got == tuple(expected)
+    assert performed_keywords([], keywords) == ()
+
+
+def test_an_answer_read_in_two_spellings_counts_for_the_one_inside_both():
+    from keymotion.reactions import ContingencyRule
+
+    half, whole, rest = (2, 0), (1, 0, 2, 0, 2, 0), (1, 0)
+    keywords = [whole, half, rest]
+    # After the demonstration the person answers every time, read as the half in 3 trials
+    # and as the whole in 2; at baseline the half once, the rest (inside the whole) always.
+    answers = [[half, rest], [whole], [half, rest], [whole], [half, rest]]
+    idle = [[rest]] * 9 + [[half, rest]]
+    ev = collect_evidence(trials(UD, answers))
+    inside = collect_evidence(trials(UD, answers), keywords)
+    assert ev[UD].responses == {rest: 3, half: 3, whole: 2}
+    assert inside[UD].responses == {half: 5, rest: 5, whole: 2}  # the whole performs both
+    assert inside[UD].n_positive == ev[UD].n_positive == 5
+    base, base_inside = Baseline.from_windows(idle), Baseline.from_windows(idle, keywords)
+    assert base.counts == base_inside.counts == {rest: 10, half: 1}
+    rule = ContingencyRule()
+    assert not rule.keep(ev[UD], base)  # 3 of 5 against 1 of 10: p 0.08
+    assert rule.keep(inside[UD], base_inside)  # 5 of 5 against 1 of 10: p 0.002
+    assert ContingencyRule(inside=False).inside is False
+    with pytest.raises(InvalidInputError, match="inside must be True or False"):
+        ContingencyRule(inside="yes")  # type: ignore[arg-type]

@@ -46,6 +46,7 @@ from .motion import KeyMotion
 from .pipeline import KeyMotionLearner, Occurrence
 from .reactions import (
     Baseline,
+    ContingencyRule,
     Evidence,
     FilterRule,
     MajorityRule,
@@ -311,11 +312,14 @@ def role_reversal(
             out.append(Demonstration(action, executed, reaction, recognized, confirming))
         return out
 
+    # The contingency rule counts a response wherever a recognised keyword performs it.
+    answers = learner.keywords_ if isinstance(rule, ContingencyRule) and rule.inside else None
+
     def judged(
         demos: list[Demonstration], windows: list[tuple[Occurrence, ...]]
     ) -> tuple[dict[Letters, Evidence], tuple[Letters, ...]]:
-        evidence = collect_evidence(d.trial for d in demos)
-        kept, _ = select_keywords(evidence, rule, _baseline(windows))
+        evidence = collect_evidence((d.trial for d in demos), answers)
+        kept, _ = select_keywords(evidence, rule, _baseline(windows, answers))
         return evidence, kept
 
     baseline = idle_windows()
@@ -346,9 +350,13 @@ def role_reversal(
     )
 
 
-def _baseline(windows: Sequence[tuple[Occurrence, ...]]) -> Baseline | None:
-    """The counts of idle windows, None without any."""
-    return Baseline.from_windows([o.keyword for o in w] for w in windows) if windows else None
+def _baseline(
+    windows: Sequence[tuple[Occurrence, ...]], keywords: Sequence[Letters] | None = None
+) -> Baseline | None:
+    """The counts of idle windows (with ``keywords``, of what they perform), None without any."""
+    if not windows:
+        return None
+    return Baseline.from_windows(([o.keyword for o in w] for w in windows), keywords)
 
 
 def _distinct(items) -> tuple[Letters, ...]:

@@ -322,7 +322,7 @@ class KeyMotionLearner:
         A rollout of linear regimes need not look like the motion the letters
         were read from; the exemplar is one the person performed. On the
         simulated tutor's held-out vocabulary, the seeds in which both
-        meaningful motions are kept rose from 7 to 15 of 20 (docs/demo.md,
+        meaningful motions are kept rose from 7 to 16 of 20 (docs/demo.md,
         "Performed as an exemplar"). Only what is performed changes; letters,
         keywords and occurrences do not. Meant for positions: an exemplar of
         IMU channels is no more a command than their rollout.

@@ -34,6 +34,7 @@ __all__ = [
     "MajorityRule",
     "Trial",
     "collect_evidence",
+    "performed_keywords",
     "response_table",
     "select_keywords",
 ]
@@ -103,9 +104,19 @@ class Baseline:
     counts: Mapping[Letters, int] = field(default_factory=dict)
 
     @classmethod
-    def from_windows(cls, recognized: Iterable[Sequence[Letters]]) -> Baseline:
-        """Count from the recognised keywords of each idle window."""
-        windows = [set(map(tuple, w)) for w in recognized]
+    def from_windows(
+        cls, recognized: Iterable[Sequence[Letters]], keywords: Iterable[Letters] | None = None
+    ) -> Baseline:
+        """Count from the recognised keywords of each idle window.
+
+        With ``keywords``, a window counts for every keyword it performs
+        (:func:`performed_keywords`), as :func:`collect_evidence` counts trials.
+        """
+        candidates = None if keywords is None else [tuple(k) for k in keywords]
+        windows = [
+            set(map(tuple, w)) if candidates is None else set(performed_keywords(w, candidates))
+            for w in recognized
+        ]
         counts: Counter[Letters] = Counter()
         for w in windows:
             counts.update(w)
@@ -198,16 +209,28 @@ class ContingencyRule:
     with the same response (the paper's protocol) and few keywords were
     demonstrated, it drops meaningful ones (docs/demo.md).
 
+    With ``inside`` (default), :func:`keymotion.interaction.role_reversal`
+    counts a response ``r`` in every trial and idle window whose recognised
+    keywords *perform* it (:func:`performed_keywords`): ``r`` itself, or a
+    longer keyword with ``r``'s letters inside. One answer read as a keyword
+    in some reactions and as a longer spelling around it in others is then
+    counted as often as it was given, after the demonstration and at baseline
+    alike, so the test stays exact (docs/demo.md, "Performed as an
+    exemplar"). ``inside=False`` counts only the keywords recognised.
+
     Needs a baseline: run :func:`keymotion.interaction.role_reversal` with
     ``n_baseline > 0``.
     """
 
     alpha: float = 0.05
     against: str = "idle"
+    inside: bool = True
 
     def __post_init__(self) -> None:
         if not 0.0 < self.alpha < 1.0:
             raise InvalidInputError(f"alpha must be in (0, 1), got {self.alpha!r}.")
+        if not isinstance(self.inside, bool):
+            raise InvalidInputError(f"inside must be True or False, got {self.inside!r}.")
         if self.against not in ("idle", "idle+others"):
             raise InvalidInputError(
                 f"against must be 'idle' or 'idle+others', got {self.against!r}."
@@ -264,11 +287,59 @@ def _fisher_greater(k: int, n: int, b: int, m: int) -> float:
     return float(stats.fisher_exact(table, alternative="greater").pvalue)
 
 
-def collect_evidence(trials: Iterable[Trial]) -> dict[Letters, Evidence]:
+def performed_keywords(
+    recognized: Sequence[Letters], keywords: Iterable[Letters]
+) -> tuple[Letters, ...]:
+    """The keywords a reaction performs: those recognised, and those inside one.
+
+    A keyword's letters are the regimes of its motion, so a recognised keyword
+    whose letters hold another keyword's as a contiguous run performs that one
+    too: an answer read once as the two-letter ``(2, 0)`` and once as
+    ``(1, 0, 2, 0, 2, 0)`` performs ``(2, 0)`` both times.
+
+    Parameters
+    ----------
+    recognized : sequence of tuple of int
+        The keywords recognised in one reaction (or idle window).
+    keywords : iterable of tuple of int
+        Every keyword that could be an answer (the learner's ``keywords_``).
+
+    Returns
+    -------
+    tuple of tuple of int
+        The recognised keywords in their order, then the other ``keywords``
+        inside one of them, in ``keywords`` order; each once.
+
+    Examples
+    --------
+    >>> performed_keywords([(1, 0, 2, 0, 2, 0)], [(2, 0), (1, 0), (0, 3), (1, 0, 2, 0, 2, 0)])
+    ((1, 0, 2, 0, 2, 0), (2, 0), (1, 0))
+    """
+    seen = tuple(dict.fromkeys(tuple(r) for r in recognized))
+    inside = [
+        tuple(k)
+        for k in keywords
+        if tuple(k) not in seen
+        and any(
+            len(r) > len(k)
+            and any(r[i : i + len(k)] == tuple(k) for i in range(len(r) - len(k) + 1))
+            for r in seen
+        )
+    ]
+    return seen + tuple(dict.fromkeys(inside))
+
+
+def collect_evidence(
+    trials: Iterable[Trial], keywords: Iterable[Letters] | None = None
+) -> dict[Letters, Evidence]:
     """Count, per demonstrated keyword, its trials, positives and recognised responses.
 
-    Returns the keywords in order of first demonstration.
+    With ``keywords``, a trial's responses are every keyword its reaction
+    performs (:func:`performed_keywords`), not only those recognised; whether
+    a trial is positive does not change. Returns the keywords in order of
+    first demonstration.
     """
+    candidates = None if keywords is None else [tuple(k) for k in keywords]
     n: Counter[Letters] = Counter()
     pos: Counter[Letters] = Counter()
     resp: dict[Letters, Counter[Letters]] = {}
@@ -278,7 +349,12 @@ def collect_evidence(trials: Iterable[Trial]) -> dict[Letters, Evidence]:
         resp.setdefault(a, Counter())
         if trial.positive:
             pos[a] += 1
-            resp[a].update(set(trial.recognized))  # every distinct r once per trial (R4)
+            answers = (
+                trial.recognized
+                if candidates is None
+                else performed_keywords(trial.recognized, candidates)
+            )
+            resp[a].update(set(answers))  # every distinct r once per trial (R4)
     return {
         a: Evidence(a, n[a], pos[a], dict(sorted(resp[a].items(), key=lambda kv: (-kv[1], kv[0]))))
         for a in n
