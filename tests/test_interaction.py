@@ -167,24 +167,55 @@ def test_smoothing_robot_removes_outliers_and_keeps_length():
         SmoothingRobot(rate=0)
 
 
-def test_the_contingency_rule_counts_what_the_reactions_perform(setup):
-    from keymotion.reactions import collect_evidence, performed_keywords
+class SpellingLearner:
+    """A fitted-looking learner whose recognition reads frame 0's marker as a keyword.
 
-    learner, positive, rest, recognised = setup
-    n = len(learner.keywords_)
+    Marker 1 is the whole answer ``(1, 0, 2, 0, 2, 0)``, marker 2 its half ``(2, 0)``,
+    0 nothing: the same answer read in two spellings, one inside the other.
+    """
 
-    class Idle(ScriptedTutor):
-        def idle(self, rng):
-            return positive  # the same keywords at baseline: nothing is contingent
+    whole, half = (1, 0, 2, 0, 2, 0), (2, 0)
+    keywords_ = (whole, half)
 
+    def _check_fitted(self):
+        pass
+
+    def motion(self, keyword):
+        from keymotion.motion import KeyMotion
+
+        return KeyMotion(tuple(keyword), np.array([4]), np.zeros((1, 3)), np.zeros((5, 3)), 1)
+
+    def recognize(self, X):
+        from keymotion.pipeline import Occurrence
+
+        read = {1: self.whole, 2: self.half}.get(int(X[0, 0]))
+        return [] if read is None else [Occurrence(0, 0, len(X), keyword=read)]
+
+
+def test_the_contingency_rule_counts_what_the_reactions_perform():
+    from keymotion.reactions import collect_evidence
+
+    learner = SpellingLearner()
+    marker = {k: np.full((20, 3), float(k)) for k in (0, 1, 2)}
+
+    class Tutor(ScriptedTutor):
+        idle_calls = 0
+
+        def idle(self, rng):  # the half once in 10 idle windows, as held-out seed 19
+            self.idle_calls += 1
+            return marker[2 if self.idle_calls == 1 else 0]
+
+    answers = [marker[m] for m in (2, 1, 2, 1, 2)]  # after the whole: 3 halves, 2 wholes
+    kept = {}
     for inside in (True, False):
-        tutor = Idle([positive, rest] * (5 * n // 2) + [rest] * (5 * n % 2))
+        tutor = Tutor(answers + [marker[0]] * 5)  # nothing after the half
         rule = ContingencyRule(inside=inside)
-        result = role_reversal(learner, tutor, n_demos=5, rule=rule, n_baseline=3)
+        result = role_reversal(learner, tutor, n_demos=5, rule=rule, n_baseline=10)
         trials = [d.trial for d in result.demonstrations]
-        expected = collect_evidence(trials, learner.keywords_ if inside else None)
-        assert result.evidence == expected
-        assert result.kept == ()  # the idle windows perform the same: nothing is contingent
-        first = result.evidence[learner.keywords_[0]]
-        counted = performed_keywords(recognised, learner.keywords_) if inside else recognised
-        assert set(first.responses) == set(counted)
+        assert result.evidence == collect_evidence(trials, learner.keywords_ if inside else None)
+        kept[inside] = result.kept
+        whole = result.evidence[learner.whole].responses
+        assert whole == ({learner.half: 5, learner.whole: 2} if inside else
+                         {learner.half: 3, learner.whole: 2})  # fmt: skip
+    # 5 of 5 against 1 of 10 idle windows (p 0.002) against 3 of 5 (p 0.08): kept only inside.
+    assert kept == {True: (learner.whole,), False: ()}

@@ -350,7 +350,7 @@ def test_variant_groups_follow_chains_and_pick_the_most_frequent_spelling():
 def test_inside_is_a_contiguous_proper_part():
     import itertools
 
-    from keymotion.pipeline import inside
+    from keymotion.documents import inside
 
     words = [w for n in range(5) for w in itertools.product(range(2), repeat=n)]
     for a in words:

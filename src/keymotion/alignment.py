@@ -261,11 +261,10 @@ def key_motion_template(
         occurrences of two frames or more (nothing to compare).
     """
     frames = _sessions(sessions)
-    if sum(b - a >= 2 for _, a, b in _checked(spans, frames, "spans")) < 2:
+    usable = _usable(spans, frames)
+    if len(usable) < 2:
         return None
-    span = medoid_occurrence(frames, spans)
-    assert span is not None
-    d, a, b = span
+    d, a, b = _medoid_span(usable, frames)
     return frames[d][a:b].copy()
 
 
@@ -292,13 +291,20 @@ def medoid_occurrence(sessions: Sequence[npt.ArrayLike], spans: Sequence[Span]) 
     (0, 0, 3)
     """
     frames = _sessions(sessions)
-    usable = [s for s in _checked(spans, frames, "spans") if s[2] - s[1] >= 2]
-    if not usable:
-        return None
+    usable = _usable(spans, frames)
+    return _medoid_span(usable, frames) if usable else None
+
+
+def _usable(spans: Sequence[Span], frames: Sequence[FloatArray]) -> list[Span]:
+    """The spans, checked and in time order, of two frames or more."""
+    return [s for s in _checked(spans, frames, "spans") if s[2] - s[1] >= 2]
+
+
+def _medoid_span(usable: Sequence[Span], frames: Sequence[FloatArray]) -> Span:
+    """The medoid of at most :data:`MAX_TEMPLATE` of ``usable``, evenly spaced in time."""
     picks = np.unique(np.linspace(0, len(usable) - 1, min(MAX_TEMPLATE, len(usable))).round())
     chosen = [usable[int(i)] for i in picks]
-    segments = [frames[d][a:b] for d, a, b in chosen]
-    return chosen[medoid(segments)]
+    return chosen[medoid([frames[d][a:b] for d, a, b in chosen])]
 
 
 def align_to_template(

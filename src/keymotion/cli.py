@@ -256,8 +256,8 @@ def _coerce(key: str, value: Any, kind: str, where: str) -> Any:
             raise bad("'map' or 'viterbi'")
         return value
     if kind == "perform":
-        if value not in ("rollout", "exemplar"):
-            raise bad("'rollout' or 'exemplar'")
+        if value not in [p.value for p in Perform]:
+            raise bad(" or ".join(repr(p.value) for p in Perform))
         return value
     if kind == "trim":
         return _trim(value, f"{where}: {key}")

@@ -17,7 +17,7 @@ import numpy as np
 from ._types import IntArray, Letters
 from .errors import InvalidInputError, InvalidTypeError
 
-__all__ = ["Document", "compress", "as_letters"]
+__all__ = ["Document", "as_letters", "compress", "inside"]
 
 
 @dataclass(frozen=True, eq=False)
@@ -181,3 +181,16 @@ def _is_integral(v: object) -> bool:
     if isinstance(v, int | np.integer):
         return True
     return isinstance(v, float) and v.is_integer()
+
+
+def inside(short: Sequence[int], long: Sequence[int]) -> bool:
+    """Whether ``short`` is a contiguous part of the longer keyword ``long``.
+
+    Examples
+    --------
+    >>> inside((5, 7, 8, 6), (5, 7, 8, 6, 7, 0)), inside((5, 8), (5, 7, 8)), inside((1,), (1,))
+    (True, False, False)
+    """
+    a, b = tuple(short), tuple(long)
+    n = len(a)
+    return 0 < n < len(b) and any(b[i : i + n] == a for i in range(len(b) - n + 1))

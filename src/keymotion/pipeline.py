@@ -20,7 +20,7 @@ import numpy as np
 from ._types import FloatArray, Letters
 from .alignment import align_to_template, key_motion_template
 from .chunking import ChunkerConfig, ChunkExtraction, extract_keywords_mdl
-from .documents import Document, as_letters, compress
+from .documents import Document, as_letters, compress, inside
 from .errors import InvalidInputError, InvalidTypeError, NotFittedError
 from .keywords import Extraction, ExtractorConfig, extract_keywords
 from .motion import KeyMotion, exemplar_motion, keyword_motion
@@ -1221,19 +1221,6 @@ def one_edit_apart(a: Sequence[int], b: Sequence[int]) -> bool:
     if len(a) == len(b):
         return a[i + 1 :] == b[i + 1 :]
     return a[i:] == b[i + 1 :]
-
-
-def inside(short: Sequence[int], long: Sequence[int]) -> bool:
-    """Whether ``short`` is a contiguous part of the longer keyword ``long``.
-
-    Examples
-    --------
-    >>> inside((5, 7, 8, 6), (5, 7, 8, 6, 7, 0)), inside((5, 8), (5, 7, 8)), inside((1,), (1,))
-    (True, False, False)
-    """
-    a, b = tuple(short), tuple(long)
-    n = len(a)
-    return 0 < n < len(b) and any(b[i : i + n] == a for i in range(len(b) - n + 1))
 
 
 #: The shortest keyword that :func:`variant_groups` groups with a longer one holding it.

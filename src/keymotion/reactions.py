@@ -23,6 +23,7 @@ from dataclasses import dataclass, field
 from typing import Protocol
 
 from ._types import Letters
+from .documents import inside
 from .errors import InvalidInputError
 
 __all__ = [
@@ -316,17 +317,9 @@ def performed_keywords(
     ((1, 0, 2, 0, 2, 0), (2, 0), (1, 0))
     """
     seen = tuple(dict.fromkeys(tuple(r) for r in recognized))
-    inside = [
-        tuple(k)
-        for k in keywords
-        if tuple(k) not in seen
-        and any(
-            len(r) > len(k)
-            and any(r[i : i + len(k)] == tuple(k) for i in range(len(r) - len(k) + 1))
-            for r in seen
-        )
-    ]
-    return seen + tuple(dict.fromkeys(inside))
+    others = (tuple(k) for k in keywords)
+    held = (k for k in others if k not in seen and any(inside(k, r) for r in seen))
+    return seen + tuple(dict.fromkeys(held))
 
 
 def collect_evidence(

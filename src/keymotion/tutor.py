@@ -556,7 +556,8 @@ def fifth_vocabulary() -> Vocabulary:
     """A fifth repertoire, written after exemplar performance (``perform``) was designed.
 
     A check of that choice and of everything before it, evaluated once as it
-    is (docs/demo.md, "Performed as an exemplar"). Meaningful: ``"chop"`` (a
+    is; the filter change that followed (``ContingencyRule(inside=True)``) was
+    checked on it unchanged (docs/demo.md, "Performed as an exemplar"). Meaningful: ``"chop"`` (a
     quick 140 mm stroke down, 0.25 s, and a slow return, 0.6 s) and ``"stir"``
     (a horizontal circle of 70 mm radius in the x-y plane through six
     via-points). Meaningless: ``"knock"`` (three quick 40 mm pokes forward),
