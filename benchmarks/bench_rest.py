@@ -15,6 +15,13 @@ distinct still-run lengths and gaps, so by the sessions' length.
 
 ``--figure PATH`` also draws the curve ``keymotion demo`` (seed 0) chooses its
 rest from, as its report.html does (needs the ``plot`` extra).
+
+``--noise-figure PATH`` draws the hand's speed over two beckons and the rest
+between them (held-out vocabulary, seed 8, session 1, frames 165-300: a rest
+that a keyword's occurrence ran over), with the still threshold of that
+stretch (5 % of its peak speed) and the still runs of 17 frames or more (that
+seed's rest) without and with the hysteresis of
+:data:`keymotion.movement.STILL_HYSTERESIS`.
 """
 
 from __future__ import annotations
@@ -25,6 +32,8 @@ from pathlib import Path
 
 import numpy as np
 
+from keymotion import movement
+from keymotion.movement import POSITION_TRIM, movement_speed, still_frames
 from keymotion.pipeline import KeyMotionLearner, choose_rest
 from keymotion.tutor import SimulatedTutor, held_out_vocabulary
 
@@ -42,13 +51,59 @@ def demo_figure(path: Path) -> None:
     print(f"wrote {path}: rest {learner.split_rest_} frames, the best of {n} candidates")
 
 
+def noise_figure(path: Path) -> None:
+    """A rest that tremor breaks without hysteresis and that stays one with it."""
+    from unittest import mock
+
+    from keymotion import plotting
+
+    tutor = SimulatedTutor(held_out_vocabulary())
+    X = tutor.record_sessions(np.random.default_rng(8))[1].X
+    a, b, rest = 165, 300, 17
+    speed = movement_speed(X)[a:b] * tutor.rate / 1000.0  # m/s
+    threshold = POSITION_TRIM * speed.max()
+    t = np.arange(a, b) / tutor.rate
+    fig = plotting._figure(7.0, 3.2)
+    ax = fig.subplots()
+    ax.plot(t, speed, color="black", lw=1.0, label="hand speed")
+    ax.axhline(threshold, color="tab:blue", lw=0.8, ls="--", label="still below 5 % of the peak")
+    ax.axhline(
+        movement.STILL_HYSTERESIS * threshold, color="tab:red", lw=0.8, ls=":",
+        label=f"moving again at {movement.STILL_HYSTERESIS:g} x that (hysteresis)",
+    )  # fmt: skip
+    rows = ((-0.02, 1.0, "tab:blue", "without"), (-0.05, None, "tab:red", "with"))
+    for y, factor, color, name in rows:
+        with mock.patch.object(movement, "STILL_HYSTERESIS", factor or movement.STILL_HYSTERESIS):
+            still = np.r_[False, still_frames(speed, threshold), False]
+        edges = np.flatnonzero(np.diff(still.astype(np.int8))).reshape(-1, 2)
+        runs = [(p, q) for p, q in edges if q - p >= rest]
+        for p, q in runs:
+            ax.plot([t[p], t[q - 1]], [y * speed.max()] * 2, color=color, lw=4)
+        ax.text(t[0], y * speed.max(), f"rests {name} hysteresis: {len(runs)}", color=color,
+                va="center", fontsize=8)  # fmt: skip
+    ax.set_xlabel("time (s)")
+    ax.set_ylabel("speed (m/s)")
+    ax.set_ylim(-0.07 * speed.max(), 0.35 * speed.max())
+    ax.set_xlim(t[0] - 0.6, t[-1])
+    ax.set_title(f"Two beckons and the rest between them: rests of {rest} frames or more")
+    ax.legend(loc="upper left", fontsize=8)
+    path.write_bytes(plotting.figure_png(fig))
+    print(f"wrote {path}")
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--sizes", type=int, nargs="+", default=[7, 28])
     parser.add_argument("--figure", type=Path, help="also draw the demo's rest-choice curve")
+    parser.add_argument(
+        "--noise-figure", type=Path, help="also draw a rest with and without hysteresis"
+    )
     args = parser.parse_args(argv)
     if args.figure is not None:
         demo_figure(args.figure)
+    if args.noise_figure is not None:
+        noise_figure(args.noise_figure)
+        return 0
     tutor = SimulatedTutor(held_out_vocabulary())
     print("| sessions | occurrences | candidates | choose_rest (s) | fit without it (s) |")
     print("|---|---|---|---|---|")

@@ -11,7 +11,13 @@ from keymotion import KeyMotionLearner
 from keymotion.datasets import make_motif_sessions
 from keymotion.errors import InvalidInputError, InvalidTypeError
 from keymotion.io import load_model, save_learner
-from keymotion.movement import movement_speed, split_span, trim_span
+from keymotion.movement import (
+    STILL_HYSTERESIS,
+    movement_speed,
+    split_span,
+    still_frames,
+    trim_span,
+)
 from keymotion.tutor import minimum_jerk
 
 
@@ -247,13 +253,18 @@ def test_learner_with_a_join_gap_recognizes_its_training_and_round_trips(
 
 
 def _rests_by_hand(speed, start, stop, fraction, rest):
-    """The still runs of at least ``rest`` frames strictly inside [start, stop), by a loop."""
-    peak = max(speed[start:stop])
+    """The still runs of at least ``rest`` frames strictly inside [start, stop), by a loop.
+
+    A run starts below the threshold and lasts until the speed reaches
+    STILL_HYSTERESIS times it (a Schmitt trigger).
+    """
+    low = fraction * max(speed[start:stop])
+    high = STILL_HYSTERESIS * low
     runs, t = [], start
     while t < stop:
-        if speed[t] < fraction * peak:
+        if speed[t] < low:
             u = t
-            while u < stop and speed[u] < fraction * peak:
+            while u < stop and speed[u] < high:
                 u += 1
             if t > start and u < stop and u - t >= rest:
                 runs.append((t, u))
@@ -282,14 +293,30 @@ def test_split_span_drops_exactly_the_inner_rests(values, rest, data):
     bounds = [start, *[x for r in rests for x in r], stop]
     assert pieces == list(zip(bounds[::2], bounds[1::2], strict=True))
     assert all(a < b for a, b in pieces)
-    # only still frames are dropped, and each piece starts and ends moving unless at an end
+    # a rest starts still and ends moving; nothing in it reaches twice the threshold
     peak = speed[start:stop].max()
     kept = np.zeros(len(speed), dtype=bool)
     for a, b in pieces:
         kept[a:b] = True
-        assert a == start or speed[a] >= 0.1 * peak
+        assert a == start or speed[a] >= STILL_HYSTERESIS * 0.1 * peak
         assert b == stop or speed[b - 1] >= 0.1 * peak
-    assert np.all(speed[start:stop][~kept[start:stop]] < 0.1 * peak)
+        assert b == stop or speed[b] < 0.1 * peak
+    assert np.all(speed[start:stop][~kept[start:stop]] < STILL_HYSTERESIS * 0.1 * peak)
+
+
+def test_a_rest_is_not_broken_by_noise_below_twice_the_threshold():
+    # a 20-frame rest whose noise crosses the 5 % threshold (0.5) but never reaches 10 %
+    rest = np.where(np.arange(20) % 3 == 1, 0.8, 0.2)
+    speed = np.r_[np.full(5, 10.0), rest, np.full(5, 10.0)]
+    assert split_span(speed, 0, 30, 0.05, rest=12) == [(0, 5), (25, 30)]
+    assert still_frames(speed, 0.5)[5:25].all() and not still_frames(speed, 0.5)[:5].any()
+    # one frame at twice the threshold ends the rest: two pauses of 12 frames or less
+    speed[15] = 1.0
+    assert split_span(speed, 0, 30, 0.05, rest=12) == [(0, 30)]
+    # still frames with hysteresis are a superset of those below the threshold
+    rng = np.random.default_rng(0)
+    v = rng.exponential(1.0, 500)
+    assert np.all(still_frames(v, 0.7)[v < 0.7])
 
 
 def test_split_tokens_cut_at_rests_and_cover_the_letters_under_each_piece():

@@ -10,7 +10,11 @@ offset the last. :func:`trim_span` does that at the two ends of one
 occurrence, after :func:`movement_speed` has smoothed the noise out of the
 speed. :func:`split_span` cuts an occurrence where the hand rests inside it,
 still for at least a given number of frames: two movements with a rest
-between them, not a pause within one.
+between them, not a pause within one. A rest ends only where the speed
+reaches twice the still threshold (:data:`STILL_HYSTERESIS`, a Schmitt
+trigger), so the tremor and sensor noise of a resting hand, which brush the
+threshold of a small movement now and then, do not break one rest into many
+short pauses.
 
 The channels are compared in their own units (the speed is the Euclidean norm
 of the frame-to-frame change over all channels), which is right for
@@ -31,10 +35,12 @@ from .errors import InvalidInputError, InvalidTypeError
 
 __all__ = [
     "POSITION_TRIM",
+    "STILL_HYSTERESIS",
     "cut_at_rests",
     "inner_stills",
     "movement_speed",
     "split_span",
+    "still_frames",
     "trim_span",
 ]
 
@@ -42,6 +48,15 @@ POSITION_TRIM = 0.05
 """Onset/offset fraction for position data (markers, keypoints): 5 % of the peak
 speed, the usual kinematic convention. ``keymotion demo`` uses it; on IMU data
 (physio-pted) trimming by this speed lowers motif F1 (docs/benchmarks.md)."""
+
+STILL_HYSTERESIS = 2.0
+"""A still run inside an occurrence (:func:`inner_stills`) starts below the still
+threshold and lasts until the speed reaches this multiple of it. With the
+5 % threshold a resting hand is moving again at 10 % of the peak speed: the
+two fractions kinematic studies use for onset. Without it, a small gesture's
+rests (the 80 mm beckon's peak is about 17 mm per frame, its threshold under
+1 mm) are broken by single frames of tremor and are no longer rests
+(docs/demo.md, "Rests that noise breaks")."""
 
 
 def movement_speed(X: npt.ArrayLike, window: int = 5) -> FloatArray:
@@ -212,12 +227,41 @@ def cut_at_rests(
     return list(zip(bounds[::2], bounds[1::2], strict=True))
 
 
+def still_frames(speed: FloatArray, threshold: float) -> npt.NDArray[np.bool_]:
+    """Which frames are still, with hysteresis: a Schmitt trigger on the speed.
+
+    A frame below ``threshold`` is still; a frame at or above
+    ``STILL_HYSTERESIS * threshold`` moves; a frame in between keeps the state
+    of the frame before it (moving before any frame has decided).
+
+    Parameters
+    ----------
+    speed : ndarray, shape (T,)
+    threshold : float > 0
+
+    Returns
+    -------
+    ndarray of bool, shape (T,)
+
+    Examples
+    --------
+    >>> v = np.array([0.5, 3.0, 0.5, 1.5, 0.5, 2.5, 1.5, 0.5])
+    >>> still_frames(v, 1.0).astype(int).tolist()  # 1.5 does not end the rest; 2.5 does
+    [1, 0, 1, 1, 1, 0, 0, 1]
+    """
+    low = speed < threshold
+    decided = low | (speed >= STILL_HYSTERESIS * threshold)
+    last = np.maximum.accumulate(np.where(decided, np.arange(speed.size), -1))
+    return np.where(last >= 0, low[np.maximum(last, 0)], False)
+
+
 def inner_stills(
     speed: FloatArray, start: int, stop: int, fraction: float
 ) -> list[tuple[int, int]]:
     """The still runs ``[a, b)`` of the occurrence ``[start, stop)``, moving frames on both sides.
 
-    Still as in :func:`split_span`; in time order; none when nothing moves.
+    Still as in :func:`split_span` (:func:`still_frames` of the occurrence's
+    speed, at ``fraction`` of its peak); in time order; none when nothing moves.
 
     Examples
     --------
@@ -229,7 +273,7 @@ def inner_stills(
     peak = float(seg.max()) if seg.size else 0.0
     if not peak > 0.0:
         return []
-    still = np.r_[False, seg < fraction * peak, False]
+    still = np.r_[False, still_frames(seg, fraction * peak), False]
     edges = np.flatnonzero(np.diff(still.astype(np.int8))).reshape(-1, 2)
     inner = edges[(edges[:, 0] > 0) & (edges[:, 1] < seg.size)]
     return [(start + int(a), start + int(b)) for a, b in inner]
