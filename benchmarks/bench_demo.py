@@ -20,13 +20,17 @@ per-seed JSON to ``--out`` (default ``docs/``).
 from __future__ import annotations
 
 import argparse
+import contextlib
 import inspect
 import json
 import time
 from pathlib import Path
+from unittest import mock
 
 import numpy as np
 
+import keymotion.motion
+from keymotion import movement
 from keymotion.experiment import run_experiment
 from keymotion.pipeline import method_settings
 from keymotion.reactions import ContingencyRule
@@ -41,6 +45,12 @@ CONTINGENCY = dict(rule=ContingencyRule(), n_baseline=10)
 CONFIRMED = dict(**CONTINGENCY, n_confirm=5)
 # keymotion's learner as ``keymotion demo`` runs it on the tutor's hand positions.
 DEMO = method_settings("keymotion-positions")
+#: Rows of the method before a change that is a module constant, not a learner setting:
+#: their key -> (module, constant), patched while the row runs.
+CONSTANTS = {
+    "still_hysteresis": (movement, "STILL_HYSTERESIS"),
+    "centred_exemplar": (keymotion.motion, "CENTRED_EXEMPLAR"),
+}
 SETTINGS: dict[str, dict] = {
     "paper": dict(n_states=10, n_iter=5),
     "paper, 50 EM iterations": dict(n_states=10, n_iter=50),
@@ -78,6 +88,10 @@ SETTINGS: dict[str, dict] = {
     "filter before) + contingency": dict(
         **DEMO, **{**CONFIRMED, "rule": ContingencyRule(inside=False)}
     ),
+    "keymotion, a rest ended by any frame above the still threshold (no hysteresis, the "
+    "method before) + contingency": dict(**DEMO, **CONFIRMED, still_hysteresis=1.0),
+    "keymotion, the exemplar is the medoid of the occurrences as recorded, not of their "
+    "shapes (the method before) + contingency": dict(**DEMO, **CONFIRMED, centred_exemplar=False),
     "keymotion, repeats joined only where they touch (split_rest=0, the method before the "
     "rest was chosen) + contingency": dict(**{**DEMO, "split_rest": 0}, **CONFIRMED),
     "keymotion, one round of demonstrations (no confirmation) + contingency": dict(
@@ -136,11 +150,17 @@ def run(
     name: str, kwargs: dict, seeds: list[int], vocabulary: str, person: dict | None = None
 ) -> dict:
     rows = []
+    kwargs = dict(kwargs)
+    # not learner settings: module constants, for the rows of the method before them
+    constants = {k: kwargs.pop(k) for k in list(kwargs) if k in CONSTANTS}
     for seed in seeds:
         vocab = VOCABULARIES[vocabulary]()
         tutor = SimulatedTutor(vocabulary=vocab, **(person or {}))
         t0 = time.perf_counter()
-        res = run_experiment(seed=seed, tutor=tutor, **kwargs)
+        with contextlib.ExitStack() as stack:
+            for key, value in constants.items():
+                stack.enter_context(mock.patch.object(*CONSTANTS[key], value))
+            res = run_experiment(seed=seed, tutor=tutor, **kwargs)
         rows.append(
             dict(
                 seed=seed,
@@ -154,7 +174,7 @@ def run(
                 **({"rest": int(res.learner.split_rest_)} if kwargs.get("split_rest") else {}),
             )
         )
-    shown = {k: (type(v).__name__ if k == "rule" else v) for k, v in kwargs.items()}
+    shown = {k: (type(v).__name__ if k == "rule" else v) for k, v in kwargs.items()} | constants
     return dict(setting=name, kwargs=shown, vocabulary=vocabulary, runs=rows)
 
 

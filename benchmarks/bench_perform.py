@@ -8,8 +8,10 @@
 For every vocabulary and seed: record the simulated tutor's 21 sessions, fit
 ``METHODS["keymotion-positions"]`` with ``perform="rollout"``, and make every
 keyword's motion twice: its rollout (SPEC M1-M3, ``learner.motion(k)``) and its
-exemplar, the medoid of its occurrences (:func:`keymotion.motion.exemplar_motion`,
-exactly as ``perform="exemplar"`` does in ``fit``). Both go through the
+exemplar, the medoid of its occurrences' shapes (:func:`keymotion.motion.exemplar_motion`,
+exactly as ``perform="exemplar"`` does in ``fit``), and, as the method before
+2026-12-22 chose it, the medoid of its occurrences as recorded
+(``CENTRED_EXEMPLAR`` off: where the person stood counts). Both go through the
 simulated robot, and the tutor judges what it sees (``SimulatedTutor.judge``,
 the ground truth of bench_demo.py's filter columns). Without the interaction
 it prints, per vocabulary and motion source: in how many seeds every
@@ -26,9 +28,11 @@ from __future__ import annotations
 
 import time
 from pathlib import Path
+from unittest import mock
 
 import numpy as np
 
+import keymotion.motion
 from bench_demo import (  # sibling scripts: Python puts this folder on sys.path
     VOCABULARIES,
     save_figure,
@@ -39,7 +43,7 @@ from keymotion.motion import exemplar_motion
 from keymotion.pipeline import KeyMotionLearner, method_settings
 from keymotion.tutor import SimulatedTutor
 
-SOURCES = ("rollout", "exemplar")
+SOURCES = ("rollout", "exemplar", "exemplar as recorded")
 
 
 def run_seed(vocabulary: str, seed: int, person: dict) -> dict:
@@ -52,16 +56,23 @@ def run_seed(vocabulary: str, seed: int, person: dict) -> dict:
         random_state=seed, **method_settings("keymotion-positions", perform="rollout")
     ).fit(sessions)
     t1 = time.perf_counter()
-    exemplars = {
-        kw: exemplar_motion(
-            learner.motion(kw), sessions, [(o.session, o.start, o.stop) for o in occ]
-        )
-        for kw, occ in learner.occurrences_.items()
-    }
+
+    def exemplars() -> dict:
+        return {
+            kw: exemplar_motion(
+                learner.motion(kw), sessions, [(o.session, o.start, o.stop) for o in occ]
+            )
+            for kw, occ in learner.occurrences_.items()
+        }
+
+    shapes = exemplars()
     t2 = time.perf_counter()
+    with mock.patch.object(keymotion.motion, "CENTRED_EXEMPLAR", False):
+        recorded = exemplars()
     motions = {
         "rollout": {kw: learner.motion(kw) for kw in learner.keywords_},
-        "exemplar": exemplars,
+        "exemplar": shapes,
+        "exemplar as recorded": recorded,
     }
     executed = {
         src: {kw: robot.execute(m.trajectory) for kw, m in motions[src].items()} for src in SOURCES

@@ -37,6 +37,13 @@ ROWS = {
         "keymotion, responses counted only where recognised (ContingencyRule(inside=False), the "
         "filter before) + contingency"
     ),
+    "keymotion, a rest ended by any frame above the still threshold (no hysteresis, the "
+    "method before)": "keymotion, a rest ended by any frame above the still threshold (no "
+    "hysteresis, the method before) + contingency",
+    "keymotion, the exemplar the medoid of the occurrences as recorded (the method before)": (
+        "keymotion, the exemplar is the medoid of the occurrences as recorded, not of their "
+        "shapes (the method before) + contingency"
+    ),
     "keymotion, repeats joined only where they touch (`split_rest=0`, the method before)": (
         "keymotion, repeats joined only where they touch (split_rest=0, the method before "
         "the rest was chosen) + contingency"

@@ -29,12 +29,16 @@ def test_the_medoid_occurrence_is_the_least_summed_distance_by_brute_force(lengt
     spans = sorted({(d, a, min(a + w, len(sessions[d]))) for d, a, w in starts})
     usable = [s for s in spans if s[2] - s[1] >= 2]
     got = medoid_occurrence(sessions, spans)
+    centred = medoid_occurrence(sessions, spans, centred=True)
     if not usable:
-        assert got is None
+        assert got is None and centred is None
         return
     segs = [sessions[d][a:b] for d, a, b in usable]
     sums = [sum(dtw_distance(x, y) for y in segs) for x in segs]
     assert got == usable[int(np.argmin(sums))]  # ties: the earliest
+    shapes = [x - x.mean(axis=0) for x in segs]
+    sums = [sum(dtw_distance(x, y) for y in shapes) for x in shapes]
+    assert centred == usable[int(np.argmin(sums))]
     template = key_motion_template(sessions, spans)
     if len(usable) < 2:
         assert template is None  # a template needs something to compare
@@ -50,6 +54,19 @@ def test_at_most_max_template_occurrences_are_compared_evenly_spaced():
     segs = [X[spans[i][1] : spans[i][2]] for i in picks]
     sums = [sum(dtw_distance(x, y) for y in segs) for x in segs]
     assert got == spans[picks[int(np.argmin(sums))]]
+
+
+def test_the_exemplar_is_the_typical_shape_wherever_the_person_stood():
+    # Four recordings of a ramp, one of them a ramp half as far; the person stood 10
+    # units further along in two of them. Frames as recorded, the half ramp lies
+    # nearest the others on average; as shapes, a whole ramp is typical.
+    ramp, half = np.arange(8.0), np.arange(8.0) / 2
+    sessions = [np.c_[ramp], np.c_[ramp + 10], np.c_[half + 5], np.c_[ramp + 10], np.c_[ramp]]
+    spans = [(d, 0, 8) for d in range(5)]
+    assert medoid_occurrence(sessions, spans) == (2, 0, 8)
+    e = exemplar_motion(_motion(), sessions, spans)
+    assert e.exemplar == medoid_occurrence(sessions, spans, centred=True) != (2, 0, 8)
+    np.testing.assert_array_equal(e.trajectory, sessions[e.exemplar[0]][:8])  # as recorded
 
 
 def _motion(n_channels=1):
@@ -110,7 +127,8 @@ def test_the_learner_performs_the_medoid_of_its_aligned_occurrences(held_out, pa
     for kw in shown.keywords_:
         m, r = shown.motion(kw), rolled.motion(kw)
         spans = [(o.session, o.start, o.stop) for o in shown.occurrences_[kw]]
-        assert m.source == "exemplar" and m.exemplar == medoid_occurrence(held_out, spans)
+        assert m.source == "exemplar"
+        assert m.exemplar == medoid_occurrence(held_out, spans, centred=True)
         assert m.exemplar in spans
         d, a, b = m.exemplar
         np.testing.assert_array_equal(m.trajectory, held_out[d][a:b])

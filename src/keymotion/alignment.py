@@ -268,7 +268,9 @@ def key_motion_template(
     return frames[d][a:b].copy()
 
 
-def medoid_occurrence(sessions: Sequence[npt.ArrayLike], spans: Sequence[Span]) -> Span | None:
+def medoid_occurrence(
+    sessions: Sequence[npt.ArrayLike], spans: Sequence[Span], *, centred: bool = False
+) -> Span | None:
     """The occurrence with the least summed DTW distance to the others (:func:`medoid`).
 
     Parameters
@@ -277,6 +279,12 @@ def medoid_occurrence(sessions: Sequence[npt.ArrayLike], spans: Sequence[Span]) 
     spans : sequence of (session, start, stop)
         Occurrences of one key motion. Of those at least two frames long, at
         most :data:`MAX_TEMPLATE`, evenly spaced in time order, are compared.
+    centred : bool, default False
+        Compare the occurrences' shapes: each minus its own mean frame, so
+        that where the person stood (a recording's offset, a slow drift) does
+        not count as a difference of the motion. False compares the frames as
+        they are, as the alignment template must (it is searched for along the
+        sessions, in their coordinates).
 
     Returns
     -------
@@ -292,7 +300,7 @@ def medoid_occurrence(sessions: Sequence[npt.ArrayLike], spans: Sequence[Span]) 
     """
     frames = _sessions(sessions)
     usable = _usable(spans, frames)
-    return _medoid_span(usable, frames) if usable else None
+    return _medoid_span(usable, frames, centred) if usable else None
 
 
 def _usable(spans: Sequence[Span], frames: Sequence[FloatArray]) -> list[Span]:
@@ -300,11 +308,16 @@ def _usable(spans: Sequence[Span], frames: Sequence[FloatArray]) -> list[Span]:
     return [s for s in _checked(spans, frames, "spans") if s[2] - s[1] >= 2]
 
 
-def _medoid_span(usable: Sequence[Span], frames: Sequence[FloatArray]) -> Span:
+def _medoid_span(
+    usable: Sequence[Span], frames: Sequence[FloatArray], centred: bool = False
+) -> Span:
     """The medoid of at most :data:`MAX_TEMPLATE` of ``usable``, evenly spaced in time."""
     picks = np.unique(np.linspace(0, len(usable) - 1, min(MAX_TEMPLATE, len(usable))).round())
     chosen = [usable[int(i)] for i in picks]
-    return chosen[medoid([frames[d][a:b] for d, a, b in chosen])]
+    segments = [frames[d][a:b] for d, a, b in chosen]
+    if centred:
+        segments = [x - x.mean(axis=0) for x in segments]
+    return chosen[medoid(segments)]
 
 
 def align_to_template(

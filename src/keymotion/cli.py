@@ -825,8 +825,8 @@ def learn(
         None,
         help="What the robot performs for a keyword: 'rollout', the AR rollout of its letters "
         "with their mean durations (the paper), or 'exemplar', its most typical recorded "
-        "occurrence (the medoid under DTW). (default: rollout; exemplar with --method "
-        "keymotion-positions)",
+        "occurrence (the medoid of their shapes under DTW). (default: rollout; exemplar with "
+        "--method keymotion-positions)",
     ),
     extractor: str | None = typer.Option(
         None,

@@ -10,9 +10,10 @@ always one the person would recognise: a regime that covers a whole stroke
 rolls out to wherever its matrix leads, and mean durations of letters that the
 person spells differently each time do not add up to one repetition. So a key
 motion can also be performed as an *exemplar* (:func:`exemplar_motion`): the
-recorded frames of its most typical occurrence, the one with the least summed
-DTW distance to the others (:func:`keymotion.alignment.medoid_occurrence`), as
-programming by demonstration replays a demonstration. On the simulated tutor
+recorded frames of its most typical occurrence, the one whose shape (its
+frames minus their mean) has the least summed DTW distance to the others'
+(:func:`keymotion.alignment.medoid_occurrence`), as programming by
+demonstration replays a demonstration. On the simulated tutor
 the person answers the exemplar of both meaningful motions far more often than
 their rollouts (docs/demo.md, "Performed as an exemplar").
 """
@@ -30,7 +31,15 @@ from .documents import Document
 from .errors import InvalidInputError
 from .sarm import SarmParams
 
-__all__ = ["KeyMotion", "exemplar_motion", "keyword_motion", "rollout"]
+__all__ = ["CENTRED_EXEMPLAR", "KeyMotion", "exemplar_motion", "keyword_motion", "rollout"]
+
+CENTRED_EXEMPLAR = True
+"""Whether :func:`exemplar_motion` compares the occurrences' shapes (each minus its
+mean frame) rather than their frames as recorded. Where the person stood differs
+from one recording to the next (the simulated person: 8 mm, and a slow drift),
+and a medoid of absolute positions then favours the occurrences recorded nearest
+the average stance over the most typical movement (docs/demo.md, "Performed as
+an exemplar")."""
 
 
 @dataclass(frozen=True, eq=False)
@@ -197,13 +206,14 @@ def exemplar_motion(
 ) -> KeyMotion:
     """The key motion performed as its most typical recorded occurrence.
 
-    The occurrence with the least summed DTW distance to the others
-    (:func:`keymotion.alignment.medoid_occurrence`; of at most
-    :data:`keymotion.alignment.MAX_TEMPLATE`, evenly spaced in time) becomes the
-    trajectory, its frames copied; letters, durations and start stay the
-    rollout's. The robot then performs what the person performed, at the
-    person's speed and size, instead of where linear regimes with mean
-    durations lead (module docstring).
+    The occurrence whose shape has the least summed DTW distance to the
+    others' (:func:`keymotion.alignment.medoid_occurrence` with ``centred``:
+    each occurrence minus its mean frame, so that where the person stood does
+    not decide; of at most :data:`keymotion.alignment.MAX_TEMPLATE`, evenly
+    spaced in time) becomes the trajectory, its frames copied as recorded;
+    letters, durations and start stay the rollout's. The robot then performs
+    what the person performed, at the person's speed and size, instead of
+    where linear regimes with mean durations lead (module docstring).
 
     Parameters
     ----------
@@ -230,7 +240,7 @@ def exemplar_motion(
     >>> e.source, e.exemplar, e.trajectory.ravel().tolist()
     ('exemplar', (0, 0, 3), [0.0, 1.0, 2.0])
     """
-    span = medoid_occurrence(sessions, occurrences)
+    span = medoid_occurrence(sessions, occurrences, centred=CENTRED_EXEMPLAR)
     if span is None:
         return motion
     d, a, b = span

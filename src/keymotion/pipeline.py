@@ -259,7 +259,9 @@ class KeyMotionLearner:
         With ``trim``: cut every occurrence (training and recognised) where
         the hand is still inside it for at least this many frames, a rest
         between two movements rather than a pause within one
-        (:func:`keymotion.movement.split_span`); each piece is an occurrence
+        (:func:`keymotion.movement.split_span`; still from below ``trim``
+        times the occurrence's peak speed until the speed reaches twice that,
+        :func:`keymotion.movement.still_frames`); each piece is an occurrence
         of the keyword, covering the letters under it. 0 never cuts. It is
         the other side of ``join_gap``: with ``join_gap = split_rest - 1``
         still stretches shorter than ``split_rest`` frames are pauses (joined
@@ -318,7 +320,8 @@ class KeyMotionLearner:
         ``"rollout"``: the noise-free AR rollout of its letters with their mean
         durations (SPEC M1-M3, the paper). ``"exemplar"``: the recorded frames
         of its most typical occurrence, the medoid of its (with ``align``,
-        aligned) occurrences under DTW (:func:`keymotion.motion.exemplar_motion`).
+        aligned) occurrences' shapes under DTW, each minus its mean frame
+        (:func:`keymotion.motion.exemplar_motion`).
         A rollout of linear regimes need not look like the motion the letters
         were read from; the exemplar is one the person performed. On the
         simulated tutor's held-out vocabulary, the seeds in which both
