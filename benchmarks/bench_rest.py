@@ -33,7 +33,7 @@ from pathlib import Path
 import numpy as np
 
 from keymotion import movement
-from keymotion.movement import POSITION_TRIM, movement_speed, still_frames
+from keymotion.movement import POSITION_TRIM, inner_stills, movement_speed
 from keymotion.pipeline import KeyMotionLearner, choose_rest
 from keymotion.tutor import SimulatedTutor, held_out_vocabulary
 
@@ -71,12 +71,14 @@ def noise_figure(path: Path) -> None:
         movement.STILL_HYSTERESIS * threshold, color="tab:red", lw=0.8, ls=":",
         label=f"moving again at {movement.STILL_HYSTERESIS:g} x that (hysteresis)",
     )  # fmt: skip
-    rows = ((-0.02, 1.0, "tab:blue", "without"), (-0.05, None, "tab:red", "with"))
+    rows = (
+        (-0.02, 1.0, "tab:blue", "without"),
+        (-0.05, movement.STILL_HYSTERESIS, "tab:red", "with"),
+    )
     for y, factor, color, name in rows:
-        with mock.patch.object(movement, "STILL_HYSTERESIS", factor or movement.STILL_HYSTERESIS):
-            still = np.r_[False, still_frames(speed, threshold), False]
-        edges = np.flatnonzero(np.diff(still.astype(np.int8))).reshape(-1, 2)
-        runs = [(p, q) for p, q in edges if q - p >= rest]
+        with mock.patch.object(movement, "STILL_HYSTERESIS", factor):
+            stills = inner_stills(speed, 0, len(speed), POSITION_TRIM)
+        runs = [(p, q) for p, q in stills if q - p >= rest]
         for p, q in runs:
             ax.plot([t[p], t[q - 1]], [y * speed.max()] * 2, color=color, lw=4)
         ax.text(t[0], y * speed.max(), f"rests {name} hysteresis: {len(runs)}", color=color,

@@ -501,6 +501,18 @@ def test_auto_rest_picks_the_candidate_with_the_most_alike_occurrences(
         (tmp_path / "a" / "model.json").write_text(json.dumps(meta))
         with pytest.raises(ModelFileError, match="fit.rest_curve"):
             load_model(tmp_path / "a")
+    # a floor under the candidates: the same curve from the floor on, its best there
+    from keymotion.pipeline import choose_rest
+
+    args = (auto.extraction_, auto.documents_, sessions, auto.trim, auto.trim_window)
+    rest, floored = choose_rest(*args, auto.variants_, shortest=9)
+    above = auto.rest_curve_[auto.rest_curve_[:, 0] >= 9]
+    assert floored[0, 0] == 9 and np.all(floored[:, 0] >= 9)
+    np.testing.assert_allclose(floored[1:], above[above[:, 0] > 9])
+    assert rest == int(floored[int(np.nanargmin(floored[:, 1])), 0]) >= 9
+    for bad in (1, 2.5, True):
+        with pytest.raises(InvalidInputError, match="shortest must be an integer"):
+            choose_rest(*args, auto.variants_, shortest=bad)
     unjoined = KeyMotionLearner(split_rest="auto", trim=0.05).fit(sessions[:2])
     assert (unjoined.split_rest_, unjoined.rest_curve_) == (0, None)  # nothing to choose
     with pytest.raises(InvalidInputError, match="Pass split_rest=0 to join across"):

@@ -37,7 +37,7 @@ CENTRED_EXEMPLAR = True
 """Whether :func:`exemplar_motion` compares the occurrences' shapes (each minus its
 mean frame) rather than their frames as recorded. Where the person stood differs
 from one recording to the next (the simulated person: 8 mm, and a slow drift),
-and a medoid of absolute positions then favours the occurrences recorded nearest
+and a medoid of absolute positions can then favour the occurrences recorded nearest
 the average stance over the most typical movement (docs/demo.md, "Performed as
 an exemplar")."""
 

@@ -173,9 +173,10 @@ def split_span(
 ) -> list[tuple[int, int]]:
     """The movements of the occurrence ``[start, stop)``, cut at the rests inside it.
 
-    A rest is a run of at least ``rest`` still frames (speed below
-    ``fraction`` of the occurrence's peak speed, as in :func:`trim_span`)
-    with moving frames on both sides. Shorter still runs are pauses within a
+    A rest is a run of at least ``rest`` still frames (:func:`still_frames`
+    at ``fraction`` of the occurrence's peak speed: from below that fraction
+    until the speed reaches :data:`STILL_HYSTERESIS` times it) with moving
+    frames on both sides. Shorter still runs are pauses within a
     movement and stay inside it; still frames at the ends are left to
     :func:`trim_span`. The rests are dropped and what lies between them is
     returned.

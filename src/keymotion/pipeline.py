@@ -999,17 +999,19 @@ def choose_rest(
     trim: float,
     trim_window: int,
     variants: Mapping[Letters, Sequence[Letters]] | None = None,
+    *,
+    shortest: int = 2,
 ) -> tuple[int, FloatArray]:
     """The shortest rest, in frames, that makes each keyword's occurrences most alike in length.
 
     Repetitions of a key motion take about as long as each other. A rest
     threshold ``N`` below the person's pauses cuts motions into strokes at
     their turning points; one above their rests joins repetitions into runs of
-    two or three. Each of the candidates ``N >= 2`` is tried (occurrences cut
+    two or three. Each of the candidates ``N >= shortest`` is tried (occurrences cut
     at still runs of ``N`` frames or more and joined across ``N - 1`` or fewer,
     as ``split_rest=N, join_gap=N - 1``), and the one with the smallest
     :func:`duration_spread` is kept (ties: the shortest). The candidates are
-    2 and the values at which the occurrences can change: one more than the
+    ``shortest`` and the values at which the occurrences can change: one more than the
     length of a still run inside a trimmed occurrence (from there on it is not
     cut) and one more than the gap between a keyword's consecutive occurrences
     (from there on they are joined). No time scale is assumed.
@@ -1026,6 +1028,9 @@ def choose_rest(
         Frames of the moving average before the speed is taken.
     variants : dict keyword -> spellings, optional
         As :func:`keyword_variants` gives (``variants_``); None: every keyword alone.
+    shortest : int >= 2, default 2
+        The shortest candidate (the learner uses 2; ``benchmarks/bench_rest.py
+        --floor`` measures a floor at the speed's moving-average window).
 
     Returns
     -------
@@ -1053,12 +1058,17 @@ def choose_rest(
     ]
     # the occurrences change where a still run stops being cut (its length + 1) or a gap
     # starts being joined (the gap + 1)
-    candidates = {2} | {q - p + 1 for items in base for *_, runs in items for p, q in runs}
+    if isinstance(shortest, bool) or not isinstance(shortest, int | np.integer) or shortest < 2:
+        raise InvalidInputError(
+            f"shortest must be an integer number of frames >= 2, got {shortest!r}."
+        )
+    candidates = {int(shortest)}
+    candidates |= {q - p + 1 for items in base for *_, runs in items for p, q in runs}
     for items in base:
         for (d, _, stop, _), (e, start, _, _) in zip(items, items[1:], strict=False):
             if d == e:
                 candidates.add(start - stop + 1)
-    grid = sorted(c for c in candidates if c >= 2)
+    grid = sorted(c for c in candidates if c >= shortest)
 
     def joined_lengths(
         items: list[tuple[int, int, int, list[tuple[int, int]]]], n: int

@@ -1,0 +1,56 @@
+"""Two rows of bench_demo.py's per-seed JSON compared seed by seed (motif-set F1).
+
+    python benchmarks/paired_rows.py docs/demo_held-out.json docs/demo_fifth.json
+    python benchmarks/paired_rows.py /tmp/slow/demo_*.json --a "SETTING" --b "SETTING"
+
+For every file: the mean F1 of row ``--a`` and of row ``--b`` over the seeds
+both ran, the mean paired difference a - b with its standard error, and how
+many seeds are more than 0.02 higher and lower. The defaults compare the main
+row with the row before the rest hysteresis (docs/demo.md, "Rests that noise
+breaks").
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+from pathlib import Path
+
+import numpy as np
+
+from bench_demo import SETTINGS  # sibling script, on sys.path
+
+MAIN = next(k for k in SETTINGS if k.startswith("keymotion ("))
+BEFORE = next(k for k in SETTINGS if "(no hysteresis" in k)
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("files", type=Path, nargs="+")
+    parser.add_argument("--a", default=MAIN, help="setting name (default: the main row)")
+    parser.add_argument("--b", default=BEFORE, help="setting name (default: before hysteresis)")
+    args = parser.parse_args(argv)
+    print("| file | a | b | a - b (mean ± se) | seeds higher / lower |")
+    print("|---|---|---|---|---|")
+    for path in args.files:
+        rows = {
+            r["setting"]: {x["seed"]: x["motif_f1"] for x in r["runs"]}
+            for r in json.loads(path.read_text())
+        }
+        missing = [s for s in (args.a, args.b) if s not in rows]
+        if missing:
+            raise SystemExit(f"{path} has no setting {missing[0]!r}")
+        seeds = sorted(set(rows[args.a]) & set(rows[args.b]))
+        a = np.array([rows[args.a][s] for s in seeds])
+        b = np.array([rows[args.b][s] for s in seeds])
+        d = a - b
+        se = d.std(ddof=1) / np.sqrt(d.size) if d.size > 1 else 0.0
+        print(
+            f"| {path} | {a.mean():.3f} | {b.mean():.3f} | {d.mean():+.3f} ± {se:.3f} | "
+            f"{int((d > 0.02).sum())} / {int((d < -0.02).sum())} |"
+        )
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
