@@ -30,7 +30,7 @@ from unittest import mock
 import numpy as np
 
 import keymotion.motion
-from keymotion import movement
+from keymotion import movement, pipeline
 from keymotion.experiment import run_experiment
 from keymotion.pipeline import method_settings
 from keymotion.reactions import ContingencyRule
@@ -50,6 +50,7 @@ DEMO = method_settings("keymotion-positions")
 CONSTANTS = {
     "still_hysteresis": (movement, "STILL_HYSTERESIS"),
     "centred_exemplar": (keymotion.motion, "CENTRED_EXEMPLAR"),
+    "rest_floor_at_window": (pipeline, "REST_FLOOR_AT_WINDOW"),
 }
 SETTINGS: dict[str, dict] = {
     "paper": dict(n_states=10, n_iter=5),
@@ -92,6 +93,8 @@ SETTINGS: dict[str, dict] = {
     "method before) + contingency": dict(**DEMO, **CONFIRMED, still_hysteresis=1.0),
     "keymotion, the exemplar is the medoid of the occurrences as recorded, not of their "
     "shapes (the method before) + contingency": dict(**DEMO, **CONFIRMED, centred_exemplar=False),
+    "keymotion, a rest chosen from 2 frames up, not from the speed's window (the method "
+    "before) + contingency": dict(**DEMO, **CONFIRMED, rest_floor_at_window=False),
     "keymotion, repeats joined only where they touch (split_rest=0, the method before the "
     "rest was chosen) + contingency": dict(**{**DEMO, "split_rest": 0}, **CONFIRMED),
     "keymotion, one round of demonstrations (no confirmation) + contingency": dict(

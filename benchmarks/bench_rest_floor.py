@@ -1,4 +1,4 @@
-"""A floor under the rest chosen from the data (``choose_rest(..., shortest=)``): a lead.
+"""A floor under the rest chosen from the data (``pipeline.REST_FLOOR_AT_WINDOW``).
 
     python benchmarks/bench_rest_floor.py --seeds 20                     # default person
     python benchmarks/bench_rest_floor.py --first-seed 100 --seeds 20 \
@@ -6,18 +6,17 @@
     python benchmarks/bench_rest_floor.py --seeds 20 --dwell-s 0.2 0.8 --rest-s 1 4
 
 For every vocabulary and seed: record the simulated tutor's 21 sessions and fit
-``METHODS["keymotion-positions"]`` twice, as it is (rest candidates from 2
-frames) and with no rest candidate shorter than the speed's moving-average
-window (``trim_window``, 5 frames: below it a turning point without a pause
-looks as still as a rest). Prints the mean motif-set F1 of each (fit only,
-no interaction) and the seeds whose chosen rest the floor moved. Not the
-learner's default: it was measured on 2026-12-22 after the tables were made
-(docs/demo.md, "Rests that noise breaks").
+``METHODS["keymotion-positions"]`` twice, with rest candidates from 2 frames
+(the method before) and with no rest candidate shorter than the speed's
+moving-average window (``trim_window``, 5 frames: below it a turning point
+without a pause looks as still as a rest; the learner's default since
+2026-12-22). Prints the mean motif-set F1 of each (fit only, no interaction)
+and the seeds whose chosen rest the floor moved (docs/demo.md, "A rest no
+shorter than the speed's window").
 """
 
 from __future__ import annotations
 
-import functools
 from unittest import mock
 
 import numpy as np
@@ -34,9 +33,7 @@ def fit_f1(vocabulary: str, seed: int, person: dict, floor: bool) -> tuple[float
     tutor = SimulatedTutor(vocabulary=VOCABULARIES[vocabulary](), **person)
     recordings = tutor.record_sessions(np.random.default_rng(seed))
     learner = pipeline.KeyMotionLearner.from_method("keymotion-positions", random_state=seed)
-    shortest = learner.trim_window if floor else 2
-    chooser = functools.partial(pipeline.choose_rest, shortest=max(2, shortest))
-    with mock.patch.object(pipeline, "choose_rest", chooser):
+    with mock.patch.object(pipeline, "REST_FLOOR_AT_WINDOW", floor):
         learner.fit([r.X for r in recordings])
     spans = {k: [(o.session, o.start, o.stop) for o in v] for k, v in learner.occurrences_.items()}
     return motif_set_score(spans, true_spans(recordings, tutor)).f1, int(learner.split_rest_)

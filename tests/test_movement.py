@@ -470,7 +470,9 @@ def test_auto_rest_picks_the_candidate_with_the_most_alike_occurrences(
         "keymotion-positions", random_state=0, n_init=1, split_rest="auto", align=False
     ).fit(sessions)
     curve = auto.rest_curve_
-    assert curve.shape[1] == 2 and np.all(np.diff(curve[:, 0]) > 0) and curve[0, 0] == 2
+    # no rest shorter than the speed's window (REST_FLOOR_AT_WINDOW)
+    assert curve.shape[1] == 2 and np.all(np.diff(curve[:, 0]) > 0)
+    assert curve[0, 0] == auto.trim_window == 5
     best = int(np.nanargmin(curve[:, 1]))
     assert (auto.split_rest_, auto.join_gap_) == (int(curve[best, 0]), int(curve[best, 0]) - 1)
     assert np.all(curve[:best, 1] > curve[best, 1])  # ties go to the shortest rest
@@ -513,6 +515,10 @@ def test_auto_rest_picks_the_candidate_with_the_most_alike_occurrences(
     for bad in (1, 2.5, True):
         with pytest.raises(InvalidInputError, match="shortest must be an integer"):
             choose_rest(*args, auto.variants_, shortest=bad)
+    # the method before (candidates from 2 frames): the same curve from the window on
+    rest, from_two = choose_rest(*args, auto.variants_)
+    assert from_two[0, 0] == 2
+    np.testing.assert_allclose(from_two[from_two[:, 0] > 5], auto.rest_curve_[1:])
     unjoined = KeyMotionLearner(split_rest="auto", trim=0.05).fit(sessions[:2])
     assert (unjoined.split_rest_, unjoined.rest_curve_) == (0, None)  # nothing to choose
     with pytest.raises(InvalidInputError, match="Pass split_rest=0 to join across"):

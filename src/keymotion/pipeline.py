@@ -51,6 +51,14 @@ __all__ = [
 RESTART_CRITERIA = ("likelihood", "description_length")
 #: Values of ``KeyMotionLearner(perform=...)``: what the robot performs for a keyword.
 PERFORM = ("rollout", "exemplar")
+#: With ``split_rest="auto"``: no rest shorter than the speed's moving-average
+#: window (``trim_window``) is chosen. Below it a turning point without a pause,
+#: smoothed over the window, looks as still as a rest, and cutting there splits
+#: one motion into strokes. False: candidates from 2 frames, the method before
+#: (2026-12-22; held-out vocabulary F1 0.87 -> 0.88 on seeds 0-19 and
+#: 0.77 -> 0.80 on 100-119, a slower person's 0.49 -> 0.52, never lower in twelve
+#: conditions; docs/demo.md, "A rest no shorter than the speed's window").
+REST_FLOOR_AT_WINDOW = True
 
 #: Named configurations (``KeyMotionLearner.from_method``, ``keymotion learn --method``).
 #:
@@ -272,7 +280,8 @@ class KeyMotionLearner:
         vocabularies, but 0.5 s is also where that tutor's rests begin.
         ``"auto"`` (``"keymotion-positions"``; ``join_gap`` left at 0) chooses
         ``N`` from the data, the one that makes each keyword's occurrences most
-        alike in length (:func:`choose_rest`), and sets ``join_gap = N - 1``;
+        alike in length (:func:`choose_rest`), no shorter than ``trim_window``
+        (:data:`REST_FLOOR_AT_WINDOW`), and sets ``join_gap = N - 1``;
         ``rest_curve_`` holds what it chose from (docs/demo.md, "Cut at
         rests"). Without ``trim`` or ``join_repeats``, ``"auto"`` cuts nothing.
     group_variants : bool, default False
@@ -677,9 +686,10 @@ class KeyMotionLearner:
         self.keywords_ = tuple(self.variants_)
         self.rest_curve_ = None
         if self._chooses_rest():
+            shortest = max(2, self.trim_window) if REST_FLOOR_AT_WINDOW else 2
             rest, self.rest_curve_ = choose_rest(
                 self.extraction_, self.documents_, sessions, float(self.trim),  # type: ignore[arg-type]
-                self.trim_window, self.variants_,
+                self.trim_window, self.variants_, shortest=shortest,
             )  # fmt: skip
             self.split_rest_, self.join_gap_ = rest, max(rest - 1, 0)
         else:
@@ -1029,8 +1039,9 @@ def choose_rest(
     variants : dict keyword -> spellings, optional
         As :func:`keyword_variants` gives (``variants_``); None: every keyword alone.
     shortest : int >= 2, default 2
-        The shortest candidate (the learner uses 2; ``benchmarks/bench_rest.py
-        --floor`` measures a floor at the speed's moving-average window).
+        The shortest candidate. The learner passes ``trim_window`` (at least 2;
+        :data:`REST_FLOOR_AT_WINDOW`): shorter stills are turning points
+        smoothed by the window. ``benchmarks/bench_rest_floor.py`` compares both.
 
     Returns
     -------
