@@ -44,6 +44,9 @@ ROWS = {
         "keymotion, the exemplar is the medoid of the occurrences as recorded, not of their "
         "shapes (the method before) + contingency"
     ),
+    "keymotion, a rest chosen from 2 frames up (no floor at the speed's window, the method "
+    "before)": "keymotion, a rest chosen from 2 frames up, not from the speed's window (the "
+    "method before) + contingency",
     "keymotion, repeats joined only where they touch (`split_rest=0`, the method before)": (
         "keymotion, repeats joined only where they touch (split_rest=0, the method before "
         "the rest was chosen) + contingency"

@@ -94,7 +94,8 @@ REST_FLOOR_AT_WINDOW = True
 #: the simulated tutor's hand, ``keymotion demo``): occurrences trimmed to the
 #: movement (:data:`keymotion.movement.POSITION_TRIM`), repeats without a rest
 #: joined, occurrences cut at rests and joined across pauses, the rest chosen from
-#: the data (``split_rest="auto"``: tutor F1 0.89 -> 0.95 and 0.62 -> 0.73 on the
+#: the data, no shorter than the speed's window (``split_rest="auto"``,
+#: :data:`REST_FLOOR_AT_WINDOW`: tutor F1 0.89 -> 0.95 and 0.62 -> 0.73 on the
 #: alternative and held-out vocabularies, never lower on 40 unseen seeds or with a
 #: person who pauses and rests about twice or half as long; docs/demo.md, "Cut at
 #: rests"), keywords one edit apart grouped as spellings of one key motion
