@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import csv
 import json
+import warnings
 
 import numpy as np
 import pytest
@@ -430,3 +431,33 @@ def test_files_before_joined_motions_perform_their_keywords(tmp_path, motif, for
     for k in a.keywords_:
         assert b.motions_[k].letters == k
         np.testing.assert_array_equal(b.motions_[k].trajectory, a.motions_[k].trajectory)
+
+
+def test_method_constants_are_recorded_and_a_change_warns(folder, monkeypatch):
+    from keymotion import movement, pipeline
+    from keymotion.io import ModelConstantsWarning
+
+    meta = json.loads((folder / "model.json").read_text())
+    assert meta["fit"]["constants"] == pipeline.method_constants() == {
+        "still_hysteresis": movement.STILL_HYSTERESIS,
+        "centred_exemplar": True,
+        "rest_floor_at_window": True,
+    }
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")  # the same constants: silent
+        load_model(folder)
+    monkeypatch.setattr(movement, "STILL_HYSTERESIS", 1.0)  # learned before the hysteresis
+    with pytest.warns(ModelConstantsWarning, match=r"still_hysteresis=2\.0 \(now 1\.0\)"):
+        back = load_model(folder).learner
+    assert back.keywords_  # loaded as learned
+    monkeypatch.undo()
+    for bad in ({"still_hysteresis": 2.0}, {**meta["fit"]["constants"], "centred_exemplar": 1}, []):
+        edited = {**meta, "fit": {**meta["fit"], "constants": bad}}
+        (folder / "model.json").write_text(json.dumps(edited))
+        with pytest.raises(ModelFileError, match="fit.constants"):
+            load_model(folder)
+    older = {**meta, "fit": {k: v for k, v in meta["fit"].items() if k != "constants"}}
+    (folder / "model.json").write_text(json.dumps(older))  # written before they were recorded
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        load_model(folder)

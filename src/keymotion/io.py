@@ -28,6 +28,7 @@ import hashlib
 import io
 import json
 import math
+import warnings
 import zipfile
 from collections.abc import Mapping, Sequence
 from dataclasses import asdict, dataclass, field, is_dataclass
@@ -49,6 +50,7 @@ from .pipeline import (
     KeyMotionLearner,
     Occurrence,
     keyword_variants,
+    method_constants,
     training_occurrences,
 )
 from .reactions import Evidence
@@ -57,6 +59,7 @@ from .sarm import SARM, SarmParams
 __all__ = [
     "MODEL_FORMAT",
     "MODEL_VERSION",
+    "ModelConstantsWarning",
     "ModelFileError",
     "SavedModel",
     "SessionInfo",
@@ -87,6 +90,11 @@ TRAINING_NPZ = "training.npz"
 
 class ModelFileError(InvalidInputError):
     """A saved model cannot be used: missing, from another format version, corrupted or forged."""
+
+
+class ModelConstantsWarning(UserWarning):
+    """A saved model was learned with other method constants than this keymotion's
+    (:func:`keymotion.pipeline.method_constants`)."""
 
 
 # --------------------------------------------------------------------------- small helpers
@@ -679,6 +687,7 @@ def save_learner(
             if learner.rest_curve_ is None
             else [[int(n), float(v)] for n, v in learner.rest_curve_],
             "session_groups": _session_groups(learner),
+            "constants": method_constants(),
         },
         "n_channels": D,
         "channels": list(names),
@@ -731,6 +740,12 @@ def load_model(directory: str | Path) -> SavedModel:
     ModelFileError
         The folder has no model, the model is from another format version,
         or a file was changed, truncated or forged.
+
+    Warns
+    -----
+    ModelConstantsWarning
+        The model was learned with other method constants than this keymotion's
+        (``fit.constants``, :func:`keymotion.pipeline.method_constants`).
     """
     root = Path(directory)
     if root.is_file() and root.name in (MODEL_JSON, MODEL_NPZ):
@@ -870,6 +885,40 @@ def _occurrences(
             raise ModelFileError(f"{npz}: an occurrence of {list(kw)} does not match its letters.")
         out[kw] = [Occurrence(d, start, stop, keyword=kw) for d, start, stop in rows]
     return out
+
+
+def _check_constants(root: Path, saved: object) -> None:
+    """Warn when ``fit.constants`` differ from this keymotion's (:func:`method_constants`).
+
+    Files written before the constants were recorded have none, and load as they are.
+    """
+    if saved is None:
+        return
+    now = method_constants()
+    if not isinstance(saved, dict) or set(saved) != set(now):
+        raise ModelFileError(
+            f"{root}: fit.constants in {MODEL_JSON} must be an object with the keys "
+            f"{sorted(now)}, got {saved!r}; the file was edited."
+        )
+    for key, value in now.items():
+        kind = bool if isinstance(value, bool) else (int, float)
+        if isinstance(saved[key], bool) is not isinstance(value, bool) or not isinstance(
+            saved[key], kind
+        ):
+            raise ModelFileError(
+                f"{root}: fit.constants.{key} in {MODEL_JSON} is {saved[key]!r}, not a "
+                f"{type(value).__name__}; the file was edited."
+            )
+    changed = {k: (saved[k], v) for k, v in now.items() if saved[k] != v}
+    if changed:
+        which = ", ".join(f"{k}={a!r} (now {b!r})" for k, (a, b) in changed.items())
+        warnings.warn(
+            f"{root}: this model was learned with {which}. Its keywords, occurrences and "
+            "motions are loaded as they were learned; recognition with it uses this "
+            "keymotion's values. Learn it again to have both agree.",
+            ModelConstantsWarning,
+            stacklevel=3,
+        )
 
 
 def _fitted_rest(root: Path, learner: KeyMotionLearner, fit: dict[str, Any]) -> None:
@@ -1145,6 +1194,7 @@ def _build(root: Path, meta: dict[str, Any]) -> SavedModel:
     ):
         raise ModelFileError(f"{root}: fit.restart = {restart!r} in {MODEL_JSON} is no restart.")
     model.restart_ = restart
+    _check_constants(root, fit.get("constants"))
 
     letters = _split(a["doc_letters"], a["doc_offsets"], "document")
     durations = _split(a["doc_durations"], a["doc_offsets"], "document")

@@ -17,6 +17,8 @@ from typing import Any, Literal
 
 import numpy as np
 
+from . import motion as _motion
+from . import movement as _movement
 from ._types import FloatArray, Letters
 from .alignment import align_to_template, key_motion_template
 from .chunking import ChunkerConfig, ChunkExtraction, extract_keywords_mdl
@@ -40,6 +42,7 @@ from .sarm import PAPER_CONSTANT, PAPER_SELF_TRANSITION, SARM, min_duration_for
 __all__ = [
     "METHODS",
     "KeyMotionLearner",
+    "method_constants",
     "Occurrence",
     "choose_rest",
     "duration_spread",
@@ -59,6 +62,25 @@ PERFORM = ("rollout", "exemplar")
 #: 0.77 -> 0.80 on 100-119, a slower person's 0.49 -> 0.52, never lower in twelve
 #: conditions; docs/demo.md, "A rest no shorter than the speed's window").
 REST_FLOOR_AT_WINDOW = True
+
+
+def method_constants() -> dict[str, float | bool]:
+    """The module constants that shape a fit beyond the learner's settings, as they are now.
+
+    :data:`keymotion.movement.STILL_HYSTERESIS` (where a rest ends, in training
+    and in recognition), :data:`keymotion.motion.CENTRED_EXEMPLAR` (which
+    occurrence a key motion is performed as) and :data:`REST_FLOOR_AT_WINDOW`
+    (the shortest rest ``split_rest="auto"`` may choose). A saved model records
+    them (``fit.constants`` of ``model.json``), and loading one learned with
+    other values warns, since a benchmark that patches one of them makes a model
+    that this keymotion's settings alone would not.
+    """
+    return {
+        "still_hysteresis": float(_movement.STILL_HYSTERESIS),
+        "centred_exemplar": bool(_motion.CENTRED_EXEMPLAR),
+        "rest_floor_at_window": bool(REST_FLOOR_AT_WINDOW),
+    }
+
 
 #: Named configurations (``KeyMotionLearner.from_method``, ``keymotion learn --method``).
 #:
