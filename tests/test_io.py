@@ -438,11 +438,8 @@ def test_method_constants_are_recorded_and_a_change_warns(folder, monkeypatch):
     from keymotion.io import ModelConstantsWarning
 
     meta = json.loads((folder / "model.json").read_text())
-    assert meta["fit"]["constants"] == pipeline.method_constants() == {
-        "still_hysteresis": movement.STILL_HYSTERESIS,
-        "centred_exemplar": True,
-        "rest_floor_at_window": True,
-    }
+    now = {"still_hysteresis": 2.0, "centred_exemplar": True, "rest_floor_at_window": True}
+    assert meta["fit"]["constants"] == pipeline.method_constants() == now
     with warnings.catch_warnings():
         warnings.simplefilter("error")  # the same constants: silent
         load_model(folder)
