@@ -613,11 +613,18 @@ def plot_rest_choice(curve: npt.ArrayLike, chosen: int, *, rate: float | None = 
     c = np.asarray(curve, dtype=np.float64).reshape(-1, 2)
     scale, unit = (1.0 / rate, "s") if rate else (1.0, "frames")
     fig = _figure(6.0, 3.4)
+    from matplotlib.ticker import FuncFormatter, LogLocator, NullFormatter
+
     ax = fig.subplots()
     ax.step(c[:, 0] * scale, c[:, 1], where="post", color="#1f77b4")
     ax.plot(c[:, 0] * scale, c[:, 1], ".", color="#1f77b4", ms=3)
     ax.axvline(chosen * scale, color="0.3", ls=":", lw=1.2)
     ax.set_xscale("log")
+    # plain numbers at 1, 2 and 5 of each decade: the curve spans one or two decades,
+    # where the default labels every minor tick in scientific notation
+    ax.xaxis.set_major_locator(LogLocator(base=10, subs=(1.0, 2.0, 5.0)))
+    ax.xaxis.set_major_formatter(FuncFormatter(lambda v, _: f"{v:g}"))
+    ax.xaxis.set_minor_formatter(NullFormatter())
     ax.set_xlabel(f"shortest rest ({unit}): stills this long cut, shorter ones joined across")
     ax.set_ylabel("spread of occurrence lengths")
     ax.grid(alpha=0.3)
