@@ -93,10 +93,14 @@ SETTINGS: dict[str, dict] = {
     "method before) + contingency": dict(**DEMO, **CONFIRMED, still_hysteresis=1.0),
     "keymotion, the exemplar is the medoid of the occurrences as recorded, not of their "
     "shapes (the method before) + contingency": dict(**DEMO, **CONFIRMED, centred_exemplar=False),
+    "keymotion, occurrences as read, not extended to their movement from rest to rest "
+    "(bouts=False, the method before) + contingency": dict(**{**DEMO, "bouts": False}, **CONFIRMED),
     "keymotion, a rest chosen from 2 frames up, not from the speed's window (the method "
     "before) + contingency": dict(**DEMO, **CONFIRMED, rest_floor_at_window=False),
     "keymotion, repeats joined only where they touch (split_rest=0, the method before the "
-    "rest was chosen) + contingency": dict(**{**DEMO, "split_rest": 0}, **CONFIRMED),
+    "rest was chosen) + contingency": dict(
+        **{**DEMO, "split_rest": 0, "bouts": False}, **CONFIRMED
+    ),
     "keymotion, one round of demonstrations (no confirmation) + contingency": dict(
         **DEMO, **CONTINGENCY
     ),
@@ -104,9 +108,9 @@ SETTINGS: dict[str, dict] = {
         **{**DEMO, "joined_motions": False}, **CONFIRMED
     ),
     "keymotion, repeats joined across pauses of up to 5 frames (0.2 s, join_gap=5) + "
-    "contingency": dict(**{**DEMO, "join_gap": 5, "split_rest": 0}, **CONFIRMED),
+    "contingency": dict(**{**DEMO, "join_gap": 5, "split_rest": 0, "bouts": False}, **CONFIRMED),
     "keymotion, repeats joined across pauses of up to 10 frames (0.4 s, join_gap=10) + "
-    "contingency": dict(**{**DEMO, "join_gap": 10, "split_rest": 0}, **CONFIRMED),
+    "contingency": dict(**{**DEMO, "join_gap": 10, "split_rest": 0, "bouts": False}, **CONFIRMED),
     "keymotion, stills under 12 frames joined across, from 12 frames cut at (0.48 s, "
     "join_gap=11, split_rest=12) + contingency": dict(
         **{**DEMO, "join_gap": 11, "split_rest": 12}, **CONFIRMED
@@ -118,7 +122,8 @@ SETTINGS: dict[str, dict] = {
         **{**DEMO, "join_repeats": False, "joined_motions": False}, **CONFIRMED
     ),
     "keymotion, no trim + contingency": dict(
-        **{**DEMO, "trim": None, "join_repeats": False, "joined_motions": False}, **CONFIRMED
+        **{**DEMO, "trim": None, "join_repeats": False, "joined_motions": False, "bouts": False},
+        **CONFIRMED,
     ),
     "keymotion, contingency against idle and the other actions": dict(
         **DEMO, rule=ContingencyRule(against="idle+others"), n_baseline=10

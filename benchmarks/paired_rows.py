@@ -1,15 +1,15 @@
 """Two rows of bench_demo.py's per-seed JSON compared seed by seed (motif-set F1).
 
     python benchmarks/paired_rows.py docs/demo_held-out.json docs/demo_fifth.json
-    python benchmarks/paired_rows.py docs/demo_*.json --before hysteresis
+    python benchmarks/paired_rows.py docs/demo_*.json --before floor
     python benchmarks/paired_rows.py /tmp/slow/demo_*.json --a "SETTING" --b "SETTING"
 
 For every file: the mean F1 of row ``--a`` and of row ``--b`` over the seeds
 both ran, the mean paired difference a - b with its standard error, and how
 many seeds are more than 0.02 higher and lower. By default ``a`` is the main
-row and ``b`` the row of the method before the latest change, the rest floor
-(docs/demo.md, "A rest no shorter than the speed's window"); ``--before``
-names an earlier one.
+row and ``b`` the row of the method before the latest change, occurrences
+extended to their movement (docs/demo.md, "Whole movements, rest to rest");
+``--before`` names an earlier one.
 """
 
 from __future__ import annotations
@@ -25,6 +25,7 @@ from bench_demo import SETTINGS  # sibling script, on sys.path
 MAIN = next(k for k in SETTINGS if k.startswith("keymotion ("))
 #: ``--before`` -> a phrase of the row of the method before that change.
 BEFORE = {
+    "bouts": "not extended to their movement",
     "floor": "a rest chosen from 2 frames up",
     "hysteresis": "(no hysteresis",
     "exemplar": "occurrences as recorded, not of their shapes",
@@ -37,7 +38,7 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--a", default=MAIN, help="setting name (default: the main row)")
     parser.add_argument("--b", help="setting name (default: the row of --before)")
     parser.add_argument(
-        "--before", choices=tuple(BEFORE), default="floor", help="which change --b is before"
+        "--before", choices=tuple(BEFORE), default="bouts", help="which change --b is before"
     )
     args = parser.parse_args(argv)
     if args.b is None:

@@ -231,9 +231,15 @@ def forge_model():
 
 
 def _assert_recognizes_training(learner, sessions):
-    """Recognising each training session finds exactly its training occurrences."""
+    """Recognising each training session finds exactly its training occurrences.
+
+    In time order; two keywords with the same span (``bouts``: both parts of one
+    movement) may come in either order.
+    """
     for k, X in enumerate(sessions):
         found = [(o.start, o.stop, o.keyword) for o in learner.recognize(X)]
+        assert [f[:2] for f in found] == sorted(f[:2] for f in found)
+        found.sort()
         expected = sorted(
             (o.start, o.stop, o.keyword)
             for occ in learner.occurrences_.values()

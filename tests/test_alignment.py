@@ -257,7 +257,7 @@ def held_out():
 
 
 def test_the_learner_aligns_only_the_occurrences(held_out, assert_recognizes_training):
-    kwargs = dict(random_state=0, n_init=1, perform="rollout")
+    kwargs = dict(random_state=0, n_init=1, perform="rollout", bouts=False)  # alignment alone
     plain = KeyMotionLearner.from_method("keymotion-positions", **kwargs, align=False)
     plain.fit(held_out)
     aligned = KeyMotionLearner.from_method("keymotion-positions", **kwargs).fit(held_out)

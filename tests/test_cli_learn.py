@@ -755,6 +755,7 @@ def test_method_presets_and_transition_weight_reach_the_model(tmp_path, capsys, 
                         ("grouped", ["--group-variants"]),
                         ("own", ["--method", "keymotion-positions", "--no-joined-motions"]),
                         ("unaligned", ["--method", "keymotion-positions", "--no-align"]),
+                        ("parts", ["--method", "keymotion-positions", "--no-bouts"]),
                         ("aligned", ["--align"]),
                         ("rolled", ["--method", "keymotion-positions", "--perform", "rollout"]),
                         ("exemplar", ["--perform", "exemplar"]),
@@ -778,6 +779,9 @@ def test_method_presets_and_transition_weight_reach_the_model(tmp_path, capsys, 
         False, True, False, True
     ]  # fmt: skip
     assert stored["aligned"].templates_ and not stored["unaligned"].templates_
+    # bouts: on in the positions preset, off by flag, and off where a hand-set gap leaves no rest
+    assert stored["positions"].bouts and not stored["parts"].bouts
+    assert not stored["gap"].bouts and stored["rest"].bouts
     names = ("default", "positions", "rolled", "exemplar")
     assert [stored[k].perform for k in names] == ["rollout", "exemplar", "rollout", "exemplar"]
     sources = {k: {m.source for m in stored[k].motions_.values()} for k in names}
@@ -886,10 +890,11 @@ def test_learn_trim_none_switches_the_positions_presets_trim_off(tmp_path, capsy
                        "--method", "keymotion-positions", "--trim", "None")  # fmt: skip
     assert code == 0, err
     saved = load_model(tmp_path / "p").learner
-    assert (saved.trim, saved.join_repeats) == (None, False)  # joining needs trimmed spans
+    # joining needs trimmed spans, and a bout rests
+    assert (saved.trim, saved.join_repeats, saved.bouts) == (None, False, False)
     ref = KeyMotionLearner.from_method(
         "keymotion-positions", n_states=4, n_iter=3, n_init=1, random_state=0,
-        trim=None, join_repeats=False,
+        trim=None, join_repeats=False, bouts=False,
     ).fit(motif)  # fmt: skip
     assert saved.occurrences_ == ref.occurrences_
     trimmed = KeyMotionLearner.from_method(

@@ -191,6 +191,8 @@ def test_named_methods():
     assert pos.pop("min_state") is None  # the tutor's strokes are shorter than 0.5 s
     assert pos.pop("align") is True  # occurrences aligned to each key motion's trajectory
     assert METHODS["keymotion"]["align"] is METHODS["paper"]["align"] is False
+    assert pos.pop("bouts") is True  # occurrences extended to their movement, rest to rest
+    assert METHODS["keymotion"]["bouts"] is METHODS["paper"]["bouts"] is False
     assert pos.pop("perform") == "exemplar"  # the robot performs a recorded occurrence
     assert METHODS["keymotion"]["perform"] == METHODS["paper"]["perform"] == "rollout"
     assert METHODS["keymotion"]["min_state"] == 0.5
@@ -504,7 +506,9 @@ def test_joined_motions_perform_what_the_person_does_in_one_go():
     tutor = SimulatedTutor(vocabulary=held_out_vocabulary())
     sessions = [r.X for r in tutor.record_sessions(np.random.default_rng(0), n_per_topic=4)]
     # joined, never cut at rests; the parts by hand are the letters' (no alignment)
-    kwargs = dict(random_state=0, n_init=1, split_rest=0, align=False, perform="rollout")
+    kwargs = dict(
+        random_state=0, n_init=1, split_rest=0, align=False, bouts=False, perform="rollout"
+    )
     whole = KeyMotionLearner.from_method("keymotion-positions", **kwargs).fit(sessions)
     own = KeyMotionLearner.from_method("keymotion-positions", **kwargs, joined_motions=False)
     own.fit(sessions)

@@ -127,6 +127,7 @@ _LEARN_SETTINGS: dict[str, tuple[Any, str]] = {
     "group-variants": (False, "bool"),
     "joined-motions": (False, "bool"),
     "align": (False, "bool"),
+    "bouts": (False, "bool"),
     "perform": ("rollout", "perform"),
     "ub": (0.9, "float"),
     "ma": (2, "int"),
@@ -342,6 +343,7 @@ _PRESET_KEYS = {
     "group_variants": "group-variants",
     "joined_motions": "joined-motions",
     "align": "align",
+    "bouts": "bouts",
     "perform": "perform",
     "restart_criterion": "restart-criterion",
     "sort_states": "sort-states",
@@ -821,6 +823,14 @@ def learn(
         "circle found as its half grows to the whole circle). Only the occurrences move. "
         "(default: no; yes with --method keymotion-positions)",
     ),
+    bouts: bool | None = typer.Option(
+        None,
+        "--bouts/--no-bouts",
+        help="Extend every occurrence to the whole movement it is part of, from the rest "
+        "before it to the rest after it (needs --trim and --split-rest or --rest): a keyword "
+        "read over one loop of a figure-eight has the whole figure-eight as its occurrence. "
+        "(default: no; yes with --method keymotion-positions)",
+    ),
     perform: Perform | None = typer.Option(
         None,
         help="What the robot performs for a keyword: 'rollout', the AR rollout of its letters "
@@ -954,6 +964,7 @@ def learn(
         "group-variants": group_variants,
         "joined-motions": joined_motions,
         "align": align,
+        "bouts": bouts,
         "perform": None if perform is None else perform.value,
         "ub": ub,
         "ma": ma,
@@ -1022,6 +1033,8 @@ def learn(
         _apply_min_state(s, recs[0].rate, given)
     if s["rest"] is not None:
         _apply_rest(s, recs[0].rate, given)
+    if "bouts" not in given and (s["trim"] is None or s["split-rest"] == 0):
+        s["bouts"] = False  # a bout runs from rest to rest; without a rest the preset's is off
     if s["states"] == "auto":
         s["states"] = _select_states(s, [r.X for r in recs], out_dir, console)
     learner = KeyMotionLearner(
@@ -1043,6 +1056,7 @@ def learn(
         group_variants=s["group-variants"],
         joined_motions=s["joined-motions"],
         align=s["align"],
+        bouts=s["bouts"],
         perform=s["perform"],
         extractor=s["extractor"],
         restart_criterion=s["restart-criterion"],

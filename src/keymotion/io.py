@@ -519,6 +519,7 @@ def _learner_settings(learner: KeyMotionLearner) -> dict[str, Any]:
         "group_variants": bool(learner.group_variants),
         "joined_motions": bool(learner.joined_motions),
         "align": bool(learner.align),
+        "bouts": bool(learner.bouts),
         "perform": str(learner.perform),
         "restart_criterion": learner.restart_criterion,
         "random_state": int(rs) if isinstance(rs, int | np.integer) else None,
@@ -875,7 +876,7 @@ def _occurrences(
     for k, kw in enumerate(kws):
         rows = [tuple(r) for r in spans[offsets[k] : offsets[k + 1]].tolist()]
         trimmed, join = learner.trim is not None, learner.join_repeats
-        if learner.align:
+        if learner.align or learner.bouts:
             if not _aligned_fit(rows, whole[kw], ends):
                 raise ModelFileError(
                     f"{npz}: an aligned occurrence of {list(kw)} lies outside its session or "

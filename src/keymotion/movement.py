@@ -14,7 +14,9 @@ between them, not a pause within one. A rest ends only where the speed
 reaches twice the still threshold (:data:`STILL_HYSTERESIS`, a Schmitt
 trigger), so the tremor and sensor noise of a resting hand, which brush the
 threshold of a small movement now and then, do not break one rest into many
-short pauses.
+short pauses. :func:`movement_bout` goes the other way: it extends an
+occurrence outwards to the rests before and after it, the whole movement from
+rest to rest that the occurrence is part of (a gesture unit).
 
 The channels are compared in their own units (the speed is the Euclidean norm
 of the frame-to-frame change over all channels), which is right for
@@ -38,6 +40,7 @@ __all__ = [
     "STILL_HYSTERESIS",
     "cut_at_rests",
     "inner_stills",
+    "movement_bout",
     "movement_speed",
     "split_span",
     "still_frames",
@@ -278,6 +281,58 @@ def inner_stills(
     edges = np.flatnonzero(np.diff(still.astype(np.int8))).reshape(-1, 2)
     inner = edges[(edges[:, 0] > 0) & (edges[:, 1] < seg.size)]
     return [(start + int(a), start + int(b)) for a, b in inner]
+
+
+def movement_bout(
+    speed: FloatArray, start: int, stop: int, fraction: float, rest: int
+) -> tuple[int, int]:
+    """The occurrence ``[start, stop)`` extended to the movement it is part of, rest to rest.
+
+    Still is as in :func:`split_span` (:func:`still_frames` of the session's
+    speed at ``fraction`` of the occurrence's peak speed, with hysteresis) and
+    a rest is a still run of at least ``rest`` frames. The bout starts where
+    the last rest that begins before ``start`` ends, and stops where the first
+    rest that ends after ``stop`` begins; a side with no such rest, or whose
+    rest reaches into the occurrence, is left as it is. So an occurrence that
+    covers part of a movement (a half circle, one loop of a figure-eight)
+    grows to the whole movement between two rests, and one that is the whole
+    movement stays as it is, trimmed. Still runs shorter than ``rest`` are
+    pauses inside the movement and are crossed.
+
+    Parameters
+    ----------
+    speed : ndarray, shape (T,)
+        The session's speed, from :func:`movement_speed`.
+    start, stop : int
+        The occurrence, frames ``start .. stop - 1``.
+    fraction : float in (0, 1)
+        Still means a speed below ``fraction * max(speed[start:stop])``.
+    rest : int >= 1
+        The shortest still run that is a rest, in frames.
+
+    Returns
+    -------
+    (int, int)
+        The bout ``[a, b)``, with ``a <= start`` and ``b >= stop``.
+
+    Examples
+    --------
+    >>> v = np.array([0.0, 0, 0, 2, 0, 3, 1, 3, 0, 0, 0, 2, 0])
+    >>> movement_bout(v, 5, 8, 0.1, rest=2)  # the pause at 4 is crossed, the rest at 8-10 not
+    (3, 8)
+    """
+    seg = speed[start:stop]
+    peak = float(seg.max()) if seg.size else 0.0
+    if not peak > 0.0:
+        return start, stop
+    still = np.r_[False, still_frames(speed, fraction * peak), False]
+    runs = np.flatnonzero(np.diff(still.astype(np.int8))).reshape(-1, 2)  # [a, b)
+    rests = runs[runs[:, 1] - runs[:, 0] >= rest]
+    before = rests[rests[:, 0] < start]
+    after = rests[rests[:, 1] > stop]
+    a = min(start, int(before[-1, 1])) if before.size else start
+    b = max(stop, int(after[0, 0])) if after.size else stop
+    return a, b
 
 
 def check_rest(rest: object, name: str = "split_rest") -> int:

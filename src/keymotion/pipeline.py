@@ -33,6 +33,7 @@ from .movement import (
     check_window,
     cut_at_rests,
     inner_stills,
+    movement_bout,
     movement_speed,
     split_span,
     trim_span,
@@ -42,6 +43,7 @@ from .sarm import PAPER_CONSTANT, PAPER_SELF_TRANSITION, SARM, min_duration_for
 __all__ = [
     "METHODS",
     "KeyMotionLearner",
+    "bout_occurrences",
     "method_constants",
     "Occurrence",
     "choose_rest",
@@ -133,7 +135,10 @@ def method_constants() -> dict[str, float | bool]:
 #: 0.76 -> 0.84, 0.68 -> 0.77 on 40 unseen seeds, the other two level; docs/demo.md,
 #: "Aligned occurrences"), and the robot performing each key motion's most typical
 #: recorded occurrence instead of its AR rollout (``perform="exemplar"``; docs/demo.md,
-#: "Performed as an exemplar").
+#: "Performed as an exemplar"), and every occurrence extended to the whole movement
+#: from rest to rest (``bouts``: tutor F1 0.73 -> 0.87 and 0.80 -> 0.91 on the fourth
+#: and fifth vocabularies, both motions kept in 99 of 100 seeds against 70; several
+#: keywords then name one motion; docs/demo.md, "Whole movements, rest to rest").
 
 METHODS: Mapping[str, Mapping[str, Any]] = {
     "paper": {
@@ -154,6 +159,7 @@ METHODS: Mapping[str, Mapping[str, Any]] = {
         "sort_states": False,
         "min_state": None,
         "align": False,
+        "bouts": False,
         "perform": "rollout",
     },
     "keymotion": {
@@ -174,6 +180,7 @@ METHODS: Mapping[str, Mapping[str, Any]] = {
         "sort_states": True,
         "min_state": 0.5,
         "align": False,
+        "bouts": False,
         "perform": "rollout",
     },
     "keymotion-positions": {
@@ -194,6 +201,7 @@ METHODS: Mapping[str, Mapping[str, Any]] = {
         "sort_states": True,
         "min_state": None,
         "align": True,
+        "bouts": True,
         "perform": "exemplar",
     },
 }
@@ -347,6 +355,18 @@ class KeyMotionLearner:
         occurrences are already runs of repetitions (docs/demo.md, "Aligned
         occurrences"). Letters, keywords and motions are unchanged; the
         training occurrences and the spans :meth:`recognize` returns move.
+    bouts : bool, default False
+        With ``trim`` and a rest (``split_rest``): extend every occurrence,
+        after alignment, to the whole movement it is part of, from the rest
+        before it to the rest after it (:func:`keymotion.movement.movement_bout`,
+        a gesture unit), and merge a keyword's occurrences that then overlap.
+        A keyword read over one loop of a figure-eight or half a circle then
+        has the whole motion as its occurrence, in training and in
+        :meth:`recognize`, and the robot performs the whole motion
+        (``perform="exemplar"``). Still pauses shorter than the rest are
+        crossed. It assumes the person rests between motions; on motion with
+        no rests the bouts are long runs (docs/demo.md, "Whole movements,
+        rest to rest").
     perform : {"rollout", "exemplar"}, default "rollout"
         What the robot performs for a keyword (:attr:`KeyMotion.trajectory`).
         ``"rollout"``: the noise-free AR rollout of its letters with their mean
@@ -463,6 +483,7 @@ class KeyMotionLearner:
         group_variants: bool = False,
         joined_motions: bool = False,
         align: bool = False,
+        bouts: bool = False,
         perform: Literal["rollout", "exemplar"] = "rollout",
         restart_criterion: Literal["likelihood", "description_length"] = "likelihood",
         random_state: int | np.random.Generator | None = None,
@@ -502,6 +523,7 @@ class KeyMotionLearner:
         self.group_variants = group_variants
         self.joined_motions = joined_motions
         self.align = align
+        self.bouts = bouts
         self.perform = perform
         self.restart_criterion = restart_criterion
         self.random_state = random_state
@@ -677,6 +699,15 @@ class KeyMotionLearner:
             )
         if not isinstance(self.align, bool | np.bool_):
             raise InvalidTypeError(f"align must be True or False, got {self.align!r}.")
+        if not isinstance(self.bouts, bool | np.bool_):
+            raise InvalidTypeError(f"bouts must be True or False, got {self.bouts!r}.")
+        if self.bouts and (self.trim is None or (not wants_auto and self.split_rest == 0)):
+            raise InvalidInputError(
+                f"bouts=True needs trim and a rest (trim={self.trim!r}, split_rest="
+                f"{self.split_rest!r}): a bout runs from one rest to the next. Pass e.g. "
+                "trim=0.05, split_rest='auto' (method 'keymotion-positions'), or bouts=False "
+                "(--no-bouts)."
+            )
         if self.perform not in PERFORM:
             raise InvalidInputError(
                 f"perform must be one of {', '.join(map(repr, PERFORM))}, got {self.perform!r}: "
@@ -725,6 +756,11 @@ class KeyMotionLearner:
         self.occurrences_ = {kw: [t.occurrence for t in toks] for kw, toks in tokens.items()}
         self.templates_ = key_motion_templates(self.occurrences_, sessions) if self.align else {}
         self.occurrences_ = aligned_occurrences(self.occurrences_, sessions, self.templates_)
+        if self.bouts and self.split_rest_ and self.trim is not None:
+            speeds = [movement_speed(X, self.trim_window) for X in sessions]
+            self.occurrences_ = bout_occurrences(
+                self.occurrences_, speeds, float(self.trim), self.split_rest_
+            )
         self.motions_ = {}
         for kw in self.keywords_:
             letters, where = kw, self.extraction_.occurrences(kw)
@@ -810,14 +846,18 @@ class KeyMotionLearner:
         if self.join_repeats:
             found = _join_tokens(found, self.join_gap_)
         occurrences = [t.occurrence for t in found]
-        if not self.templates_:
+        bouts = self.bouts and self.split_rest_ and speed is not None and self.trim is not None
+        if not self.templates_ and not bouts:
             return occurrences
         by_keyword: dict[Letters, list[Occurrence]] = {}
         for o in occurrences:
             by_keyword.setdefault(o.keyword, []).append(o)
         frames = [np.asarray(X, dtype=np.float64)]
-        aligned = aligned_occurrences(by_keyword, frames, self.templates_)
-        return sorted((o for occ in aligned.values() for o in occ), key=lambda o: (o.start, o.stop))
+        out = aligned_occurrences(by_keyword, frames, self.templates_)
+        if bouts:
+            assert speed is not None and self.trim is not None  # bouts says so
+            out = bout_occurrences(out, [speed], float(self.trim), self.split_rest_)
+        return sorted((o for occ in out.values() for o in occ), key=lambda o: (o.start, o.stop))
 
     def _chooses_rest(self) -> bool:
         """Whether ``fit`` chooses the rest (``split_rest="auto"``, trimmed and joined)."""
@@ -1198,6 +1238,33 @@ def aligned_occurrences(
         given = [(o.session, o.start, o.stop) for o in occ]
         spans = align_to_template(templates[kw], sessions, given)
         out[kw] = [Occurrence(d, a, b, keyword=kw) for d, a, b in spans]
+    return out
+
+
+def bout_occurrences(
+    occurrences: Mapping[Letters, Sequence[Occurrence]],
+    speeds: Sequence[FloatArray],
+    trim: float,
+    rest: int,
+) -> dict[Letters, list[Occurrence]]:
+    """Every occurrence extended to its movement bout, rest to rest (``bouts=True``).
+
+    :func:`keymotion.movement.movement_bout` of each occurrence, on its
+    session's speed; a keyword's bouts that overlap (two parts of one
+    movement) become one, so each movement counts once.
+    """
+    out: dict[Letters, list[Occurrence]] = {}
+    for kw, occ in occurrences.items():
+        spans = sorted(
+            (o.session, *movement_bout(speeds[o.session], o.start, o.stop, trim, rest)) for o in occ
+        )
+        merged: list[list[int]] = []
+        for d, a, b in spans:
+            if merged and merged[-1][0] == d and a < merged[-1][2]:
+                merged[-1][2] = max(merged[-1][2], b)
+            else:
+                merged.append([d, a, b])
+        out[kw] = [Occurrence(d, a, b, keyword=kw) for d, a, b in merged]
     return out
 
 
