@@ -93,8 +93,8 @@ SETTINGS: dict[str, dict] = {
     "method before) + contingency": dict(**DEMO, **CONFIRMED, still_hysteresis=1.0),
     "keymotion, the exemplar is the medoid of the occurrences as recorded, not of their "
     "shapes (the method before) + contingency": dict(**DEMO, **CONFIRMED, centred_exemplar=False),
-    "keymotion, occurrences as read, not extended to their movement from rest to rest "
-    "(bouts=False, the method before) + contingency": dict(**{**DEMO, "bouts": False}, **CONFIRMED),
+    "keymotion + occurrences extended to their movement from rest to rest (bouts=True, "
+    "not a default) + contingency": dict(**{**DEMO, "bouts": True}, **CONFIRMED),
     "keymotion, a rest chosen from 2 frames up, not from the speed's window (the method "
     "before) + contingency": dict(**DEMO, **CONFIRMED, rest_floor_at_window=False),
     "keymotion, repeats joined only where they touch (split_rest=0, the method before the "

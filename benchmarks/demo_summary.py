@@ -44,9 +44,9 @@ ROWS = {
         "keymotion, the exemplar is the medoid of the occurrences as recorded, not of their "
         "shapes (the method before) + contingency"
     ),
-    "keymotion, occurrences as read, not extended to their movement from rest to rest "
-    "(`bouts=False`, the method before)": "keymotion, occurrences as read, not extended to "
-    "their movement from rest to rest (bouts=False, the method before) + contingency",
+    "keymotion + occurrences extended to their movement from rest to rest (`bouts=True`, "
+    "not a default)": "keymotion + occurrences extended to their movement from rest to rest "
+    "(bouts=True, not a default) + contingency",
     "keymotion, a rest chosen from 2 frames up (no floor at the speed's window, the method "
     "before)": "keymotion, a rest chosen from 2 frames up, not from the speed's window (the "
     "method before) + contingency",

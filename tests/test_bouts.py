@@ -89,8 +89,8 @@ def test_the_learner_extends_its_occurrences_to_whole_movements(
     from keymotion.io import load_model, save_learner
 
     kwargs = dict(random_state=0, n_init=1)
-    plain = KeyMotionLearner.from_method("keymotion-positions", **kwargs, bouts=False).fit(fourth)
-    whole = KeyMotionLearner.from_method("keymotion-positions", **kwargs).fit(fourth)
+    plain = KeyMotionLearner.from_method("keymotion-positions", **kwargs).fit(fourth)
+    whole = KeyMotionLearner.from_method("keymotion-positions", **kwargs, bouts=True).fit(fourth)
     assert whole.bouts and not plain.bouts
     assert whole.keywords_ == plain.keywords_ and whole.split_rest_ == plain.split_rest_
     grew = 0
@@ -118,6 +118,6 @@ def test_bouts_need_a_rest_and_a_bool(fourth):
         KeyMotionLearner(bouts="yes").fit(fourth[:2])
     with pytest.raises(InvalidInputError, match="bouts=True needs trim and a rest"):
         KeyMotionLearner(bouts=True, trim=0.05, join_repeats=True).fit(fourth[:2])
-    untrimmed = dict(trim=None, join_repeats=False, joined_motions=False)
+    untrimmed = dict(trim=None, join_repeats=False, joined_motions=False, bouts=True)
     with pytest.raises(InvalidInputError, match="--no-bouts"):
         KeyMotionLearner.from_method("keymotion-positions", **untrimmed).fit(fourth[:2])

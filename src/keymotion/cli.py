@@ -829,7 +829,7 @@ def learn(
         help="Extend every occurrence to the whole movement it is part of, from the rest "
         "before it to the rest after it (needs --trim and --split-rest or --rest): a keyword "
         "read over one loop of a figure-eight has the whole figure-eight as its occurrence. "
-        "(default: no; yes with --method keymotion-positions)",
+        "It needs a sensor quiet enough for a rest to be still (docs/demo.md). (default: no)",
     ),
     perform: Perform | None = typer.Option(
         None,

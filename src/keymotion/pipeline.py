@@ -135,10 +135,10 @@ def method_constants() -> dict[str, float | bool]:
 #: 0.76 -> 0.84, 0.68 -> 0.77 on 40 unseen seeds, the other two level; docs/demo.md,
 #: "Aligned occurrences"), and the robot performing each key motion's most typical
 #: recorded occurrence instead of its AR rollout (``perform="exemplar"``; docs/demo.md,
-#: "Performed as an exemplar"), and every occurrence extended to the whole movement
-#: from rest to rest (``bouts``: tutor F1 0.73 -> 0.87 and 0.80 -> 0.91 on the fourth
-#: and fifth vocabularies, both motions kept in 99 of 100 seeds against 70; several
-#: keywords then name one motion; docs/demo.md, "Whole movements, rest to rest").
+#: "Performed as an exemplar"). It leaves ``bouts`` (occurrences extended to the whole
+#: movement, rest to rest) off: with 1 mm of sensor noise tutor F1 rises (0.73 -> 0.87
+#: on the fourth vocabulary) but with 5 mm it falls on every vocabulary (about -0.2),
+#: as the rests drown in the noise (docs/demo.md, "Whole movements, rest to rest").
 
 METHODS: Mapping[str, Mapping[str, Any]] = {
     "paper": {
@@ -201,7 +201,7 @@ METHODS: Mapping[str, Mapping[str, Any]] = {
         "sort_states": True,
         "min_state": None,
         "align": True,
-        "bouts": True,
+        "bouts": False,
         "perform": "exemplar",
     },
 }
@@ -364,9 +364,13 @@ class KeyMotionLearner:
         has the whole motion as its occurrence, in training and in
         :meth:`recognize`, and the robot performs the whole motion
         (``perform="exemplar"``). Still pauses shorter than the rest are
-        crossed. It assumes the person rests between motions; on motion with
-        no rests the bouts are long runs (docs/demo.md, "Whole movements,
-        rest to rest").
+        crossed. It assumes the person rests between motions and that a rest
+        is still to the occurrence's threshold: on the simulated tutor with
+        1 mm of sensor noise motif-set F1 rises (fourth vocabulary 0.73 ->
+        0.87, fifth 0.80 -> 0.91), with 5 mm it falls on every vocabulary
+        (about -0.2: a rest in the noise is no rest, and a bout runs over
+        several repetitions), so no method turns it on (docs/demo.md, "Whole
+        movements, rest to rest").
     perform : {"rollout", "exemplar"}, default "rollout"
         What the robot performs for a keyword (:attr:`KeyMotion.trajectory`).
         ``"rollout"``: the noise-free AR rollout of its letters with their mean
