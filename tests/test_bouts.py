@@ -23,9 +23,9 @@ def _runs(still):
     return runs
 
 
-def _reference_bout(speed, start, stop, fraction, rest):
-    peak = speed[start:stop].max()
-    rests = [r for r in _runs(still_frames(speed, fraction * peak).tolist()) if r[1] - r[0] >= rest]
+def _reference_bout(speed, start, stop, fraction, rest, floor=0.0):
+    thr = max(fraction * speed[start:stop].max(), floor)
+    rests = [r for r in _runs(still_frames(speed, thr).tolist()) if r[1] - r[0] >= rest]
     before = [r for r in rests if r[0] < start]
     after = [r for r in rests if r[1] > stop]
     a = min(start, before[-1][1]) if before else start
@@ -45,6 +45,10 @@ def test_a_bout_runs_from_the_rest_before_to_the_rest_after():
     assert movement_bout(w, 8, 9, 0.1, rest=4) == (4, 9)  # the 3-frame still is a pause
     assert movement_bout(w, 8, 9, 0.1, rest=3) == (8, 9)  # and here a rest
     assert movement_bout(np.zeros(6), 2, 4, 0.1, rest=2) == (2, 4)  # nothing moves
+    # a noisy rest between two movements is a rest only above the noise floor
+    n = np.array([0, 0, 0, 0, 4, 5, 4, 0.3, 1.2, 0.3, 1.2, 0.3, 5, 4, 0, 0, 0, 0])
+    assert movement_bout(n, 12, 14, 0.1, rest=3) == (4, 14)  # runs over the first movement
+    assert movement_bout(n, 12, 14, 0.1, rest=3, floor=1.5) == (12, 14)
 
 
 def test_movement_bout_matches_a_plain_reference_on_random_speeds():
@@ -57,6 +61,10 @@ def test_movement_bout_matches_a_plain_reference_on_random_speeds():
         if not v[start:stop].max() > 0:
             continue
         rest = int(rng.integers(1, 5))
+        floor = float(rng.choice([0.0, 0.5, 1.5]))
+        assert movement_bout(v, start, stop, 0.2, rest, floor=floor) == _reference_bout(
+            v, start, stop, 0.2, rest, floor
+        )
         got = movement_bout(v, start, stop, 0.2, rest)
         assert got == _reference_bout(v, start, stop, 0.2, rest)
         a, b = got

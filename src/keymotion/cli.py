@@ -829,7 +829,7 @@ def learn(
         help="Extend every occurrence to the whole movement it is part of, from the rest "
         "before it to the rest after it (needs --trim and --split-rest or --rest): a keyword "
         "read over one loop of a figure-eight has the whole figure-eight as its occurrence. "
-        "It needs a sensor quiet enough for a rest to be still (docs/demo.md). (default: no)",
+        "Several keywords may then name one motion (docs/demo.md). (default: no)",
     ),
     perform: Perform | None = typer.Option(
         None,

@@ -284,7 +284,7 @@ def inner_stills(
 
 
 def movement_bout(
-    speed: FloatArray, start: int, stop: int, fraction: float, rest: int
+    speed: FloatArray, start: int, stop: int, fraction: float, rest: int, *, floor: float = 0.0
 ) -> tuple[int, int]:
     """The occurrence ``[start, stop)`` extended to the movement it is part of, rest to rest.
 
@@ -309,6 +309,12 @@ def movement_bout(
         Still means a speed below ``fraction * max(speed[start:stop])``.
     rest : int >= 1
         The shortest still run that is a rest, in frames.
+    floor : float >= 0, default 0
+        The still threshold is at least this speed: a resting hand's own speed,
+        which sensor noise sets (:func:`keymotion.pipeline.bout_occurrences`
+        passes :data:`keymotion.pipeline.BOUT_NOISE_FACTOR` times the session's
+        10th percentile of speed). Below it a rest in the noise is no rest, and
+        the bout would run over several repetitions.
 
     Returns
     -------
@@ -325,7 +331,7 @@ def movement_bout(
     peak = float(seg.max()) if seg.size else 0.0
     if not peak > 0.0:
         return start, stop
-    still = np.r_[False, still_frames(speed, fraction * peak), False]
+    still = np.r_[False, still_frames(speed, max(fraction * peak, floor)), False]
     runs = np.flatnonzero(np.diff(still.astype(np.int8))).reshape(-1, 2)  # [a, b)
     rests = runs[runs[:, 1] - runs[:, 0] >= rest]
     before = rests[rests[:, 0] < start]

@@ -64,6 +64,12 @@ PERFORM = ("rollout", "exemplar")
 #: 0.77 -> 0.80 on 100-119, a slower person's 0.49 -> 0.52, never lower in twelve
 #: conditions; docs/demo.md, "A rest no shorter than the speed's window").
 REST_FLOOR_AT_WINDOW = True
+#: With ``bouts``: a rest's still threshold is at least this many times the
+#: session's 10th percentile of speed, the resting hand's own speed. With 5 mm of
+#: sensor noise the resting hand is faster than 5 % of a motion's peak, so without
+#: it the rests between repetitions are not still and a bout runs over several;
+#: 2 and 5 gave the same as 3 (docs/demo.md, "Whole movements, rest to rest").
+BOUT_NOISE_FACTOR = 3.0
 
 
 def method_constants() -> dict[str, float | bool]:
@@ -136,9 +142,10 @@ def method_constants() -> dict[str, float | bool]:
 #: "Aligned occurrences"), and the robot performing each key motion's most typical
 #: recorded occurrence instead of its AR rollout (``perform="exemplar"``; docs/demo.md,
 #: "Performed as an exemplar"). It leaves ``bouts`` (occurrences extended to the whole
-#: movement, rest to rest) off: with 1 mm of sensor noise tutor F1 rises (0.73 -> 0.87
-#: on the fourth vocabulary) but with 5 mm it falls on every vocabulary (about -0.2),
-#: as the rests drown in the noise (docs/demo.md, "Whole movements, rest to rest").
+#: movement, rest to rest) off: tutor F1 rises (0.73 -> 0.88 on the fourth vocabulary,
+#: level with 5 mm of sensor noise), but several keywords then name one motion and the
+#: filter keeps exactly the meaningful ones less often (docs/demo.md, "Whole movements,
+#: rest to rest").
 
 METHODS: Mapping[str, Mapping[str, Any]] = {
     "paper": {
@@ -364,13 +371,13 @@ class KeyMotionLearner:
         has the whole motion as its occurrence, in training and in
         :meth:`recognize`, and the robot performs the whole motion
         (``perform="exemplar"``). Still pauses shorter than the rest are
-        crossed. It assumes the person rests between motions and that a rest
-        is still to the occurrence's threshold: on the simulated tutor with
-        1 mm of sensor noise motif-set F1 rises (fourth vocabulary 0.73 ->
-        0.87, fifth 0.80 -> 0.91), with 5 mm it falls on every vocabulary
-        (about -0.2: a rest in the noise is no rest, and a bout runs over
-        several repetitions), so no method turns it on (docs/demo.md, "Whole
-        movements, rest to rest").
+        crossed; a rest is still below the occurrence's threshold but never
+        below :data:`BOUT_NOISE_FACTOR` times the session's resting speed, so
+        sensor noise does not hide it. On the simulated tutor motif-set F1
+        rises (fourth vocabulary 0.73 -> 0.88, fifth 0.80 -> 0.91), level with
+        5 mm of noise; several keywords then name one motion and the filter
+        keeps exactly the meaningful ones less often, so no method turns it on
+        yet (docs/demo.md, "Whole movements, rest to rest").
     perform : {"rollout", "exemplar"}, default "rollout"
         What the robot performs for a keyword (:attr:`KeyMotion.trajectory`).
         ``"rollout"``: the noise-free AR rollout of its letters with their mean
@@ -1254,14 +1261,19 @@ def bout_occurrences(
     """Every occurrence extended to its movement bout, rest to rest (``bouts=True``).
 
     :func:`keymotion.movement.movement_bout` of each occurrence, on its
-    session's speed; a keyword's bouts that overlap (two parts of one
-    movement) become one, so each movement counts once.
+    session's speed, with the still threshold no lower than
+    :data:`BOUT_NOISE_FACTOR` times that session's 10th percentile of speed;
+    a keyword's bouts that overlap (two parts of one movement) become one, so
+    each movement counts once.
     """
+    floors = [BOUT_NOISE_FACTOR * float(np.percentile(v, 10)) if v.size else 0.0 for v in speeds]
     out: dict[Letters, list[Occurrence]] = {}
     for kw, occ in occurrences.items():
         spans = sorted(
-            (o.session, *movement_bout(speeds[o.session], o.start, o.stop, trim, rest)) for o in occ
-        )
+            (o.session, *movement_bout(speeds[o.session], o.start, o.stop, trim, rest,
+                                       floor=floors[o.session]))
+            for o in occ
+        )  # fmt: skip
         merged: list[list[int]] = []
         for d, a, b in spans:
             if merged and merged[-1][0] == d and a < merged[-1][2]:
