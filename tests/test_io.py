@@ -438,7 +438,12 @@ def test_method_constants_are_recorded_and_a_change_warns(folder, monkeypatch):
     from keymotion.io import ModelConstantsWarning
 
     meta = json.loads((folder / "model.json").read_text())
-    now = {"still_hysteresis": 2.0, "centred_exemplar": True, "rest_floor_at_window": True}
+    now = {
+        "still_hysteresis": 2.0,
+        "centred_exemplar": True,
+        "rest_floor_at_window": True,
+        "bout_noise_factor": 3.0,
+    }
     assert meta["fit"]["constants"] == pipeline.method_constants() == now
     with warnings.catch_warnings():
         warnings.simplefilter("error")  # the same constants: silent
@@ -448,7 +453,15 @@ def test_method_constants_are_recorded_and_a_change_warns(folder, monkeypatch):
         back = load_model(folder).learner
     assert back.keywords_  # loaded as learned
     monkeypatch.undo()
-    for bad in ({"still_hysteresis": 2.0}, {**meta["fit"]["constants"], "centred_exemplar": 1}, []):
+    subset = {"still_hysteresis": 2.0}  # written before the other constants: loads
+    (folder / "model.json").write_text(
+        json.dumps({**meta, "fit": {**meta["fit"], "constants": subset}})
+    )
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        load_model(folder)
+    bads = ({"still_hysteresis": 2.0, "unknown": 1}, {**now, "centred_exemplar": 1}, [])
+    for bad in bads:
         edited = {**meta, "fit": {**meta["fit"], "constants": bad}}
         (folder / "model.json").write_text(json.dumps(edited))
         with pytest.raises(ModelFileError, match="fit.constants"):

@@ -891,17 +891,18 @@ def _occurrences(
 def _check_constants(root: Path, saved: object) -> None:
     """Warn when ``fit.constants`` differ from this keymotion's (:func:`method_constants`).
 
-    Files written before the constants were recorded have none, and load as they are.
+    Files written before the constants were recorded have none, and load as they are;
+    a constant added since is not in older files and is not checked.
     """
     if saved is None:
         return
     now = method_constants()
-    if not isinstance(saved, dict) or set(saved) != set(now):
+    if not isinstance(saved, dict) or not set(saved) <= set(now):
         raise ModelFileError(
-            f"{root}: fit.constants in {MODEL_JSON} must be an object with the keys "
+            f"{root}: fit.constants in {MODEL_JSON} must be an object with keys among "
             f"{sorted(now)}, got {saved!r}; the file was edited."
         )
-    for key, value in now.items():
+    for key, value in ((k, v) for k, v in now.items() if k in saved):
         kind = bool if isinstance(value, bool) else (int, float)
         if isinstance(saved[key], bool) is not isinstance(value, bool) or not isinstance(
             saved[key], kind
@@ -910,7 +911,7 @@ def _check_constants(root: Path, saved: object) -> None:
                 f"{root}: fit.constants.{key} in {MODEL_JSON} is {saved[key]!r}, not a "
                 f"{type(value).__name__}; the file was edited."
             )
-    changed = {k: (saved[k], v) for k, v in now.items() if saved[k] != v}
+    changed = {k: (saved[k], v) for k, v in now.items() if k in saved and saved[k] != v}
     if changed:
         which = ", ".join(f"{k}={a!r} (now {b!r})" for k, (a, b) in changed.items())
         warnings.warn(

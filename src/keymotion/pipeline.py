@@ -77,8 +77,9 @@ def method_constants() -> dict[str, float | bool]:
 
     :data:`keymotion.movement.STILL_HYSTERESIS` (where a rest ends, in training
     and in recognition), :data:`keymotion.motion.CENTRED_EXEMPLAR` (which
-    occurrence a key motion is performed as) and :data:`REST_FLOOR_AT_WINDOW`
-    (the shortest rest ``split_rest="auto"`` may choose). A saved model records
+    occurrence a key motion is performed as), :data:`REST_FLOOR_AT_WINDOW`
+    (the shortest rest ``split_rest="auto"`` may choose) and
+    :data:`BOUT_NOISE_FACTOR` (the noise floor of a rest, with ``bouts``). A saved model records
     them (``fit.constants`` of ``model.json``), and loading one learned with
     other values warns, since a benchmark that patches one of them makes a model
     that this keymotion's settings alone would not.
@@ -87,6 +88,7 @@ def method_constants() -> dict[str, float | bool]:
         "still_hysteresis": float(_movement.STILL_HYSTERESIS),
         "centred_exemplar": bool(_motion.CENTRED_EXEMPLAR),
         "rest_floor_at_window": bool(REST_FLOOR_AT_WINDOW),
+        "bout_noise_factor": float(BOUT_NOISE_FACTOR),
     }
 
 
