@@ -6,10 +6,11 @@
 For every seed: record the simulated tutor's 21 sessions, fit
 ``METHODS["keymotion-positions"]`` (no bouts) and score three sets of
 occurrences by motif-set F1: the learner's; each extended to its movement bout
-as ``bouts=True`` does (:func:`keymotion.movement.movement_bout`, still at
-``trim`` times the occurrence's peak speed); and the same with the still
-threshold raised to at least ``--factor`` times the session's 10th percentile
-of speed (the resting hand's own speed, which sensor noise sets). With 5 mm of
+(:func:`keymotion.pipeline.bout_occurrences`, as ``bouts=True`` does) with no
+noise floor (``BOUT_NOISE_FACTOR`` patched to 0: still below ``trim`` times the
+occurrence's peak speed); and the same with the still threshold at least
+``--factor`` times the session's 10th percentile of speed (the resting hand's
+own speed, which sensor noise sets). With 5 mm of
 noise the plain bouts run over several repetitions; the floor stops that.
 The learner's ``bouts=True`` has the floor since (``BOUT_NOISE_FACTOR = 3``);
 this script keeps the comparison (docs/demo.md, "Whole movements, rest to rest").
@@ -18,6 +19,7 @@ this script keeps the comparison (docs/demo.md, "Whole movements, rest to rest")
 from __future__ import annotations
 
 import argparse
+from unittest import mock
 
 import numpy as np
 
@@ -25,30 +27,13 @@ from bench_demo import VOCABULARIES  # sibling script, on sys.path
 from keymotion import pipeline
 from keymotion.evaluation import motif_set_score
 from keymotion.experiment import true_spans
-from keymotion.movement import movement_speed, still_frames
+from keymotion.movement import movement_speed
 from keymotion.tutor import SimulatedTutor
 
 
-def bout(speed: np.ndarray, s: int, e: int, thr: float, rest: int) -> tuple[int, int]:
-    """``movement_bout`` with the still threshold given directly."""
-    still = np.r_[False, still_frames(speed, thr), False]
-    runs = np.flatnonzero(np.diff(still.astype(np.int8))).reshape(-1, 2)
-    rests = runs[runs[:, 1] - runs[:, 0] >= rest]
-    before, after = rests[rests[:, 0] < s], rests[rests[:, 1] > e]
-    a = min(s, int(before[-1, 1])) if before.size else s
-    b = max(e, int(after[0, 0])) if after.size else e
-    return a, b
-
-
-def merged(spans: list[tuple[int, int, int]]) -> list[tuple[int, int, int]]:
-    """Overlapping spans of one session joined."""
-    out: list[tuple[int, int, int]] = []
-    for d, a, b in sorted(spans):
-        if out and out[-1][0] == d and a < out[-1][2]:
-            out[-1] = (d, out[-1][1], max(b, out[-1][2]))
-        else:
-            out.append((d, a, b))
-    return out
+def spans(occurrences: dict) -> dict:
+    """keyword -> (session, start, stop) of each occurrence, as motif_set_score takes them."""
+    return {k: [(o.session, o.start, o.stop) for o in v] for k, v in occurrences.items()}
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -69,24 +54,14 @@ def main(argv: list[str] | None = None) -> int:
         learner = pipeline.KeyMotionLearner.from_method("keymotion-positions", random_state=seed)
         learner.fit(X)
         speeds = [movement_speed(x, learner.trim_window) for x in X]
-        floor = [args.factor * float(np.percentile(v, 10)) for v in speeds]
-        trim, rest = float(learner.trim), learner.split_rest_
-        base = {
-            k: [(o.session, o.start, o.stop) for o in v] for k, v in learner.occurrences_.items()
-        }
-
-        def extended(with_floor: bool, base=base, speeds=speeds, floor=floor, trim=trim, rest=rest):
-            return {
-                k: merged([
-                    (d, *bout(speeds[d], a, b,
-                              max(trim * speeds[d][a:b].max(), floor[d] if with_floor else 0.0),
-                              rest))
-                    for d, a, b in v
-                ])
-                for k, v in base.items()
-            }  # fmt: skip
-
-        f1 = [motif_set_score(x, truth).f1 for x in (base, extended(False), extended(True))]
+        sets = [spans(learner.occurrences_)]
+        for factor in (0.0, args.factor):  # no noise floor, then the floor
+            with mock.patch.object(pipeline, "BOUT_NOISE_FACTOR", factor):
+                bouts = pipeline.bout_occurrences(
+                    learner.occurrences_, speeds, float(learner.trim), learner.split_rest_
+                )
+            sets.append(spans(bouts))
+        f1 = [motif_set_score(x, truth).f1 for x in sets]
         rows.append(f1)
         print(f"| {seed} | " + " | ".join(f"{x:.3f}" for x in f1) + " |", flush=True)
     mean = np.mean(rows, axis=0)

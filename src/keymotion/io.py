@@ -902,16 +902,15 @@ def _check_constants(root: Path, saved: object) -> None:
             f"{root}: fit.constants in {MODEL_JSON} must be an object with keys among "
             f"{sorted(now)}, got {saved!r}; the file was edited."
         )
-    for key, value in ((k, v) for k, v in now.items() if k in saved):
-        kind = bool if isinstance(value, bool) else (int, float)
-        if isinstance(saved[key], bool) is not isinstance(value, bool) or not isinstance(
-            saved[key], kind
+    for key, got in saved.items():  # a bool where a bool is, a number where a number is
+        if isinstance(got, bool) is not isinstance(now[key], bool) or not isinstance(
+            got, int | float
         ):
             raise ModelFileError(
-                f"{root}: fit.constants.{key} in {MODEL_JSON} is {saved[key]!r}, not a "
-                f"{type(value).__name__}; the file was edited."
+                f"{root}: fit.constants.{key} in {MODEL_JSON} is {got!r}, not a "
+                f"{type(now[key]).__name__}; the file was edited."
             )
-    changed = {k: (saved[k], v) for k, v in now.items() if k in saved and saved[k] != v}
+    changed = {k: (got, now[k]) for k, got in saved.items() if got != now[k]}
     if changed:
         which = ", ".join(f"{k}={a!r} (now {b!r})" for k, (a, b) in changed.items())
         warnings.warn(

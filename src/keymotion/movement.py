@@ -277,8 +277,7 @@ def inner_stills(
     peak = float(seg.max()) if seg.size else 0.0
     if not peak > 0.0:
         return []
-    still = np.r_[False, still_frames(seg, fraction * peak), False]
-    edges = np.flatnonzero(np.diff(still.astype(np.int8))).reshape(-1, 2)
+    edges = _runs(still_frames(seg, fraction * peak))
     inner = edges[(edges[:, 0] > 0) & (edges[:, 1] < seg.size)]
     return [(start + int(a), start + int(b)) for a, b in inner]
 
@@ -331,14 +330,19 @@ def movement_bout(
     peak = float(seg.max()) if seg.size else 0.0
     if not peak > 0.0:
         return start, stop
-    still = np.r_[False, still_frames(speed, max(fraction * peak, floor)), False]
-    runs = np.flatnonzero(np.diff(still.astype(np.int8))).reshape(-1, 2)  # [a, b)
+    runs = _runs(still_frames(speed, max(fraction * peak, floor)))
     rests = runs[runs[:, 1] - runs[:, 0] >= rest]
     before = rests[rests[:, 0] < start]
     after = rests[rests[:, 1] > stop]
     a = min(start, int(before[-1, 1])) if before.size else start
     b = max(stop, int(after[0, 0])) if after.size else stop
     return a, b
+
+
+def _runs(mask: npt.NDArray[np.bool_]) -> npt.NDArray[np.intp]:
+    """The runs of True in ``mask`` as ``[a, b)`` rows, shape (n_runs, 2), in time order."""
+    padded = np.r_[False, mask, False].astype(np.int8)
+    return np.flatnonzero(np.diff(padded)).reshape(-1, 2)
 
 
 def check_rest(rest: object, name: str = "split_rest") -> int:
