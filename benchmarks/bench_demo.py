@@ -51,6 +51,8 @@ CONSTANTS = {
     "still_hysteresis": (movement, "STILL_HYSTERESIS"),
     "centred_exemplar": (keymotion.motion, "CENTRED_EXEMPLAR"),
     "rest_floor_at_window": (pipeline, "REST_FLOOR_AT_WINDOW"),
+    "merge_same_movements": (pipeline, "MERGE_SAME_MOVEMENTS"),
+    "chained_variants": (pipeline, "CHAINED_VARIANTS"),
 }
 SETTINGS: dict[str, dict] = {
     "paper": dict(n_states=10, n_iter=5),
@@ -93,8 +95,16 @@ SETTINGS: dict[str, dict] = {
     "method before) + contingency": dict(**DEMO, **CONFIRMED, still_hysteresis=1.0),
     "keymotion, the exemplar is the medoid of the occurrences as recorded, not of their "
     "shapes (the method before) + contingency": dict(**DEMO, **CONFIRMED, centred_exemplar=False),
-    "keymotion + occurrences extended to their movement from rest to rest (bouts=True, "
-    "not a default) + contingency": dict(**{**DEMO, "bouts": True}, **CONFIRMED),
+    "keymotion, occurrences not extended to their movement, spellings grouped by chains "
+    "(bouts=False, chained variants: the method before) + contingency": dict(
+        **{**DEMO, "bouts": False}, **CONFIRMED, chained_variants=True
+    ),
+    "keymotion, every keyword its own key motion (no merging of keywords of the same "
+    "movements, the method before) + contingency": dict(
+        **DEMO, **CONFIRMED, merge_same_movements=False
+    ),
+    "keymotion, spellings grouped by chains of links (chained variants, the method before) "
+    "+ contingency": dict(**DEMO, **CONFIRMED, chained_variants=True),
     "keymotion, a rest chosen from 2 frames up, not from the speed's window (the method "
     "before) + contingency": dict(**DEMO, **CONFIRMED, rest_floor_at_window=False),
     "keymotion, repeats joined only where they touch (split_rest=0, the method before the "

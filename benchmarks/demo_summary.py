@@ -44,9 +44,15 @@ ROWS = {
         "keymotion, the exemplar is the medoid of the occurrences as recorded, not of their "
         "shapes (the method before) + contingency"
     ),
-    "keymotion + occurrences extended to their movement from rest to rest (`bouts=True`, "
-    "not a default)": "keymotion + occurrences extended to their movement from rest to rest "
-    "(bouts=True, not a default) + contingency",
+    "keymotion, occurrences not extended to their movement, spellings grouped by chains "
+    "(`bouts=False`, the method before)": "keymotion, occurrences not extended to their "
+    "movement, spellings grouped by chains (bouts=False, chained variants: the method "
+    "before) + contingency",
+    "keymotion, every keyword its own key motion (no merging, the method before)": "keymotion, "
+    "every keyword its own key motion (no merging of keywords of the same movements, the "
+    "method before) + contingency",
+    "keymotion, spellings grouped by chains of links (the method before)": "keymotion, "
+    "spellings grouped by chains of links (chained variants, the method before) + contingency",
     "keymotion, a rest chosen from 2 frames up (no floor at the speed's window, the method "
     "before)": "keymotion, a rest chosen from 2 frames up, not from the speed's window (the "
     "method before) + contingency",

@@ -7,9 +7,10 @@
 For every file: the mean F1 of row ``--a`` and of row ``--b`` over the seeds
 both ran, the mean paired difference a - b with its standard error, and how
 many seeds are more than 0.02 higher and lower. By default ``a`` is the main
-row and ``b`` the row of the method before the latest change, the rest floor
-(docs/demo.md, "A rest no shorter than the speed's window"); ``--before``
-names another row (``bouts``: the row with bouts, not a default).
+row and ``b`` the row of the method before the latest change, bouts with
+keywords of the same movements merged (docs/demo.md, "One key motion per
+movement"); ``--before`` names another row (``merge``: bouts without the
+merge, ``chained``: spelling groups by chains, ``floor``: the rest floor).
 """
 
 from __future__ import annotations
@@ -25,7 +26,9 @@ from bench_demo import SETTINGS  # sibling script, on sys.path
 MAIN = next(k for k in SETTINGS if k.startswith("keymotion ("))
 #: ``--before`` -> a phrase of the row of the method before that change.
 BEFORE = {
-    "bouts": "extended to their movement from rest to rest (bouts=True",
+    "bouts": "occurrences not extended to their movement",
+    "merge": "every keyword its own key motion",
+    "chained": "spellings grouped by chains of links",
     "floor": "a rest chosen from 2 frames up",
     "hysteresis": "(no hysteresis",
     "exemplar": "occurrences as recorded, not of their shapes",
@@ -38,7 +41,7 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--a", default=MAIN, help="setting name (default: the main row)")
     parser.add_argument("--b", help="setting name (default: the row of --before)")
     parser.add_argument(
-        "--before", choices=tuple(BEFORE), default="floor", help="which change --b is before"
+        "--before", choices=tuple(BEFORE), default="bouts", help="which change --b is before"
     )
     args = parser.parse_args(argv)
     if args.b is None:

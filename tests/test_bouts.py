@@ -94,31 +94,134 @@ def fourth():
 def test_the_learner_extends_its_occurrences_to_whole_movements(
     fourth, tmp_path, assert_recognizes_training
 ):
-    from keymotion.io import load_model, save_learner
+    from keymotion.io import keywords_record, load_model, save_learner
 
     kwargs = dict(random_state=0, n_init=1)
-    plain = KeyMotionLearner.from_method("keymotion-positions", **kwargs).fit(fourth)
-    whole = KeyMotionLearner.from_method("keymotion-positions", **kwargs, bouts=True).fit(fourth)
-    assert whole.bouts and not plain.bouts
-    assert whole.keywords_ == plain.keywords_ and whole.split_rest_ == plain.split_rest_
+    plain = KeyMotionLearner.from_method("keymotion-positions", **kwargs, bouts=False).fit(fourth)
+    whole = KeyMotionLearner.from_method("keymotion-positions", **kwargs).fit(fourth)
+    assert whole.bouts and not plain.bouts and whole.split_rest_ == plain.split_rest_
+    assert plain.merged_ == {kw: (kw,) for kw in plain.keywords_}
+    # every keyword is in exactly one key motion, which is one of the keywords
+    members = [kw for group in whole.merged_.values() for kw in group]
+    assert sorted(members) == sorted(plain.keywords_)
+    assert tuple(whole.merged_) == whole.keywords_
+    assert all(group[0] == kw for kw, group in whole.merged_.items())
+    assert len(whole.keywords_) < len(plain.keywords_), "some keywords should merge here"
     grew = 0
     for kw, occ in whole.occurrences_.items():
         spans = [(o.session, o.start, o.stop) for o in occ]
         assert spans == sorted(spans) and all(o.keyword == kw for o in occ)
-        assert all(  # disjoint within a keyword
+        assert all(  # disjoint within a key motion
             (d, b) <= (e, a) for (d, _, b), (e, a, _) in zip(spans, spans[1:], strict=False)
         )
-        for o in plain.occurrences_[kw]:  # every occurrence lies inside one bout
+        before = [o for member in whole.merged_[kw] for o in plain.occurrences_[member]]
+        for o in before:  # every occurrence of its keywords lies inside one bout
             inside = [s for s in spans if s[0] == o.session and s[1] <= o.start and o.stop <= s[2]]
             assert len(inside) == 1
-        grew += len(spans) < len(plain.occurrences_[kw]) or spans != [
-            (o.session, o.start, o.stop) for o in plain.occurrences_[kw]
-        ]
+        grew += spans != sorted((o.session, o.start, o.stop) for o in before)
+        spellings = whole.spellings(kw)
+        assert spellings[0] == kw
+        assert set(spellings) == {v for m in whole.merged_[kw] for v in plain.variants_[m]}
     assert grew, "some occurrence should grow to its movement here"
+    merged = next(group[1] for group in whole.merged_.values() if len(group) > 1)
+    with pytest.raises(InvalidInputError, match=r"is a spelling of the keyword .*\(bouts=True\)"):
+        whole.motion(merged)
+    record = keywords_record(whole)
+    assert [r["letters"] for r in record["keywords"]] == [list(k) for k in whole.keywords_]
+    assert [r["variants"] for r in record["keywords"]] == [
+        [list(v) for v in whole.spellings(k)[1:]] for k in whole.keywords_
+    ]
     assert_recognizes_training(whole, fourth)
     save_learner(whole, tmp_path / "m", data=fourth)
     back = load_model(tmp_path / "m").learner
     assert back.bouts and back.occurrences_ == whole.occurrences_
+    assert back.merged_ == whole.merged_ and back.keywords_ == whole.keywords_
+    assert back.templates_.keys() == whole.templates_.keys()
+    assert_recognizes_training(back, fourth)
+
+
+def test_a_keyword_joins_the_key_motion_whose_movements_hold_half_of_its_own():
+    from keymotion.pipeline import Occurrence, merged_occurrences, same_movements
+
+    def occ(kw, *spans):
+        return [Occurrence(d, a, b, kw) for d, a, b in spans]
+
+    whole, loop, stroke, rest, other = (1, 2, 3, 4), (2, 3), (3, 4), (0, 1), (5, 6, 7)
+    bouts = {
+        whole: occ(whole, (0, 10, 50), (0, 80, 120), (1, 0, 40), (1, 60, 90)),
+        other: occ(other, (0, 200, 240), (1, 100, 140)),
+        loop: occ(loop, (0, 12, 50), (1, 0, 38), (1, 100, 140)),  # 2 of 3 are whole's
+        stroke: occ(stroke, (0, 200, 240), (0, 300, 330)),  # 1 of 2 is other's
+        # the rest's bouts hold every movement, fewer than half of them whole's or other's
+        rest: occ(rest, (0, 10, 50), (0, 200, 240), (1, 0, 40), (1, 100, 140), (1, 200, 220)),
+    }
+    order = [whole, other, loop, stroke, rest]
+    reads = {  # frames of movement each keyword reads of each of its bouts
+        whole: [40, 40, 40, 30],
+        other: [40, 40],
+        loop: [20, 19, 20],
+        stroke: [15, 30],
+        rest: [4, 4, 4, 4, 4],
+    }
+    groups = same_movements(bouts, order, reads)
+    assert groups == {whole: (whole, loop), other: (other, stroke), rest: (rest,)}
+    # were the rest the better reading of every movement, it would gather them all
+    gather = same_movements(bouts, order, {**reads, rest: [50] * 5})
+    assert gather == {rest: (rest, whole, other, loop, stroke)}
+    # a movement counts only where the other keyword reads at least as much of it
+    worse = {**reads, whole: [40, 40, 10, 10]}  # the loop reads more of session 1
+    split = same_movements(bouts, order, worse)
+    assert loop in split and loop not in split[whole]
+    # a keyword with half its bouts in two key motions joins the one holding more
+    a, b, x = (1, 1), (2, 2), (3, 3)
+    s1, s2, s3, s4 = (0, 0, 10), (0, 20, 30), (0, 40, 50), (0, 60, 70)
+    two = {a: occ(a, s1, s2), b: occ(b, s2, s3, s4), x: occ(x, s1, s2, s3, s4)}
+    two_reads = {a: [9, 9], b: [5, 5, 5], x: [1, 1, 1, 1]}
+    assert same_movements(two, [a, b, x], two_reads) == {a: (a,), b: (b, x)}
+    # overlapping by less than half the longer is not the same movement
+    short = {whole: occ(whole, (0, 0, 100)), loop: occ(loop, (0, 0, 49))}
+    got = same_movements(short, [whole, loop], {whole: [90], loop: [40]})
+    assert got == {whole: (whole,), loop: (loop,)}
+    assert same_movements({}, [], {}) == {}
+    merged = merged_occurrences(bouts, groups)
+    assert list(merged) == [whole, other, rest]
+    assert merged[whole] == occ(
+        whole, (0, 10, 50), (0, 80, 120), (1, 0, 40), (1, 60, 90), (1, 100, 140)
+    )
+    assert merged[other] == occ(other, (0, 200, 240), (0, 300, 330), (1, 100, 140))
+    assert merged[rest] == bouts[rest]
+
+
+def test_merging_never_chains_one_movement_into_another():
+    """A keyword is compared with a key motion's own keyword, not with all merged into it."""
+    from keymotion.pipeline import Occurrence, same_movements
+
+    rng = np.random.default_rng(3)
+    for _ in range(200):
+        n = int(rng.integers(1, 7))
+        kws = [tuple(int(x) for x in rng.integers(0, 4, int(rng.integers(2, 6)))) for _ in range(n)]
+        kws = list(dict.fromkeys(kws))
+        bouts = {
+            k: sorted(
+                {Occurrence(0, 50 * int(s), 50 * int(s) + 40, k) for s in rng.integers(0, 8, 4)},
+                key=lambda o: o.start,
+            )
+            for k in kws
+        }
+        reads = {k: [int(r) for r in rng.integers(0, 5, len(bouts[k]))] for k in kws}
+        groups = same_movements(bouts, kws, reads)
+        assert sorted(m for g in groups.values() for m in g) == sorted(kws)
+        assert list(groups) == [k for k in kws if k in groups]
+        for head, group in groups.items():
+            assert group[0] == head
+            read = dict(zip(((o.start, o.stop) for o in bouts[head]), reads[head], strict=True))
+            for kw in group[1:]:  # half its bouts are the head's, read at least as much there
+                assert sum(reads[kw]) <= sum(reads[head])
+                better = [
+                    (o.start, o.stop) in read and read[o.start, o.stop] >= r
+                    for o, r in zip(bouts[kw], reads[kw], strict=True)
+                ]
+                assert 2 * sum(better) >= len(better)
 
 
 def test_bouts_need_a_rest_and_a_bool(fourth):
@@ -129,3 +232,22 @@ def test_bouts_need_a_rest_and_a_bool(fourth):
     untrimmed = dict(trim=None, join_repeats=False, joined_motions=False, bouts=True)
     with pytest.raises(InvalidInputError, match="--no-bouts"):
         KeyMotionLearner.from_method("keymotion-positions", **untrimmed).fit(fourth[:2])
+
+
+def test_a_saved_merge_that_does_not_fit_is_refused(fourth, tmp_path, forge_model):
+    from keymotion.io import ModelFileError, load_model, save_learner
+
+    kwargs = dict(random_state=0, n_init=1, bouts=True)
+    whole = KeyMotionLearner.from_method("keymotion-positions", **kwargs).fit(fourth)
+    motion_of = {g: i for i, kw in enumerate(whole.keywords_) for g in whole.merged_[kw]}
+    into = np.array([motion_of[g] for g in whole.variants_])
+    assert len(into) == len(whole.variants_) > len(whole.keywords_)
+    folder = save_learner(whole, tmp_path / "m", data=fourth)
+    for forged in (into[:-1], np.where(into == 0, 1, into), into + len(into)):
+        forge_model(folder, lambda a, forged=forged: a.update(merged_into=forged))
+        with pytest.raises(ModelFileError, match="not the extracted keywords grouped by"):
+            load_model(folder)
+    # a file written before the merge, when every keyword group was its own key motion
+    forge_model(folder, lambda a: a.pop("merged_into"))
+    with pytest.raises(ModelFileError, match="not the extracted keywords"):
+        load_model(folder)

@@ -755,7 +755,7 @@ def test_method_presets_and_transition_weight_reach_the_model(tmp_path, capsys, 
                         ("grouped", ["--group-variants"]),
                         ("own", ["--method", "keymotion-positions", "--no-joined-motions"]),
                         ("unaligned", ["--method", "keymotion-positions", "--no-align"]),
-                        ("bouted", ["--method", "keymotion-positions", "--bouts"]),
+                        ("bouted", ["--method", "keymotion-positions", "--no-bouts"]),
                         ("aligned", ["--align"]),
                         ("rolled", ["--method", "keymotion-positions", "--perform", "rollout"]),
                         ("exemplar", ["--perform", "exemplar"]),
@@ -779,8 +779,9 @@ def test_method_presets_and_transition_weight_reach_the_model(tmp_path, capsys, 
         False, True, False, True
     ]  # fmt: skip
     assert stored["aligned"].templates_ and not stored["unaligned"].templates_
-    # bouts: off in the presets, on by flag (what they do: tests/test_bouts.py)
-    assert stored["bouted"].bouts and not stored["positions"].bouts
+    # bouts: on for positions, off by flag (what they do: tests/test_bouts.py)
+    assert stored["positions"].bouts and not stored["bouted"].bouts
+    assert not stored["default"].bouts
     names = ("default", "positions", "rolled", "exemplar")
     assert [stored[k].perform for k in names] == ["rollout", "exemplar", "rollout", "exemplar"]
     sources = {k: {m.source for m in stored[k].motions_.values()} for k in names}

@@ -443,6 +443,8 @@ def test_method_constants_are_recorded_and_a_change_warns(folder, monkeypatch):
         "centred_exemplar": True,
         "rest_floor_at_window": True,
         "bout_noise_factor": 3.0,
+        "merge_same_movements": True,
+        "chained_variants": False,
     }
     assert meta["fit"]["constants"] == pipeline.method_constants() == now
     with warnings.catch_warnings():

@@ -191,7 +191,7 @@ def test_named_methods():
     assert pos.pop("min_state") is None  # the tutor's strokes are shorter than 0.5 s
     assert pos.pop("align") is True  # occurrences aligned to each key motion's trajectory
     assert METHODS["keymotion"]["align"] is METHODS["paper"]["align"] is False
-    assert pos.pop("bouts") is False  # not on noisy positions (docs/demo.md, "Whole movements")
+    assert pos.pop("bouts") is True  # whole movements, one key motion each (docs/demo.md)
     assert METHODS["keymotion"]["bouts"] is METHODS["paper"]["bouts"] is False
     assert pos.pop("perform") == "exemplar"  # the robot performs a recorded occurrence
     assert METHODS["keymotion"]["perform"] == METHODS["paper"]["perform"] == "rollout"

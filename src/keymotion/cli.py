@@ -828,8 +828,9 @@ def learn(
         "--bouts/--no-bouts",
         help="Extend every occurrence to the whole movement it is part of, from the rest "
         "before it to the rest after it (needs --trim and --split-rest or --rest): a keyword "
-        "read over one loop of a figure-eight has the whole figure-eight as its occurrence. "
-        "Several keywords may then name one motion (docs/demo.md). (default: no)",
+        "read over one loop of a figure-eight has the whole figure-eight as its occurrence, "
+        "and keywords whose movements are the same become one key motion (docs/demo.md). "
+        "(default: no; yes with --method keymotion-positions)",
     ),
     perform: Perform | None = typer.Option(
         None,
@@ -1256,14 +1257,14 @@ def _keyword_table(console: Console, learner: KeyMotionLearner, rate: float | No
         )
         return
     table = Table(title="Keywords")
-    spellings = any(len(v) > 1 for v in learner.variants_.values())
+    spellings = any(len(learner.spellings(kw)) > 1 for kw in learner.keywords_)
     columns = ("keyword", *(("spellings",) if spellings else ()), "DF1", "DF2", "score")
     for col in (*columns, "occurrences", "motion"):
         table.add_column(col, justify="left" if col in ("keyword", "spellings") else "right")
     for kw in learner.keywords_:
         entry = learner.extraction_.wordlist[kw]
         n = len(learner.motions_[kw].trajectory)
-        others = " ".join(letters_key(v) for v in learner.variants_[kw][1:])
+        others = " ".join(letters_key(v) for v in learner.spellings(kw)[1:])
         table.add_row(
             str(list(kw)),
             *((others,) if spellings else ()),

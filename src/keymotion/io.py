@@ -160,7 +160,8 @@ def keywords_record(
     """Every keyword with DF1, DF2, score, learned durations and occurrences as frame spans.
 
     ``variants`` lists the other spellings a keyword stands for
-    (``group_variants``; empty otherwise). ``performed`` are the letters of
+    (``group_variants``, and with ``bouts`` those of the keywords merged into
+    it; empty otherwise). ``performed`` are the letters of
     the key motion's rollout, one per entry of ``durations``: the keyword
     itself, or with ``joined_motions`` possibly its typical reading. With
     ``perform="exemplar"``, ``exemplar`` is the occurrence the robot performs
@@ -186,7 +187,7 @@ def keywords_record(
             "score": entry.score,
             "performed": list(motion.letters),
             "durations": motion.durations.tolist(),
-            "variants": [list(v) for v in learner.variants_[kw][1:]],
+            "variants": [list(v) for v in learner.spellings(kw)[1:]],
             "occurrences": [
                 {
                     "session": names[o.session] if names else o.session,
@@ -591,8 +592,12 @@ def _model_arrays(learner: KeyMotionLearner) -> dict[str, Any]:
             [m.exemplar if m.exemplar is not None else (-1, -1, -1) for m in motions],
             dtype=np.int64,
         ).reshape(len(motions), 3)
-    if learner.align:
-        tpl = [learner.templates_.get(k, np.zeros((0, D))) for k in kws]
+    # The key motion (index into kws) every extracted keyword (group) belongs to; with
+    # bouts, keywords whose movements are the same are one key motion.
+    motion_of = {k: i for i, rep in enumerate(kws) for k in learner.merged_[rep]}
+    arrays["merged_into"] = np.array([motion_of[k] for k in learner.variants_], dtype=np.int64)
+    if learner.align:  # templates of every extracted keyword (group), merged or not
+        tpl = [learner.templates_.get(k, np.zeros((0, D))) for k in learner.variants_]
         arrays["tpl"] = np.concatenate(tpl).astype(np.float64)
         arrays["tpl_offsets"] = np.concatenate(([0], np.cumsum([len(t) for t in tpl]))).astype(
             np.int64
@@ -852,9 +857,15 @@ def _occurrences(
 
     Stored spans must be the recomputed ones, or lie inside them with ``trim``.
     """
-    whole = training_occurrences(
+    by_group = training_occurrences(
         extraction, documents, [], None, learner.trim_window, False, learner.variants_
     )
+    whole = {  # a key motion's: those of the keyword groups merged into it
+        kw: sorted((o for g in groups for o in by_group[g]), key=lambda o: (o.session, o.start))
+        if len(groups) > 1
+        else by_group[kw]
+        for kw, groups in learner.merged_.items()
+    }
     if not all(k in a for k in _OCCURRENCE_KEYS):
         if learner.trim is not None:
             raise ModelFileError(f"{npz}: lacks the trimmed occurrences (occ_spans).")
@@ -953,6 +964,34 @@ def _fitted_rest(root: Path, learner: KeyMotionLearner, fit: dict[str, Any]) -> 
     if (arr is None) == learner._chooses_rest():  # a curve exactly when fit made one
         raise bad
     learner.split_rest_, learner.join_gap_, learner.rest_curve_ = int(rest), int(gap), arr
+
+
+def _merged(
+    npz: Path, a: dict[str, np.ndarray], groups: Sequence[Letters], kws: Sequence[Letters]
+) -> dict[Letters, tuple[Letters, ...]] | None:
+    """Every key motion's keyword groups (``merged_``), or None where they do not fit ``kws``.
+
+    ``merged_into[i]`` is the key motion (index into ``kws``) of ``groups[i]``;
+    a key motion is its own group's, first. Files without it merge nothing.
+    """
+    if not all(k in a for k in _MERGED_KEYS):
+        return {kw: (kw,) for kw in groups} if tuple(groups) == tuple(kws) else None
+    into = a["merged_into"].tolist()
+    if len(into) != len(groups) or not all(0 <= k < len(kws) for k in into):
+        return None
+    members: dict[int, list[Letters]] = {}
+    for group, k in zip(groups, into, strict=True):
+        members.setdefault(k, []).append(group)
+    if sorted(members) != list(range(len(kws))):
+        return None
+    out = {}
+    for k, kw in enumerate(kws):
+        if kw not in members[k]:
+            return None
+        out[kw] = (kw, *(g for g in members[k] if g != kw))
+    if [g for g in groups if g in out] != list(kws):  # key motions in the groups' order
+        return None
+    return out
 
 
 def _templates(
@@ -1101,6 +1140,8 @@ _MOTION_KEYS = ("mo_letters", "mo_offsets")
 _TEMPLATE_KEYS = ("tpl", "tpl_offsets")
 # With perform="exemplar": the occurrence every keyword performs, (-1, -1, -1) for none.
 _EXEMPLAR_KEYS = ("kw_exemplar",)
+# Since bouts merge keywords (2026-12-23): the key motion every keyword group belongs to.
+_MERGED_KEYS = ("merged_into",)
 
 _KINDS = {
     "occ_spans": ("i", 2),
@@ -1147,9 +1188,12 @@ def _build(root: Path, meta: dict[str, Any]) -> SavedModel:
             *_MOTION_KEYS,
             *_TEMPLATE_KEYS,
             *_EXEMPLAR_KEYS,
+            *_MERGED_KEYS,
         ),
     )
-    optional = (*_EXTRACTED_KEYS, *_MOTION_KEYS, *_TEMPLATE_KEYS, *_EXEMPLAR_KEYS)
+    optional = (
+        *_EXTRACTED_KEYS, *_MOTION_KEYS, *_TEMPLATE_KEYS, *_EXEMPLAR_KEYS, *_MERGED_KEYS
+    )  # fmt: skip
     for key in (*_MODEL_KEYS, *(k for k in optional if k in a)):
         kind, ndim = _KINDS.get(key, ("i", 1))
         _check_array(npz, key, a[key], kind, ndim)
@@ -1274,12 +1318,16 @@ def _build(root: Path, meta: dict[str, Any]) -> SavedModel:
             keywords=tuple(extracted),
         )
     variants = keyword_variants(extraction, learner.group_variants)
-    if tuple(variants) != tuple(kws) or not all(k in entries for k in extracted):
+    merged = _merged(npz, a, list(variants), kws)
+    if merged is None or not all(k in entries for k in extracted):
         raise ModelFileError(
             f"{npz}: the stored keywords are not the extracted keywords"
-            f"{' grouped by their spellings' if learner.group_variants else ''}; the file was "
+            f"{' grouped by their spellings' if learner.group_variants else ''}"
+            f"{' and movements' if learner.bouts else ''}; the file was "
             "edited or written by an incompatible keymotion version."
         )
+    if not learner.bouts and any(len(m) > 1 for m in merged.values()):
+        raise ModelFileError(f"{npz}: keywords are merged into one key motion, but bouts is off.")
     motions = {}
     for k, kw in enumerate(kws):
         if kw not in wordlist:
@@ -1317,8 +1365,9 @@ def _build(root: Path, meta: dict[str, Any]) -> SavedModel:
     _fitted_rest(root, learner, fit)
     learner.keywords_ = tuple(kws)
     learner.variants_ = variants
+    learner.merged_ = merged
     learner.motions_ = motions
-    learner.templates_ = _templates(npz, a, learner, kws, D)
+    learner.templates_ = _templates(npz, a, learner, list(variants), D)
     learner.occurrences_ = _occurrences(npz, a, learner, extraction, documents, kws)
     for kw, motion in motions.items():
         if motion.exemplar is not None and motion.exemplar not in {

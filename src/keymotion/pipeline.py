@@ -50,6 +50,9 @@ __all__ = [
     "duration_spread",
     "one_edit_apart",
     "variant_groups",
+    "same_movements",
+    "merged_occurrences",
+    "bout_reads",
 ]
 
 #: Values of ``KeyMotionLearner(restart_criterion=...)``.
@@ -70,6 +73,12 @@ REST_FLOOR_AT_WINDOW = True
 #: it the rests between repetitions are not still and a bout runs over several;
 #: 2 and 5 gave the same as 3 (docs/demo.md, "Whole movements, rest to rest").
 BOUT_NOISE_FACTOR = 3.0
+#: With ``bouts``: keywords whose bouts are the same movements are one key motion
+#: (:func:`same_movements`). False: every keyword (group of spellings) is a key
+#: motion of its own, the method before 2026-12-23, where a keyword read over one
+#: loop of a figure-eight is a second key motion that performs the whole figure-eight
+#: (docs/demo.md, "One key motion per movement").
+MERGE_SAME_MOVEMENTS = True
 
 
 def method_constants() -> dict[str, float | bool]:
@@ -79,7 +88,10 @@ def method_constants() -> dict[str, float | bool]:
     and in recognition), :data:`keymotion.motion.CENTRED_EXEMPLAR` (which
     occurrence a key motion is performed as), :data:`REST_FLOOR_AT_WINDOW`
     (the shortest rest ``split_rest="auto"`` may choose) and
-    :data:`BOUT_NOISE_FACTOR` (the noise floor of a rest, with ``bouts``). A saved model records
+    :data:`BOUT_NOISE_FACTOR` (the noise floor of a rest, with ``bouts``),
+    :data:`MERGE_SAME_MOVEMENTS` (keywords of the same movements as one key motion,
+    with ``bouts``) and :data:`CHAINED_VARIANTS` (how ``group_variants`` groups
+    spellings). A saved model records
     them (``fit.constants`` of ``model.json``), and loading one learned with
     other values warns, since a benchmark that patches one of them makes a model
     that this keymotion's settings alone would not.
@@ -89,6 +101,8 @@ def method_constants() -> dict[str, float | bool]:
         "centred_exemplar": bool(_motion.CENTRED_EXEMPLAR),
         "rest_floor_at_window": bool(REST_FLOOR_AT_WINDOW),
         "bout_noise_factor": float(BOUT_NOISE_FACTOR),
+        "merge_same_movements": bool(MERGE_SAME_MOVEMENTS),
+        "chained_variants": bool(CHAINED_VARIANTS),
     }
 
 
@@ -210,7 +224,7 @@ METHODS: Mapping[str, Mapping[str, Any]] = {
         "sort_states": True,
         "min_state": None,
         "align": True,
-        "bouts": False,
+        "bouts": True,
         "perform": "exemplar",
     },
 }
@@ -769,11 +783,16 @@ class KeyMotionLearner:
         self.occurrences_ = {kw: [t.occurrence for t in toks] for kw, toks in tokens.items()}
         self.templates_ = key_motion_templates(self.occurrences_, sessions) if self.align else {}
         self.occurrences_ = aligned_occurrences(self.occurrences_, sessions, self.templates_)
+        self.merged_: dict[Letters, tuple[Letters, ...]] = {kw: (kw,) for kw in self.keywords_}
         if self.bouts and self.split_rest_ and self.trim is not None:
             speeds = [movement_speed(X, self.trim_window) for X in sessions]
-            self.occurrences_ = bout_occurrences(
-                self.occurrences_, speeds, float(self.trim), self.split_rest_
-            )
+            before = self.occurrences_
+            self.occurrences_ = bout_occurrences(before, speeds, float(self.trim), self.split_rest_)
+            if MERGE_SAME_MOVEMENTS:
+                reads = bout_reads(before, self.occurrences_, speeds)
+                self.merged_ = same_movements(self.occurrences_, self.keywords_, reads)
+            self.occurrences_ = merged_occurrences(self.occurrences_, self.merged_)
+            self.keywords_ = tuple(self.merged_)
         self.motions_ = {}
         for kw in self.keywords_:
             letters, where = kw, self.extraction_.occurrences(kw)
@@ -808,11 +827,12 @@ class KeyMotionLearner:
         self._check_fitted()
         kw = as_letters(keyword, "keyword")
         if kw not in self.motions_:
-            for rep, spellings in self.variants_.items():
-                if kw in spellings:
+            for rep in self.keywords_:
+                if kw in self.spellings(rep):
                     raise InvalidInputError(
                         f"{list(kw)} is a spelling of the keyword {list(rep)} "
-                        "(group_variants=True); ask for that keyword's motion."
+                        f"({'bouts' if kw in self.merged_[rep] else 'group_variants'}=True); "
+                        "ask for that keyword's motion."
                     )
             raise InvalidInputError(
                 f"{list(kw)} is not a keyword; keywords are {[list(k) for k in self.keywords_]}. "
@@ -820,6 +840,21 @@ class KeyMotionLearner:
                 "sessions."
             )
         return self.motions_[kw]
+
+    def spellings(self, keyword: Sequence[int]) -> tuple[Letters, ...]:
+        """Every spelling one of ``keywords_`` stands for, itself first.
+
+        Those of its spelling variants (``variants_``) and, with ``bouts``, of
+        the keywords merged into it because their movements are its own
+        (``merged_``).
+        """
+        self._check_fitted()
+        kw = as_letters(keyword, "keyword")
+        if kw not in self.merged_:
+            raise InvalidInputError(
+                f"{list(kw)} is not a keyword; keywords are {[list(k) for k in self.keywords_]}."
+            )
+        return tuple(v for member in self.merged_[kw] for v in self.variants_[member])
 
     def document(self, X: FloatArray) -> Document:
         """The document of a new recording under the fitted SARM (SPEC §3)."""
@@ -870,6 +905,7 @@ class KeyMotionLearner:
         if bouts:
             assert speed is not None and self.trim is not None  # bouts says so
             out = bout_occurrences(out, [speed], float(self.trim), self.split_rest_)
+            out = merged_occurrences(out, self.merged_)
         return sorted((o for occ in out.values() for o in occ), key=lambda o: (o.start, o.stop))
 
     def _chooses_rest(self) -> bool:
@@ -1268,7 +1304,7 @@ def bout_occurrences(
     a keyword's bouts that overlap (two parts of one movement) become one, so
     each movement counts once.
     """
-    floors = [BOUT_NOISE_FACTOR * float(np.percentile(v, 10)) if v.size else 0.0 for v in speeds]
+    floors = _rest_floors(speeds)
     out: dict[Letters, list[Occurrence]] = {}
     for kw, occ in occurrences.items():
         spans = sorted(
@@ -1276,14 +1312,170 @@ def bout_occurrences(
                                        floor=floors[o.session]))
             for o in occ
         )  # fmt: skip
-        merged: list[list[int]] = []
-        for d, a, b in spans:
-            if merged and merged[-1][0] == d and a < merged[-1][2]:
-                merged[-1][2] = max(merged[-1][2], b)
-            else:
-                merged.append([d, a, b])
-        out[kw] = [Occurrence(d, a, b, keyword=kw) for d, a, b in merged]
+        out[kw] = _union(spans, kw)
     return out
+
+
+def _rest_floors(speeds: Sequence[FloatArray]) -> list[float]:
+    """Every session's resting speed floor: :data:`BOUT_NOISE_FACTOR` times its 10th percentile."""
+    return [BOUT_NOISE_FACTOR * float(np.percentile(v, 10)) if v.size else 0.0 for v in speeds]
+
+
+def bout_reads(
+    occurrences: Mapping[Letters, Sequence[Occurrence]],
+    bouts: Mapping[Letters, Sequence[Occurrence]],
+    speeds: Sequence[FloatArray],
+) -> dict[Letters, list[int]]:
+    """How much of each of its bouts every keyword reads itself, in frames of movement.
+
+    For every keyword and each of its ``bouts`` (:func:`bout_occurrences` of
+    ``occurrences``): the frames of its ``occurrences`` inside the bout whose
+    speed is above the session's resting floor (the noise floor of
+    :func:`bout_occurrences`). A keyword of the whole motion reads all of a
+    bout; one of a loop of a figure-eight half of it; one of the rest and a
+    movement's first stroke a few frames of every movement that starts from rest.
+    """
+    floors = _rest_floors(speeds)
+    out: dict[Letters, list[int]] = {}
+    for kw, own in bouts.items():
+        reads = [0] * len(own)
+        for o in occurrences.get(kw, ()):
+            moving = int(np.count_nonzero(speeds[o.session][o.start : o.stop] > floors[o.session]))
+            for i, b in enumerate(own):  # an occurrence lies in one bout of its keyword
+                if b.session == o.session and b.start <= o.start and o.stop <= b.stop:
+                    reads[i] += moving
+                    break
+        out[kw] = reads
+    return out
+
+
+def _union(spans: Iterable[tuple[int, int, int]], keyword: Letters) -> list[Occurrence]:
+    """Spans ``(session, start, stop)`` as occurrences of ``keyword``, overlapping ones as one."""
+    merged: list[list[int]] = []
+    for d, a, b in sorted(spans):
+        if merged and merged[-1][0] == d and a < merged[-1][2]:
+            merged[-1][2] = max(merged[-1][2], b)
+        else:
+            merged.append([d, a, b])
+    return [Occurrence(d, a, b, keyword=keyword) for d, a, b in merged]
+
+
+def _read_better(
+    bouts: Sequence[Occurrence],
+    reads: Sequence[int],
+    others: Sequence[Occurrence],
+    other_reads: Sequence[int],
+) -> int:
+    """How many of ``bouts`` are one of ``others`` that its keyword reads at least as much of.
+
+    The same bout: same session, overlapping by at least half the longer.
+    """
+    by_session: dict[int, list[tuple[Occurrence, int]]] = {}
+    for o, r in zip(others, other_reads, strict=True):
+        by_session.setdefault(o.session, []).append((o, r))
+    return sum(
+        any(
+            r >= own
+            and min(b.stop, o.stop) - max(b.start, o.start) >= 0.5 * max(b.n_frames, o.n_frames)
+            for o, r in by_session.get(b.session, ())
+        )
+        for b, own in zip(bouts, reads, strict=True)
+    )
+
+
+def same_movements(
+    bouts: Mapping[Letters, Sequence[Occurrence]],
+    keywords: Sequence[Letters],
+    reads: Mapping[Letters, Sequence[int]],
+) -> dict[Letters, tuple[Letters, ...]]:
+    """Keywords whose bouts are the same movements, as one key motion (``bouts=True``).
+
+    With bouts, a keyword read over part of a motion (one loop of a
+    figure-eight, a circle's first strokes) has the whole motion as its
+    occurrences, the same movements as the keyword of the whole: performed, it
+    is the same motion. A keyword joins the key motion of another when at
+    least half of its bouts are bouts of that keyword (same session,
+    overlapping by at least half the longer of the two) which that keyword
+    reads at least as much of (``reads``, :func:`bout_reads`): on those
+    movements the other is the better reading. Going through the keywords from
+    the one that reads the most movement to the least (ties: the earlier in
+    ``keywords``), each joins the key motion so far that holds the most of its
+    bouts so, if one holds half, else it is a key motion of its own. A keyword
+    of the rest and a movement's first stroke has every movement that starts
+    from rest as its bouts but reads little of them, so it gathers no motions;
+    one that reads a piece across two repetitions of another motion, whose
+    bouts hold that motion too, is not its better reading there; and only a key
+    motion's own keyword is compared, not everything merged into it, so no
+    chain of half-overlaps carries one motion into another.
+
+    Parameters
+    ----------
+    bouts : mapping keyword -> list of Occurrence
+        Every keyword's bouts (:func:`bout_occurrences`).
+    keywords : sequence of tuple of int
+        The keywords, in the order the key motions come in.
+    reads : mapping keyword -> sequence of int
+        How much of each of its bouts every keyword reads itself
+        (:func:`bout_reads`), one per bout.
+
+    Returns
+    -------
+    dict keyword -> tuple of keywords
+        Every key motion's own keyword, first, then those merged into it (in
+        ``keywords`` order); in the order of the key motions' own keywords in
+        ``keywords``.
+
+    Examples
+    --------
+    >>> whole = [Occurrence(0, 10, 50, (1, 2, 3)), Occurrence(0, 80, 120, (1, 2, 3))]
+    >>> loop = [Occurrence(0, 12, 50, (2, 3))]
+    >>> other = [Occurrence(0, 200, 240, (4, 5))]
+    >>> same_movements(
+    ...     {(1, 2, 3): whole, (2, 3): loop, (4, 5): other},
+    ...     [(1, 2, 3), (2, 3), (4, 5)],
+    ...     {(1, 2, 3): [40, 38], (2, 3): [20], (4, 5): [35]},
+    ... )
+    {(1, 2, 3): ((1, 2, 3), (2, 3)), (4, 5): ((4, 5),)}
+    """
+    keywords = [tuple(k) for k in keywords]
+    rank = {kw: i for i, kw in enumerate(keywords)}
+    own = {kw: list(bouts.get(kw, ())) for kw in keywords}
+    read = {kw: list(reads.get(kw, [0] * len(own[kw]))) for kw in keywords}
+    if any(len(read[kw]) != len(own[kw]) for kw in keywords):
+        raise InvalidInputError("same_movements needs one read per bout of every keyword.")
+    heads: list[Letters] = []
+    members: dict[Letters, list[Letters]] = {}
+    for kw in sorted(keywords, key=lambda k: (-sum(read[k]), rank[k])):
+        held = [(_read_better(own[kw], read[kw], own[h], read[h]), -i) for i, h in enumerate(heads)]
+        best = max(held, default=(0, 0))
+        if own[kw] and 2 * best[0] >= len(own[kw]):
+            members[heads[-best[1]]].append(kw)
+        else:
+            heads.append(kw)
+            members[kw] = [kw]
+    return {
+        h: (h, *sorted(members[h][1:], key=rank.__getitem__))
+        for h in sorted(heads, key=rank.__getitem__)
+    }
+
+
+def merged_occurrences(
+    occurrences: Mapping[Letters, Sequence[Occurrence]],
+    groups: Mapping[Letters, Sequence[Letters]],
+) -> dict[Letters, list[Occurrence]]:
+    """Every key motion's occurrences: those of the keywords merged into it, as one.
+
+    ``groups`` is :func:`same_movements`' result (``merged_``); overlapping
+    occurrences of one key motion become one. A keyword not in ``occurrences``
+    contributes none.
+    """
+    return {
+        rep: _union(
+            ((o.session, o.start, o.stop) for kw in members for o in occurrences.get(kw, ())),
+            rep,
+        )
+        for rep, members in groups.items()
+    }
 
 
 def typical_reading(
@@ -1357,6 +1549,12 @@ def one_edit_apart(a: Sequence[int], b: Sequence[int]) -> bool:
 
 #: The shortest keyword that :func:`variant_groups` groups with a longer one holding it.
 MIN_INSIDE = 4
+#: False: :func:`variant_groups` links every spelling to its group's representative,
+#: the most frequent one; True: keywords are grouped by chains of linked pairs (the
+#: method before 2026-12-23), where a four-letter start that two motions share
+#: (``0 3 2 1`` of a zigzag and of a figure-eight) joins both into one group
+#: (docs/demo.md, "One key motion per movement").
+CHAINED_VARIANTS = False
 
 
 def variant_groups(
@@ -1419,10 +1617,19 @@ def variant_groups(
         return one_edit_apart(a, b) or (len(short) >= MIN_INSIDE and inside(short, longer))
 
     long = [i for i, k in enumerate(keywords) if len(k) >= 3]
-    for n, i in enumerate(long):
-        for j in long[n + 1 :]:
-            if linked(keywords[i], keywords[j]):
-                root[find(i)] = find(j)
+    if CHAINED_VARIANTS:
+        for n, i in enumerate(long):
+            for j in long[n + 1 :]:
+                if linked(keywords[i], keywords[j]):
+                    root[find(i)] = find(j)
+    else:  # each spelling linked to its group's representative, most frequent first
+        heads: list[int] = []
+        for i in sorted(long, key=lambda i: (-counts[i], i)):
+            head = next((h for h in heads if linked(keywords[h], keywords[i])), None)
+            if head is None:
+                heads.append(i)
+            else:
+                root[i] = head
     members: dict[int, list[int]] = {}
     for i in range(len(keywords)):
         members.setdefault(find(i), []).append(i)
