@@ -51,7 +51,9 @@ def main(argv: list[str] | None = None) -> int:
         recs = tutor.record_sessions(np.random.default_rng(seed))
         X = [r.X for r in recs]
         truth = true_spans(recs, tutor)
-        learner = pipeline.KeyMotionLearner.from_method("keymotion-positions", random_state=seed)
+        learner = pipeline.KeyMotionLearner.from_method(
+            "keymotion-positions", random_state=seed, bouts=False
+        )
         learner.fit(X)
         speeds = [movement_speed(x, learner.trim_window) for x in X]
         sets = [spans(learner.occurrences_)]

@@ -251,3 +251,11 @@ def test_a_saved_merge_that_does_not_fit_is_refused(fourth, tmp_path, forge_mode
     forge_model(folder, lambda a: a.pop("merged_into"))
     with pytest.raises(ModelFileError, match="not the extracted keywords"):
         load_model(folder)
+
+
+def test_same_movements_wants_one_read_per_bout():
+    from keymotion.pipeline import Occurrence, same_movements
+
+    bouts = {(1, 2): [Occurrence(0, 0, 10, (1, 2)), Occurrence(0, 20, 30, (1, 2))]}
+    with pytest.raises(InvalidInputError, match=r"got 1 reads for the 2 bouts of \[1, 2\]"):
+        same_movements(bouts, [(1, 2)], {(1, 2): [5]})

@@ -334,13 +334,21 @@ def test_one_edit_apart_is_levenshtein_distance_one():
             assert one_edit_apart(a, b) == (levenshtein(a, b) == 1), (a, b)
 
 
-def test_variant_groups_follow_chains_and_pick_the_most_frequent_spelling():
+def test_variant_groups_link_spellings_to_the_most_frequent_one():
+    from unittest import mock
+
+    from keymotion import pipeline
     from keymotion.pipeline import variant_groups
 
     a, b, c = (1, 2, 3), (1, 2, 4, 3), (1, 5, 4, 3)  # a-b and b-c one edit; a-c two
     d, e = (7, 8, 0), (7, 9, 0)
     groups = variant_groups([a, b, c, d, e, (6, 6, 6)], [5, 9, 1, 4, 4, 2])
     assert groups == {b: (b, a, c), d: (d, e), (6, 6, 6): ((6, 6, 6),)}  # tie: the earlier
+    # c is one edit from b only: with a the most frequent spelling it is not a's
+    groups = variant_groups([a, b, c], [9, 5, 1])
+    assert groups == {a: (a, b), c: (c,)}
+    with mock.patch.object(pipeline, "CHAINED_VARIANTS", True):  # the method before: chains
+        assert variant_groups([a, b, c], [9, 5, 1]) == {a: (a, b, c)}
     # Two-letter keywords stay alone, even one edit from a longer one or each other.
     pairs = [(4, 5), (4, 1, 5), (4, 6)]
     assert variant_groups(pairs, [3, 2, 1]) == {k: (k,) for k in pairs}
@@ -373,7 +381,7 @@ def test_variant_groups_join_a_keyword_of_four_letters_or_more_to_one_holding_it
     assert variant_groups([up, square, stroke], [9, 8, 30]) == {
         k: (k,) for k in (up, square, stroke)
     }
-    # but a four-letter one links every keyword that holds it, in chains
+    # but a four-letter one links every keyword that holds it
     shared = (2, 3, 4, 1)
     groups = variant_groups([(0, 2, 3, 4, 1, 0), (2, 3, 4, 1, 8, 9), shared], [9, 8, 30])
     assert groups == {shared: (shared, (0, 2, 3, 4, 1, 0), (2, 3, 4, 1, 8, 9))}

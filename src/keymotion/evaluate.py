@@ -527,7 +527,8 @@ METHODS: list[Method] = [
         f"(trim {POSITION_TRIM:g}), "
         "repeats without a rest joined, cut at rests (the rest chosen from the data), "
         "spelling variants grouped, occurrences aligned to each key motion's trajectory "
-        "(``align``)",
+        "(``align``) and extended to their movement between rests, keywords of the same "
+        "movements one key motion (``bouts``)",
         "motif",
         "nothing (unsupervised)",
         lambda unit, seed: _keymotion_motifs(unit, seed, "keymotion-positions"),

@@ -157,11 +157,13 @@ def method_constants() -> dict[str, float | bool]:
 #: 0.76 -> 0.84, 0.68 -> 0.77 on 40 unseen seeds, the other two level; docs/demo.md,
 #: "Aligned occurrences"), and the robot performing each key motion's most typical
 #: recorded occurrence instead of its AR rollout (``perform="exemplar"``; docs/demo.md,
-#: "Performed as an exemplar"). It leaves ``bouts`` (occurrences extended to the whole
-#: movement, rest to rest) off: tutor F1 rises (0.73 -> 0.88 on the fourth vocabulary,
-#: level with 5 mm of sensor noise), but several keywords then name one motion and the
-#: filter keeps exactly the meaningful ones less often (docs/demo.md, "Whole movements,
-#: rest to rest").
+#: "Performed as an exemplar"), and every occurrence extended to its whole movement,
+#: rest to rest, with keywords of the same movements one key motion (``bouts``, since
+#: 2026-12-23: tutor F1 0.73 -> 0.88 on the fourth vocabulary, 0.80 -> 0.89 on the fifth,
+#: 0.88 -> 0.91 on the held-out one, both motions kept in 99 of 100 seeds against 70, the
+#: filter exact as often; with a slower or noisier person exact less often on the
+#: held-out vocabulary; docs/demo.md, "Whole movements, rest to rest" and "One key motion
+#: per movement").
 
 METHODS: Mapping[str, Mapping[str, Any]] = {
     "paper": {
@@ -342,8 +344,9 @@ class KeyMotionLearner:
         Treat keywords one edit apart (a letter inserted, dropped or
         substituted, the edits the MDL chunker's recogniser forgives), or one
         of four or more letters inside a longer one, as spellings of one key
-        motion: keywords of three or more letters are grouped by chains of
-        such pairs (:func:`variant_groups`), each group
+        motion: every keyword of three or more letters joins the group of the
+        most frequent spelling it is so linked to (:func:`variant_groups`; not
+        by chains of links, :data:`CHAINED_VARIANTS`), each group
         is represented by its most frequent spelling, and its occurrences are
         those of all its spellings (joined across spellings with
         ``join_repeats``). A motion read with an extra letter now and then (a
@@ -389,11 +392,16 @@ class KeyMotionLearner:
         (``perform="exemplar"``). Still pauses shorter than the rest are
         crossed; a rest is still below the occurrence's threshold but never
         below :data:`BOUT_NOISE_FACTOR` times the session's resting speed, so
-        sensor noise does not hide it. On the simulated tutor motif-set F1
-        rises (fourth vocabulary 0.73 -> 0.88, fifth 0.80 -> 0.91), level with
-        5 mm of noise; several keywords then name one motion and the filter
-        keeps exactly the meaningful ones less often, so no method turns it on
-        yet (docs/demo.md, "Whole movements, rest to rest").
+        sensor noise does not hide it. Keywords whose bouts are then the same
+        movements are one key motion (:func:`same_movements`, ``merged_``,
+        :data:`MERGE_SAME_MOVEMENTS`): the one that reads the most of them
+        stands for the others, its occurrences are all of theirs, and
+        :meth:`recognize` reports it for any of their spellings. On for
+        ``"keymotion-positions"``: on the simulated tutor motif-set F1 rises
+        (fourth vocabulary 0.73 -> 0.88, fifth 0.80 -> 0.89, held-out 0.88 ->
+        0.91) and both motions are kept in 99 of 100 seeds against 70
+        (docs/demo.md, "Whole movements, rest to rest" and "One key motion
+        per movement").
     perform : {"rollout", "exemplar"}, default "rollout"
         What the robot performs for a keyword (:attr:`KeyMotion.trajectory`).
         ``"rollout"``: the noise-free AR rollout of its letters with their mean
@@ -434,10 +442,17 @@ class KeyMotionLearner:
         :class:`keymotion.chunking.ChunkExtraction` with ``extractor="mdl"``).
     keywords_ : tuple of tuple of int
         The keywords, longest first (with ``group_variants``, one per group:
-        its most frequent spelling).
+        its most frequent spelling; with ``bouts``, one per key motion:
+        :attr:`merged_`'s keys).
     variants_ : dict keyword -> tuple of tuple of int
-        Every spelling each keyword stands for, itself first (just itself
-        without ``group_variants``).
+        Every extracted keyword group and its spellings, its representative
+        first (just itself without ``group_variants``); before ``bouts``
+        merges them, so it may hold keywords that are not in ``keywords_``.
+    merged_ : dict keyword -> tuple of tuple of int
+        With ``bouts``: every key motion's keyword, first, and the keyword
+        groups (keys of ``variants_``) whose movements are its own
+        (:func:`same_movements`); without, every keyword alone.
+        :meth:`spellings` gives all the spellings a key motion stands for.
     restart_description_lengths_ : ndarray, shape (n_init,) or None
         With ``restart_criterion="description_length"``: every restart's
         description length in bits (``model_.restart_`` is the shortest's);
@@ -1441,8 +1456,12 @@ def same_movements(
     rank = {kw: i for i, kw in enumerate(keywords)}
     own = {kw: list(bouts.get(kw, ())) for kw in keywords}
     read = {kw: list(reads.get(kw, [0] * len(own[kw]))) for kw in keywords}
-    if any(len(read[kw]) != len(own[kw]) for kw in keywords):
-        raise InvalidInputError("same_movements needs one read per bout of every keyword.")
+    for kw in keywords:
+        if len(read[kw]) != len(own[kw]):
+            raise InvalidInputError(
+                f"same_movements got {len(read[kw])} reads for the {len(own[kw])} bouts of "
+                f"{list(kw)}; give one per bout (keymotion.pipeline.bout_reads)."
+            )
     heads: list[Letters] = []
     members: dict[Letters, list[Letters]] = {}
     for kw in sorted(keywords, key=lambda k: (-sum(read[k]), rank[k])):
@@ -1560,7 +1579,7 @@ CHAINED_VARIANTS = False
 def variant_groups(
     keywords: Sequence[Letters], counts: Sequence[int]
 ) -> dict[Letters, tuple[Letters, ...]]:
-    """Keywords grouped into spellings of one key motion by chains of linked pairs.
+    """Keywords grouped into spellings of one key motion, each linked to the most frequent.
 
     Two keywords of three or more letters are linked when they are
     :func:`one_edit_apart`, or when the shorter one has at least
@@ -1568,15 +1587,21 @@ def variant_groups(
     motion whose repetitions sometimes stop early or start late gives the
     chunker both the whole reading and the part (the held-out circle reads
     ``5 7 8 6 7 0``, and ``5 7 8 6`` where a pause at a via-point follows).
-    Two keywords are in one group when a chain of linked keywords joins them
-    (connected components of the graph). Keywords of two letters stay alone:
+    Going through the keywords from the most frequent (``counts``, ties: the
+    earlier in ``keywords``), each joins the first group whose representative
+    it is linked to, else it starts a group of its own: every spelling is one
+    edit from (or part of) its group's representative, never a chain of
+    edits away, where a four-letter start that two motions share (``0 3 2 1``
+    of the fourth vocabulary's zigzag and of its figure-eight) would join both
+    (with :data:`CHAINED_VARIANTS`, the method before 2026-12-23, groups are
+    the connected components of the links). Keywords of two letters stay alone:
     one edit changes half of them, and a pair is one edit from every
     three-letter keyword that holds both its letters (a rest pair would
     gather motions); for the same reason a three-letter keyword is not grouped
     with the longer ones holding it (a stroke that two motions share would
     join them: on fresh seeds of the paper's vocabulary it did). Each group is
     keyed by its representative, the spelling with the most occurrences
-    (``counts``, ties: the earlier in ``keywords``); the groups come in the
+    (ties: the earlier in ``keywords``); the groups come in the
     order of their representatives in ``keywords`` and list the
     representative first, then the others in ``keywords`` order.
 
