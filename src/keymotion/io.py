@@ -997,7 +997,11 @@ def _merged(
 def _templates(
     npz: Path, a: dict[str, np.ndarray], learner: KeyMotionLearner, kws: Sequence[Letters], D: int
 ) -> dict[Letters, FloatArray]:
-    """The key motions' templates (``align=True``), one run of frames per keyword or none."""
+    """The templates (``align=True``), one run of frames or none per keyword group of ``kws``.
+
+    ``kws`` are the extracted keyword groups (``variants_``), before ``bouts``
+    merges them into key motions: recognition aligns with the group's own.
+    """
     if not learner.align:
         return {}
     if not all(k in a for k in _TEMPLATE_KEYS):

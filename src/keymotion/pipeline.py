@@ -1322,12 +1322,12 @@ def bout_occurrences(
     floors = _rest_floors(speeds)
     out: dict[Letters, list[Occurrence]] = {}
     for kw, occ in occurrences.items():
-        spans = sorted(
+        spans = (
             (o.session, *movement_bout(speeds[o.session], o.start, o.stop, trim, rest,
                                        floor=floors[o.session]))
             for o in occ
         )  # fmt: skip
-        out[kw] = _union(spans, kw)
+        out[kw] = _union(spans, kw)  # sorts them
     return out
 
 
