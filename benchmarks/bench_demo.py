@@ -53,6 +53,7 @@ CONSTANTS = {
     "rest_floor_at_window": (pipeline, "REST_FLOOR_AT_WINDOW"),
     "merge_same_movements": (pipeline, "MERGE_SAME_MOVEMENTS"),
     "chained_variants": (pipeline, "CHAINED_VARIANTS"),
+    "bout_rest_chosen": (pipeline, "BOUT_REST_CHOSEN"),
 }
 SETTINGS: dict[str, dict] = {
     "paper": dict(n_states=10, n_iter=5),
@@ -105,6 +106,8 @@ SETTINGS: dict[str, dict] = {
     ),
     "keymotion, spellings grouped by chains of links (chained variants, the method before) "
     "+ contingency": dict(**DEMO, **CONFIRMED, chained_variants=True),
+    "keymotion, bouts end at rests as long as the cut's (no rest of their own, the method "
+    "before) + contingency": dict(**DEMO, **CONFIRMED, bout_rest_chosen=False),
     "keymotion, a rest chosen from 2 frames up, not from the speed's window (the method "
     "before) + contingency": dict(**DEMO, **CONFIRMED, rest_floor_at_window=False),
     "keymotion, repeats joined only where they touch (split_rest=0, the method before the "

@@ -53,6 +53,10 @@ ROWS = {
     "method before) + contingency",
     "keymotion, spellings grouped by chains of links (the method before)": "keymotion, "
     "spellings grouped by chains of links (chained variants, the method before) + contingency",
+    "keymotion, bouts end at the cut's rest (no rest of their own, the method before)": (
+        "keymotion, bouts end at rests as long as the cut's (no rest of their own, the method "
+        "before) + contingency"
+    ),
     "keymotion, a rest chosen from 2 frames up (no floor at the speed's window, the method "
     "before)": "keymotion, a rest chosen from 2 frames up, not from the speed's window (the "
     "method before) + contingency",

@@ -7,10 +7,10 @@
 For every file: the mean F1 of row ``--a`` and of row ``--b`` over the seeds
 both ran, the mean paired difference a - b with its standard error, and how
 many seeds are more than 0.02 higher and lower. By default ``a`` is the main
-row and ``b`` the row of the method before the latest change, bouts with
-keywords of the same movements merged (docs/demo.md, "One key motion per
-movement"); ``--before`` names another row (``merge``: bouts without the
-merge, ``chained``: spelling groups by chains, ``floor``: the rest floor).
+row and ``b`` the row of the method before the latest change, bouts that
+choose their own rest (docs/demo.md, "The bouts' own rest"); ``--before``
+names another row (``bouts``: no bouts, ``merge``: bouts without the merge,
+``chained``: spelling groups by chains, ``floor``: the rest floor).
 """
 
 from __future__ import annotations
@@ -26,6 +26,7 @@ from bench_demo import SETTINGS  # sibling script, on sys.path
 MAIN = next(k for k in SETTINGS if k.startswith("keymotion ("))
 #: ``--before`` -> a phrase of the row of the method before that change.
 BEFORE = {
+    "bout-rest": "bouts end at rests as long as the cut's",
     "bouts": "occurrences not extended to their movement",
     "merge": "every keyword its own key motion",
     "chained": "spellings grouped by chains of links",
@@ -41,7 +42,7 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--a", default=MAIN, help="setting name (default: the main row)")
     parser.add_argument("--b", help="setting name (default: the row of --before)")
     parser.add_argument(
-        "--before", choices=tuple(BEFORE), default="bouts", help="which change --b is before"
+        "--before", choices=tuple(BEFORE), default="bout-rest", help="which change --b is before"
     )
     args = parser.parse_args(argv)
     if args.b is None:

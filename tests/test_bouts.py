@@ -259,3 +259,108 @@ def test_same_movements_wants_one_read_per_bout():
     bouts = {(1, 2): [Occurrence(0, 0, 10, (1, 2)), Occurrence(0, 20, 30, (1, 2))]}
     with pytest.raises(InvalidInputError, match=r"got 1 reads for the 2 bouts of \[1, 2\]"):
         same_movements(bouts, [(1, 2)], {(1, 2): [5]})
+
+
+def _strokes_and_rests(first_strokes=(8, 12, 16, 10, 14), pause=6, rests=(15, 20, 25, 18)):
+    """A session of two-stroke movements of 40 frames, whose first strokes vary in length.
+
+    Each movement: a first stroke, a still pause of ``pause`` frames, a second
+    stroke that makes up the 40; movements are ``rests`` apart (and 30 still
+    frames at each end). The keyword reads each movement's first stroke.
+    """
+    from keymotion.pipeline import Occurrence
+
+    speed, occ, t = [np.zeros(30)], [], 30
+    for i, s1 in enumerate(first_strokes):
+        s2 = 40 - s1 - pause
+        speed += [np.full(s1, 5.0), np.zeros(pause), np.full(s2, 5.0)]
+        occ.append(Occurrence(0, t, t + s1, (1, 2)))
+        t += 40
+        gap = rests[i] if i < len(rests) else 30
+        speed.append(np.zeros(gap))
+        t += gap
+    return np.concatenate(speed), {(1, 2): occ}
+
+
+def test_the_bouts_rest_is_the_one_of_whole_movements():
+    from keymotion.pipeline import choose_bout_rest
+
+    v, occ = _strokes_and_rests()
+    rest, curve = choose_bout_rest(occ, [v], 0.1, 2)
+    # below the pause (6 frames) the bouts are the strokes, 8-16 frames; from 7 frames
+    # to the shortest rest (15) they are the whole 40-frame movements
+    assert rest == 7
+    row = {int(n): (s, c) for n, s, c in curve}
+    assert row[7] == (0.0, 5) and row[2][0] > 0.1
+    # from 16 frames two movements 15 apart are one bout: fewer, and unlike in length
+    assert row[16][1] == 4 and row[16][0] > 0.1
+    # past the longest rest (25) no still bounds a bout and they fall back to the
+    # strokes, more numerous again: the search stops there
+    assert curve[-1, 0] <= 26 and all(np.diff(curve[:, 2]) <= 0)
+    # the shortest candidate is the cut's rest
+    rest, curve = choose_bout_rest(occ, [v], 0.1, 10)
+    assert rest == 10 and curve[0, 0] == 10
+    with pytest.raises(InvalidInputError, match="shortest must be an integer number of frames"):
+        choose_bout_rest(occ, [v], 0.1, 0)
+
+
+def test_the_bouts_rest_curve_is_what_bout_occurrences_gives():
+    from keymotion.pipeline import Occurrence, _log_spread, choose_bout_rest
+
+    rng = np.random.default_rng(3)
+    speeds = [np.where(rng.random(400) < 0.45, 0.0, rng.uniform(1, 4, 400)) for _ in range(2)]
+    for v in speeds:  # long stills of random lengths
+        for a in rng.integers(0, 380, 12):
+            v[a : a + rng.integers(2, 20)] = 0.0
+    occ = {
+        kw: [
+            Occurrence(int(d), int(a), int(a + rng.integers(3, 15)), kw)
+            for d, a in zip(rng.integers(0, 2, 9), rng.integers(0, 380, 9), strict=True)
+        ]
+        for kw in ((1, 2), (3, 4, 5))
+    }
+    rest, curve = choose_bout_rest(occ, speeds, 0.2, 3)
+    assert len(curve) > 3
+    for n, spread, count in curve:
+        bouts = bout_occurrences(occ, speeds, 0.2, int(n))
+        assert count == sum(len(b) for b in bouts.values())
+        assert spread == pytest.approx(_log_spread([o.n_frames for o in b] for b in bouts.values()))
+    assert rest == int(curve[np.nanargmin(curve[:, 1]), 0])
+
+
+def test_the_learner_chooses_the_bouts_rest_and_keeps_it(fourth, tmp_path):
+    import json
+
+    from keymotion import pipeline
+    from keymotion.io import ModelFileError, load_model, save_learner
+
+    kwargs = dict(random_state=0, n_init=1)
+    learner = KeyMotionLearner.from_method("keymotion-positions", **kwargs).fit(fourth)
+    assert learner.bout_rest_ >= learner.split_rest_ > 0
+    assert learner.bout_rest_ == int(
+        learner.bout_rest_curve_[np.nanargmin(learner.bout_rest_curve_[:, 1]), 0]
+    )
+    with pytest.MonkeyPatch.context() as mp:
+        mp.setattr(pipeline, "BOUT_REST_CHOSEN", False)
+        before = KeyMotionLearner.from_method("keymotion-positions", **kwargs).fit(fourth)
+    assert before.bout_rest_ == before.split_rest_ and before.bout_rest_curve_ is None
+    fixed = KeyMotionLearner.from_method("keymotion-positions", **kwargs, split_rest=12)
+    fixed.fit(fourth)
+    assert fixed.bout_rest_ == 12 and fixed.bout_rest_curve_ is None
+    plain = KeyMotionLearner.from_method("keymotion-positions", **kwargs, bouts=False).fit(fourth)
+    assert plain.bout_rest_ == 0 and plain.bout_rest_curve_ is None
+
+    folder = save_learner(learner, tmp_path / "m", data=fourth)
+    back = load_model(folder).learner
+    assert back.bout_rest_ == learner.bout_rest_
+    np.testing.assert_array_equal(back.bout_rest_curve_, learner.bout_rest_curve_)
+    path = folder / "model.json"
+    meta = json.loads(path.read_text())
+    for bad in (learner.split_rest_ - 1, "20", True):
+        path.write_text(json.dumps({**meta, "fit": {**meta["fit"], "bout_rest": bad}}))
+        with pytest.raises(ModelFileError, match=r"fit.bout_rest in model.json is"):
+            load_model(folder)
+    # a model saved before the bouts chose their own rest ended them at split_rest
+    old = {k: v for k, v in meta["fit"].items() if k not in ("bout_rest", "bout_rest_curve")}
+    path.write_text(json.dumps({**meta, "fit": old}))
+    assert load_model(folder).learner.bout_rest_ == learner.split_rest_

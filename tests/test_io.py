@@ -445,6 +445,7 @@ def test_method_constants_are_recorded_and_a_change_warns(folder, monkeypatch):
         "bout_noise_factor": 3.0,
         "merge_same_movements": True,
         "chained_variants": False,
+        "bout_rest_chosen": True,
     }
     assert meta["fit"]["constants"] == pipeline.method_constants() == now
     with warnings.catch_warnings():

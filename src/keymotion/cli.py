@@ -1248,6 +1248,13 @@ def _rest_line(console: Console, learner: KeyMotionLearner, rate: float | None) 
         f"{len(learner.rest_curve_)} candidates; occurrences cut at stills that long, joined "
         "across shorter ones."
     )
+    if learner.bout_rest_curve_ is not None:
+        m = learner.bout_rest_
+        secs = f" ({m / rate:.2f} s)" if rate else ""
+        console.print(
+            f"movements end at rests of {m} frames{secs} or more, the most alike whole "
+            f"movements of {len(learner.bout_rest_curve_)} candidates."
+        )
 
 
 def _keyword_table(console: Console, learner: KeyMotionLearner, rate: float | None) -> None:

@@ -692,6 +692,10 @@ def save_learner(
             "rest_curve": None
             if learner.rest_curve_ is None
             else [[int(n), float(v)] for n, v in learner.rest_curve_],
+            "bout_rest": int(learner.bout_rest_),
+            "bout_rest_curve": None
+            if learner.bout_rest_curve_ is None
+            else [[int(n), float(v), int(c)] for n, v, c in learner.bout_rest_curve_],
             "session_groups": _session_groups(learner),
             "constants": method_constants(),
         },
@@ -964,6 +968,39 @@ def _fitted_rest(root: Path, learner: KeyMotionLearner, fit: dict[str, Any]) -> 
     if (arr is None) == learner._chooses_rest():  # a curve exactly when fit made one
         raise bad
     learner.split_rest_, learner.join_gap_, learner.rest_curve_ = int(rest), int(gap), arr
+    _fitted_bout_rest(root, learner, fit)
+
+
+def _fitted_bout_rest(root: Path, learner: KeyMotionLearner, fit: dict[str, Any]) -> None:
+    """``bout_rest_`` and ``bout_rest_curve_`` from the fit record.
+
+    A model saved before the bouts chose their own rest has neither; its bouts
+    ended at ``split_rest_``.
+    """
+    has_bouts = bool(learner.bouts and learner.split_rest_ and learner.trim is not None)
+    rest: Any = fit.get("bout_rest", learner.split_rest_ if has_bouts else 0)
+    curve: Any = fit.get("bout_rest_curve")
+    if (
+        isinstance(rest, bool)
+        or not isinstance(rest, int)
+        or (rest < learner.split_rest_ if has_bouts else rest != 0)
+    ):
+        raise ModelFileError(
+            f"{root}: fit.bout_rest in {MODEL_JSON} is {rest!r}; with the learner's settings it "
+            f"must be {'an integer >= fit.split_rest' if has_bouts else '0 (no bouts)'}; the "
+            "file was edited."
+        )
+    arr = None
+    if curve is not None:
+        bad = ModelFileError(f"{root}: fit.bout_rest_curve in {MODEL_JSON} is invalid.")
+        try:
+            arr = np.asarray(curve, dtype=np.float64)
+        except (TypeError, ValueError):
+            raise bad from None
+        arr = arr.reshape(0, 3) if arr.size == 0 else arr
+        if arr.ndim != 2 or arr.shape[1] != 3 or not has_bouts:
+            raise bad
+    learner.bout_rest_, learner.bout_rest_curve_ = int(rest), arr
 
 
 def _merged(

@@ -44,6 +44,7 @@ __all__ = [
     "METHODS",
     "KeyMotionLearner",
     "bout_occurrences",
+    "choose_bout_rest",
     "method_constants",
     "Occurrence",
     "choose_rest",
@@ -80,6 +81,14 @@ BOUT_NOISE_FACTOR = 3.0
 #: (docs/demo.md, "One key motion per movement").
 MERGE_SAME_MOVEMENTS = True
 
+#: With ``bouts`` and ``split_rest="auto"``, whether the bouts choose their own rest
+#: (:func:`choose_bout_rest`: at least the cut's, the one at which each keyword's whole
+#: movements are most alike in length). False is the method before 2026-12-24, where
+#: bouts end at rests as long as the cut's; for a person who pauses long inside a
+#: motion the cut's criterion is flat and chose the shortest rest, so bouts were
+#: strokes (a slower person's held-out vocabulary, docs/demo.md, "The bouts' own rest").
+BOUT_REST_CHOSEN = True
+
 
 def method_constants() -> dict[str, float | bool]:
     """The module constants that shape a fit beyond the learner's settings, as they are now.
@@ -90,8 +99,8 @@ def method_constants() -> dict[str, float | bool]:
     (the shortest rest ``split_rest="auto"`` may choose) and
     :data:`BOUT_NOISE_FACTOR` (the noise floor of a rest, with ``bouts``),
     :data:`MERGE_SAME_MOVEMENTS` (keywords of the same movements as one key motion,
-    with ``bouts``) and :data:`CHAINED_VARIANTS` (how ``group_variants`` groups
-    spellings). A saved model records
+    with ``bouts``), :data:`CHAINED_VARIANTS` (how ``group_variants`` groups
+    spellings) and :data:`BOUT_REST_CHOSEN` (the bouts' own rest). A saved model records
     them (``fit.constants`` of ``model.json``), and loading one learned with
     other values warns, since a benchmark that patches one of them makes a model
     that this keymotion's settings alone would not.
@@ -103,6 +112,7 @@ def method_constants() -> dict[str, float | bool]:
         "bout_noise_factor": float(BOUT_NOISE_FACTOR),
         "merge_same_movements": bool(MERGE_SAME_MOVEMENTS),
         "chained_variants": bool(CHAINED_VARIANTS),
+        "bout_rest_chosen": bool(BOUT_REST_CHOSEN),
     }
 
 
@@ -396,8 +406,10 @@ class KeyMotionLearner:
         movements are one key motion (:func:`same_movements`, ``merged_``,
         :data:`MERGE_SAME_MOVEMENTS`): the one that reads the most of them
         stands for the others, its occurrences are all of theirs, and
-        :meth:`recognize` reports it for any of their spellings. On for
-        ``"keymotion-positions"``: on the simulated tutor motif-set F1 rises
+        :meth:`recognize` reports it for any of their spellings. With
+        ``split_rest="auto"`` the rest that ends a bout is chosen on the bouts
+        (``bout_rest_``, :func:`choose_bout_rest`, :data:`BOUT_REST_CHOSEN`).
+        On for ``"keymotion-positions"``: on the simulated tutor motif-set F1 rises
         (fourth vocabulary 0.73 -> 0.88, fifth 0.80 -> 0.89, held-out 0.88 ->
         0.91) and both motions are kept in 99 of 100 seeds against 70
         (docs/demo.md, "Whole movements, rest to rest" and "One key motion
@@ -478,6 +490,15 @@ class KeyMotionLearner:
     rest_curve_ : ndarray, shape (n_candidates, 2) or None
         With ``split_rest="auto"``: every candidate rest and the spread of
         occurrence lengths it gives (:func:`choose_rest`); None otherwise.
+    bout_rest_ : int
+        With ``bouts``: the shortest still that ends a bout, in training and
+        in recognition; with ``split_rest="auto"`` chosen on the bouts
+        (:func:`choose_bout_rest`, at least ``split_rest_``), else
+        ``split_rest_``. 0 without bouts.
+    bout_rest_curve_ : ndarray, shape (n_candidates, 3) or None
+        When ``bout_rest_`` was chosen: every candidate, the spread of the
+        bouts' lengths and their number (:func:`choose_bout_rest`); None
+        otherwise.
 
     Examples
     --------
@@ -799,10 +820,16 @@ class KeyMotionLearner:
         self.templates_ = key_motion_templates(self.occurrences_, sessions) if self.align else {}
         self.occurrences_ = aligned_occurrences(self.occurrences_, sessions, self.templates_)
         self.merged_: dict[Letters, tuple[Letters, ...]] = {kw: (kw,) for kw in self.keywords_}
+        self.bout_rest_, self.bout_rest_curve_ = 0, None
         if self.bouts and self.split_rest_ and self.trim is not None:
             speeds = [movement_speed(X, self.trim_window) for X in sessions]
             before = self.occurrences_
-            self.occurrences_ = bout_occurrences(before, speeds, float(self.trim), self.split_rest_)
+            self.bout_rest_ = self.split_rest_
+            if BOUT_REST_CHOSEN and self._chooses_rest():
+                self.bout_rest_, self.bout_rest_curve_ = choose_bout_rest(
+                    before, speeds, float(self.trim), self.split_rest_
+                )
+            self.occurrences_ = bout_occurrences(before, speeds, float(self.trim), self.bout_rest_)
             if MERGE_SAME_MOVEMENTS:
                 reads = bout_reads(before, self.occurrences_, speeds)
                 self.merged_ = same_movements(self.occurrences_, self.keywords_, reads)
@@ -919,7 +946,7 @@ class KeyMotionLearner:
         out = aligned_occurrences(by_keyword, frames, self.templates_)
         if bouts:
             assert speed is not None and self.trim is not None  # bouts says so
-            out = bout_occurrences(out, [speed], float(self.trim), self.split_rest_)
+            out = bout_occurrences(out, [speed], float(self.trim), self.bout_rest_)
             out = merged_occurrences(out, self.merged_)
         return sorted((o for occ in out.values() for o in occ), key=lambda o: (o.start, o.stop))
 
@@ -1329,6 +1356,109 @@ def bout_occurrences(
         )  # fmt: skip
         out[kw] = _union(spans, kw)  # sorts them
     return out
+
+
+def choose_bout_rest(
+    occurrences: Mapping[Letters, Sequence[Occurrence]],
+    speeds: Sequence[FloatArray],
+    trim: float,
+    shortest: int,
+) -> tuple[int, FloatArray]:
+    """The rest that makes each keyword's bouts, its whole movements, most alike in length.
+
+    :func:`choose_rest` picks the rest that cuts the keywords' occurrences, on
+    the occurrences themselves. Where a person pauses long inside a motion a
+    keyword often reads one stroke, its occurrences are alike in length at any
+    rest, and the curve is flat. Here every rest ``N >= shortest`` is tried on
+    the bouts instead (:func:`bout_occurrences` at ``N``): the whole movements
+    are alike in length when ``N`` is above the pauses and below the rests,
+    and vary when ``N`` cuts movements into strokes or joins repetitions into
+    runs. The one with the smallest spread (:func:`duration_spread`; ties: the
+    shortest) is kept. As ``N`` grows, bouts join and become fewer; once a
+    longer ``N`` makes them more numerous again, stills that long are too rare
+    to bound them and a bout falls back to its occurrence where it finds none
+    (:func:`keymotion.movement.movement_bout`), so the search stops at the
+    first candidate with more bouts than the one before. The candidates are
+    ``shortest`` and the values at which a bout can change: one more than the
+    length of a rest that bounds it at some ``N``.
+
+    Parameters
+    ----------
+    occurrences : dict keyword -> list of Occurrence
+        The keywords' occurrences before they become bouts (cut, joined and
+        aligned).
+    speeds : list of ndarray, each (T_i,)
+        Every session's speed (:func:`keymotion.movement.movement_speed`).
+    trim : float in (0, 1)
+        Still means slower than ``trim`` times the occurrence's peak speed.
+    shortest : int >= 1
+        The shortest candidate: the rest that cut the occurrences
+        (``split_rest_``), since a bout that ended at a shorter still would
+        end inside a cut piece's pause.
+
+    Returns
+    -------
+    rest : int
+        The bouts' rest (``bout_rest_``).
+    curve : ndarray, shape (n_candidates, 3)
+        Every candidate searched, its spread and its number of bouts, in
+        increasing order of the candidate.
+    """
+    if isinstance(shortest, bool) or not isinstance(shortest, int | np.integer) or shortest < 1:
+        raise InvalidInputError(
+            f"shortest must be an integer number of frames >= 1, got {shortest!r}."
+        )
+    floors = _rest_floors(speeds)
+    items = [(kw, o) for kw, occ in occurrences.items() for o in occ]
+    if not items:
+        return int(shortest), np.zeros((0, 3))
+    # every occurrence's candidate rests on each side, nearest first, as the running
+    # maximum of their lengths: at rest N the bout's side is the first with length >= N
+    sides: list[tuple[np.ndarray, ...] | None] = []
+    for _, o in items:
+        seg = speeds[o.session][o.start : o.stop]
+        peak = float(seg.max()) if seg.size else 0.0
+        if not peak > 0.0:
+            sides.append(None)
+            continue
+        still = _movement.still_frames(speeds[o.session], max(trim * peak, floors[o.session]))
+        runs = _movement._runs(still)
+        before, after = runs[runs[:, 0] < o.start][::-1], runs[runs[:, 1] > o.stop]
+        sides.append(
+            (np.maximum.accumulate(before[:, 1] - before[:, 0]), before[:, 1],
+             np.maximum.accumulate(after[:, 1] - after[:, 0]), after[:, 0])
+        )  # fmt: skip
+    changes = {int(shortest)}
+    for side in sides:
+        if side is not None:
+            changes |= {int(n) + 1 for n in np.concatenate([side[0], side[2]])}
+    grid = sorted(n for n in changes if n >= shortest)
+
+    def bouts_at(n: int) -> dict[Letters, list[tuple[int, int, int]]]:
+        out: dict[Letters, list[tuple[int, int, int]]] = {kw: [] for kw in occurrences}
+        for (kw, o), side in zip(items, sides, strict=True):
+            a, b = o.start, o.stop
+            if side is not None:
+                lb, eb, la, sa = side
+                i = int(np.searchsorted(lb, n))
+                a = min(a, int(eb[i])) if i < lb.size else a
+                j = int(np.searchsorted(la, n))
+                b = max(b, int(sa[j])) if j < la.size else b
+            out[kw].append((o.session, a, b))
+        return out
+
+    rows: list[tuple[int, float, int]] = []
+    for n in grid:
+        bouts = [_union(spans, kw) for kw, spans in bouts_at(n).items()]
+        count = sum(len(b) for b in bouts)
+        if rows and count > rows[-1][2]:
+            break
+        rows.append((n, _log_spread([o.n_frames for o in b] for b in bouts), count))
+    curve = np.array(rows, dtype=np.float64).reshape(-1, 3)
+    finite = np.isfinite(curve[:, 1])
+    if not finite.any():
+        return int(shortest), curve
+    return int(curve[int(np.argmin(np.where(finite, curve[:, 1], np.inf))), 0]), curve
 
 
 def _rest_floors(speeds: Sequence[FloatArray]) -> list[float]:

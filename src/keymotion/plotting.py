@@ -597,7 +597,14 @@ def plot_state_selection(
     return fig
 
 
-def plot_rest_choice(curve: npt.ArrayLike, chosen: int, *, rate: float | None = None) -> Figure:
+def plot_rest_choice(
+    curve: npt.ArrayLike,
+    chosen: int,
+    *,
+    rate: float | None = None,
+    bout_curve: npt.ArrayLike | None = None,
+    bout_chosen: int | None = None,
+) -> Figure:
     """The curve the rest between movements was chosen from (``split_rest="auto"``).
 
     Parameters
@@ -609,6 +616,10 @@ def plot_rest_choice(curve: npt.ArrayLike, chosen: int, *, rate: float | None = 
         ``split_rest_``, marked on the curve.
     rate : float, optional
         Frames per second; the axis is then in seconds.
+    bout_curve : array_like, shape (n_candidates, 3), optional
+        ``KeyMotionLearner.bout_rest_curve_`` (candidate, spread of the bouts'
+        lengths, number of bouts), drawn beside it, and ``bout_chosen``
+        (``bout_rest_``) marked on it.
     """
     c = np.asarray(curve, dtype=np.float64).reshape(-1, 2)
     scale, unit = (1.0 / rate, "s") if rate else (1.0, "frames")
@@ -616,9 +627,16 @@ def plot_rest_choice(curve: npt.ArrayLike, chosen: int, *, rate: float | None = 
     from matplotlib.ticker import FuncFormatter, LogLocator, NullFormatter
 
     ax = fig.subplots()
-    ax.step(c[:, 0] * scale, c[:, 1], where="post", color="#1f77b4")
+    ax.step(c[:, 0] * scale, c[:, 1], where="post", color="#1f77b4", label="occurrences")
     ax.plot(c[:, 0] * scale, c[:, 1], ".", color="#1f77b4", ms=3)
     ax.axvline(chosen * scale, color="0.3", ls=":", lw=1.2)
+    if bout_curve is not None and np.asarray(bout_curve).size:
+        b = np.asarray(bout_curve, dtype=np.float64).reshape(-1, 3)
+        ax.step(b[:, 0] * scale, b[:, 1], where="post", color="#ff7f0e", label="whole movements")
+        ax.plot(b[:, 0] * scale, b[:, 1], ".", color="#ff7f0e", ms=3)
+        if bout_chosen is not None:
+            ax.axvline(bout_chosen * scale, color="#ff7f0e", ls=":", lw=1.2)
+        ax.legend(fontsize="small", loc="upper left")
     ax.set_xscale("log")
     # plain numbers at 1, 2 and 5 of each decade: the curve spans one or two decades,
     # where the default labels every minor tick in scientific notation
@@ -628,8 +646,14 @@ def plot_rest_choice(curve: npt.ArrayLike, chosen: int, *, rate: float | None = 
     ax.set_xlabel(f"shortest rest ({unit}): stills this long cut, shorter ones joined across")
     ax.set_ylabel("spread of occurrence lengths")
     ax.grid(alpha=0.3)
-    shown = f"{chosen * scale:.2f} s" if rate else f"{chosen} frames"
-    ax.set_title(f"Rest between movements: {shown} (most alike lengths)", fontsize="medium")
+
+    def shown(n: int) -> str:
+        return f"{n * scale:.2f} s" if rate else f"{n} frames"
+
+    title = f"Rest between movements: {shown(chosen)} (most alike lengths)"
+    if bout_chosen is not None and bout_curve is not None:
+        title = f"Rest: {shown(chosen)} cuts occurrences, {shown(bout_chosen)} ends movements"
+    ax.set_title(title, fontsize="medium")
     return fig
 
 

@@ -541,11 +541,19 @@ def render_report(
             '<div class="explain">Where a movement ends: still stretches at least as long as '
             "the chosen rest cut a keyword's occurrences, shorter ones (pauses) are joined "
             "across. The rest was chosen as the one at which each keyword's occurrences are "
-            'most alike in length (<code>split_rest="auto"</code>).</div>'
+            'most alike in length (<code>split_rest="auto"</code>). With bouts, a movement '
+            "runs from rest to rest, a rest being a still at least as long as the bouts' own "
+            "rest, chosen the same way on the whole movements (orange).</div>"
         )
         add(
             _img(
-                plotting.plot_rest_choice(learner.rest_curve_, learner.split_rest_, rate=rate),
+                plotting.plot_rest_choice(
+                    learner.rest_curve_,
+                    learner.split_rest_,
+                    rate=rate,
+                    bout_curve=learner.bout_rest_curve_,
+                    bout_chosen=learner.bout_rest_,
+                ),
                 "rest choice curve",
             )
         )
