@@ -3,6 +3,7 @@
     python benchmarks/bench_rest.py            # 21 and 84 tutor sessions
     python benchmarks/bench_rest.py --sizes 7 14 28 56
     python benchmarks/bench_rest.py --figure docs/figures/rest_choice_demo.png
+    python benchmarks/bench_rest.py --bout-figure docs/figures/rest_choice_slower.png
 
 For every size (sessions per topic of the simulated tutor, held-out vocabulary,
 seed 0; three topics, so 3 x N sessions of 20 s at 25 Hz): fit
@@ -11,7 +12,13 @@ seed 0; three topics, so 3 x N sessions of 20 s at 25 Hz): fit
 the number of occurrences, the number of candidate rests and the seconds.
 The choice recomputes every keyword's occurrences once per candidate, so it
 grows with occurrences times candidates; the candidates are bounded by the
-distinct still-run lengths and gaps, so by the sessions' length.
+distinct still-run lengths and gaps, so by the sessions' length. It also
+times :func:`keymotion.pipeline.choose_bout_rest` (the bouts' own rest) on the
+same occurrences from the speed's window up (best of 3).
+
+``--bout-figure PATH`` draws both curves for a person who pauses long inside
+a motion (pauses 0.2-0.8 s, rests 1-4 s; held-out vocabulary, seed 1), where
+the occurrences' curve is flat and the bouts' is not.
 
 ``--figure PATH`` also draws the curve ``keymotion demo`` (seed 0) chooses its
 rest from, as its report.html does (needs the ``plot`` extra).
@@ -34,7 +41,7 @@ import numpy as np
 
 from keymotion import movement
 from keymotion.movement import POSITION_TRIM, inner_stills, movement_speed
-from keymotion.pipeline import KeyMotionLearner, choose_rest
+from keymotion.pipeline import KeyMotionLearner, choose_bout_rest, choose_rest
 from keymotion.tutor import SimulatedTutor, held_out_vocabulary
 
 
@@ -49,6 +56,24 @@ def demo_figure(path: Path) -> None:
     path.write_bytes(plotting.figure_png(fig))
     n = len(learner.rest_curve_)
     print(f"wrote {path}: rest {learner.split_rest_} frames, the best of {n} candidates")
+
+
+def bout_figure(path: Path) -> None:
+    """Both rest curves of a slower person's held-out learner (seed 1)."""
+    from keymotion import plotting
+
+    tutor = SimulatedTutor(held_out_vocabulary(), dwell_s=(0.2, 0.8), rest_s=(1.0, 4.0))
+    sessions = [r.X for r in tutor.record_sessions(np.random.default_rng(1))]
+    learner = KeyMotionLearner.from_method("keymotion-positions", random_state=1).fit(sessions)
+    fig = plotting.plot_rest_choice(
+        learner.rest_curve_,
+        learner.split_rest_,
+        rate=tutor.rate,
+        bout_curve=learner.bout_rest_curve_,
+        bout_chosen=learner.bout_rest_,
+    )
+    path.write_bytes(plotting.figure_png(fig))
+    print(f"wrote {path}: cut at {learner.split_rest_} frames, bouts end at {learner.bout_rest_}")
 
 
 def noise_figure(path: Path) -> None:
@@ -100,19 +125,27 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument(
         "--noise-figure", type=Path, help="also draw a rest with and without hysteresis"
     )
+    parser.add_argument("--bout-figure", type=Path, help="also draw a slower person's curves")
     args = parser.parse_args(argv)
     if args.figure is not None:
         demo_figure(args.figure)
+    if args.bout_figure is not None:
+        bout_figure(args.bout_figure)
     if args.noise_figure is not None:
         noise_figure(args.noise_figure)
         return 0
     tutor = SimulatedTutor(held_out_vocabulary())
-    print("| sessions | occurrences | candidates | choose_rest (s) | fit without it (s) |")
-    print("|---|---|---|---|---|")
+    print(
+        "| sessions | occurrences | candidates | choose_rest (s) | bout candidates "
+        "| choose_bout_rest (s) | fit without them (s) |"
+    )
+    print("|---|---|---|---|---|---|---|")
     for n in args.sizes:
         sessions = [r.X for r in tutor.record_sessions(np.random.default_rng(0), n_per_topic=n)]
         t0 = time.perf_counter()
-        learner = KeyMotionLearner.from_method("keymotion-positions", random_state=0, split_rest=0)
+        learner = KeyMotionLearner.from_method(
+            "keymotion-positions", random_state=0, split_rest=0, bouts=False
+        )
         learner.fit(sessions)
         fit_s = time.perf_counter() - t0
         times = []
@@ -123,8 +156,19 @@ def main(argv: list[str] | None = None) -> int:
                 learner.trim_window, learner.variants_,
             )  # fmt: skip
             times.append(time.perf_counter() - t0)
+        speeds = [movement_speed(X, learner.trim_window) for X in sessions]
+        bout_times = []
+        for _ in range(3):
+            t0 = time.perf_counter()
+            _, bout_curve = choose_bout_rest(
+                learner.occurrences_, speeds, float(learner.trim), learner.trim_window
+            )
+            bout_times.append(time.perf_counter() - t0)
         n_occ = sum(len(v) for v in learner.occurrences_.values())
-        print(f"| {len(sessions)} | {n_occ} | {len(curve)} | {min(times):.2f} | {fit_s:.1f} |")
+        print(
+            f"| {len(sessions)} | {n_occ} | {len(curve)} | {min(times):.2f} | {len(bout_curve)} "
+            f"| {min(bout_times):.2f} | {fit_s:.1f} |"
+        )
     return 0
 
 

@@ -83,10 +83,11 @@ MERGE_SAME_MOVEMENTS = True
 
 #: With ``bouts`` and ``split_rest="auto"``, whether the bouts choose their own rest
 #: (:func:`choose_bout_rest`: at least the cut's, the one at which each keyword's whole
-#: movements are most alike in length). False is the method before 2026-12-24, where
+#: movements are most alike in length). False is the method before (2026-12-23), where
 #: bouts end at rests as long as the cut's; for a person who pauses long inside a
 #: motion the cut's criterion is flat and chose the shortest rest, so bouts were
-#: strokes (a slower person's held-out vocabulary, docs/demo.md, "The bouts' own rest").
+#: strokes (a slower person's held-out vocabulary 0.58 -> 0.78, docs/demo.md,
+#: "The bouts' own rest").
 BOUT_REST_CHOSEN = True
 
 
@@ -1434,26 +1435,48 @@ def choose_bout_rest(
             changes |= {int(n) + 1 for n in np.concatenate([side[0], side[2]])}
     grid = sorted(n for n in changes if n >= shortest)
 
-    def bouts_at(n: int) -> dict[Letters, list[tuple[int, int, int]]]:
-        out: dict[Letters, list[tuple[int, int, int]]] = {kw: [] for kw in occurrences}
-        for (kw, o), side in zip(items, sides, strict=True):
-            a, b = o.start, o.stop
-            if side is not None:
-                lb, eb, la, sa = side
-                i = int(np.searchsorted(lb, n))
-                a = min(a, int(eb[i])) if i < lb.size else a
-                j = int(np.searchsorted(la, n))
-                b = max(b, int(sa[j])) if j < la.size else b
-            out[kw].append((o.session, a, b))
-        return out
+    # all occurrences at once: each side's candidates padded to one width (lengths with
+    # +inf, so that the number of lengths below N is the index of the first >= N)
+    width = max((max(sd[0].size, sd[2].size) for sd in sides if sd is not None), default=0)
+    shape = (len(items), width + 1)
+    lb, la = np.full(shape, np.inf), np.full(shape, np.inf)
+    eb, sa = np.zeros(shape, np.int64), np.zeros(shape, np.int64)
+    for i, sd in enumerate(sides):
+        if sd is not None:
+            lb[i, : sd[0].size], eb[i, : sd[1].size] = sd[0], sd[1]
+            la[i, : sd[2].size], sa[i, : sd[3].size] = sd[2], sd[3]
+    keyword = {kw: i for i, kw in enumerate(occurrences)}
+    kw_id = np.array([keyword[kw] for kw, _ in items])
+    session = np.array([o.session for _, o in items])
+    start = np.array([o.start for _, o in items])
+    stop = np.array([o.stop for _, o in items])
+    rows_ = np.arange(len(items))
+
+    def bouts_at(n: int) -> tuple[int, list[list[int]]]:
+        """The number of bouts at rest ``n`` and every keyword's bout lengths (as _union)."""
+        i, j = (lb < n).sum(axis=1), (la < n).sum(axis=1)
+        a = np.where(lb[rows_, i] < np.inf, np.minimum(start, eb[rows_, i]), start)
+        b = np.where(la[rows_, j] < np.inf, np.maximum(stop, sa[rows_, j]), stop)
+        order = np.lexsort((b, a, session, kw_id))
+        k, d, a, b = kw_id[order], session[order], a[order], b[order]
+        segment = np.concatenate([[0], np.cumsum((k[1:] != k[:-1]) | (d[1:] != d[:-1]))])
+        offset = segment * (int(b.max()) + 1)  # a running maximum of b within each segment
+        reach = np.maximum.accumulate(b + offset) - offset
+        new = np.ones(len(a), bool)
+        new[1:] = (segment[1:] != segment[:-1]) | (a[1:] >= reach[:-1])
+        first = np.flatnonzero(new)
+        last = np.append(first[1:], len(a)) - 1
+        lengths: list[list[int]] = [[] for _ in occurrences]
+        for kw, length in zip(k[first], reach[last] - a[first], strict=True):
+            lengths[kw].append(int(length))
+        return int(first.size), lengths
 
     rows: list[tuple[int, float, int]] = []
     for n in grid:
-        bouts = [_union(spans, kw) for kw, spans in bouts_at(n).items()]
-        count = sum(len(b) for b in bouts)
+        count, lengths = bouts_at(n)
         if rows and count > rows[-1][2]:
             break
-        rows.append((n, _log_spread([o.n_frames for o in b] for b in bouts), count))
+        rows.append((n, _log_spread(lengths), count))
     curve = np.array(rows, dtype=np.float64).reshape(-1, 3)
     finite = np.isfinite(curve[:, 1])
     if not finite.any():

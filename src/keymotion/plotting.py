@@ -644,7 +644,7 @@ def plot_rest_choice(
     ax.xaxis.set_major_formatter(FuncFormatter(lambda v, _: f"{v:g}"))
     ax.xaxis.set_minor_formatter(NullFormatter())
     ax.set_xlabel(f"shortest rest ({unit}): stills this long cut, shorter ones joined across")
-    ax.set_ylabel("spread of occurrence lengths")
+    ax.set_ylabel("spread of lengths" if bout_curve is not None else "spread of occurrence lengths")
     ax.grid(alpha=0.3)
 
     def shown(n: int) -> str:
