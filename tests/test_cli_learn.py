@@ -992,6 +992,9 @@ def test_rest_sets_the_cut_and_the_join_in_frames(tmp_path, capsys, motif):
     chosen = load_model(tmp_path / "a").learner
     assert chosen.split_rest == "auto" and chosen.rest_curve_ is not None
     assert chosen.join_gap_ == max(chosen.split_rest_ - 1, 0)
+    # with bouts, the rest that ends a movement is chosen too, and said
+    assert chosen.bouts and chosen.bout_rest_curve_ is not None
+    assert f"movements end at rests of {chosen.bout_rest_} frames or more" in out
     for extra, message in ((["--rate", "25", "--join-gap", "3"], "drop --join-gap or --rest"),
                            ([], "--rest needs the frame rate"),
                            (["--rate", "25", "--rest", "0"], "a time in seconds > 0"),

@@ -152,6 +152,16 @@ def test_rest_choice_figure_marks_the_chosen_rest():
     marks = [ln.get_xdata()[0] for ln in fig.axes[0].lines if len(set(ln.get_xdata())) == 1]
     assert marks == [pytest.approx(12 / 25.0)]
     assert "12 frames" in plotting.plot_rest_choice(curve, 12).axes[0].get_title()
+    bouts = np.array([[12, 0.4, 30], [20, 0.2, 25], [25, 0.3, 24]])
+    fig = plotting.plot_rest_choice(curve, 12, bout_curve=bouts, bout_chosen=20)
+    ax = fig.axes[0]
+    marks = [ln.get_xdata()[0] for ln in ax.lines if len(set(ln.get_xdata())) == 1]
+    assert marks == [12, 20]
+    assert ax.get_title() == "Rest: 12 frames cuts occurrences, 20 frames ends movements"
+    assert [t.get_text() for t in ax.get_legend().get_texts()] == [
+        "occurrences",
+        "whole movements",
+    ]
 
 
 # --------------------------------------------------------------------------- figures

@@ -409,7 +409,8 @@ class KeyMotionLearner:
         stands for the others, its occurrences are all of theirs, and
         :meth:`recognize` reports it for any of their spellings. With
         ``split_rest="auto"`` the rest that ends a bout is chosen on the bouts
-        (``bout_rest_``, :func:`choose_bout_rest`, :data:`BOUT_REST_CHOSEN`).
+        (``bout_rest_``, :func:`choose_bout_rest`, :data:`BOUT_REST_CHOSEN`; a
+        slower person's held-out vocabulary 0.58 -> 0.78).
         On for ``"keymotion-positions"``: on the simulated tutor motif-set F1 rises
         (fourth vocabulary 0.73 -> 0.88, fifth 0.80 -> 0.89, held-out 0.88 ->
         0.91) and both motions are kept in 99 of 100 seeds against 70
