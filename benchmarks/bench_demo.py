@@ -108,6 +108,9 @@ SETTINGS: dict[str, dict] = {
     "+ contingency": dict(**DEMO, **CONFIRMED, chained_variants=True),
     "keymotion, bouts end at rests as long as the cut's (no rest of their own, the method "
     "before) + contingency": dict(**DEMO, **CONFIRMED, bout_rest_chosen=False),
+    "keymotion + key motions of one shape merged (merge_shapes, not a default) + contingency": dict(
+        **DEMO, merge_shapes=True, **CONFIRMED
+    ),
     "keymotion, a rest chosen from 2 frames up, not from the speed's window (the method "
     "before) + contingency": dict(**DEMO, **CONFIRMED, rest_floor_at_window=False),
     "keymotion, repeats joined only where they touch (split_rest=0, the method before the "

@@ -57,6 +57,9 @@ ROWS = {
         "keymotion, bouts end at rests as long as the cut's (no rest of their own, the method "
         "before) + contingency"
     ),
+    "keymotion + key motions of one shape merged (`merge_shapes`, not a default)": (
+        "keymotion + key motions of one shape merged (merge_shapes, not a default) + contingency"
+    ),
     "keymotion, a rest chosen from 2 frames up (no floor at the speed's window, the method "
     "before)": "keymotion, a rest chosen from 2 frames up, not from the speed's window (the "
     "method before) + contingency",

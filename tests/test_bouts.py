@@ -364,3 +364,67 @@ def test_the_learner_chooses_the_bouts_rest_and_keeps_it(fourth, tmp_path):
     old = {k: v for k, v in meta["fit"].items() if k not in ("bout_rest", "bout_rest_curve")}
     path.write_text(json.dumps({**meta, "fit": old}))
     assert load_model(folder).learner.bout_rest_ == learner.split_rest_
+
+
+def test_key_motions_of_one_shape_are_one():
+    from keymotion.motion import KeyMotion
+    from keymotion.pipeline import Occurrence, same_shapes
+
+    t = np.linspace(0, 2 * np.pi, 40)
+    circle = np.c_[np.cos(t), np.sin(t)] * 50
+    line = np.c_[np.linspace(-50, 50, 40), np.zeros(40)]
+    # each key motion performs its shape; its occurrences are that shape 15 % smaller to
+    # 15 % larger (a person's variability), so its spread is a few mm
+    kws = {(1, 2): circle, (3, 4): circle + 200, (5, 6): line, (7, 8): line * 0.5}
+    pieces, spans, start = [], {}, 0
+    for kw, shape in kws.items():
+        spans[kw] = []
+        scales = (0.85, 0.95, 1.05, 1.15) + ((0.9, 1.1) if kw == (1, 2) else ())
+        for scale in scales:  # (1, 2) has the most occurrences
+            centre = shape.mean(axis=0)
+            pieces.append(centre + (shape - centre) * scale)
+            spans[kw].append(Occurrence(0, start, start + 40, kw))
+            start += 40
+    X = np.concatenate(pieces)
+    motions = {kw: KeyMotion(kw, np.array([20, 20]), shape[0], shape, len(spans[kw]))
+               for kw, shape in kws.items()}  # fmt: skip
+    # a circle where the person stood elsewhere is the same shape; a line and a line half
+    # as long are not, though each is within its spread of nothing else
+    groups = same_shapes(list(kws), spans, motions, [X])
+    assert groups == {(1, 2): ((1, 2), (3, 4)), (5, 6): ((5, 6),), (7, 8): ((7, 8),)}
+    # the order decides which stands for the others: the one with the most occurrences
+    fewer = {**spans, (1, 2): spans[(1, 2)][:3]}
+    assert same_shapes(list(kws), fewer, motions, [X])[(3, 4)] == ((3, 4), (1, 2))
+
+
+def test_the_learner_merges_key_motions_of_one_shape(fourth, tmp_path, assert_recognizes_training):
+    from keymotion.io import load_model, save_learner
+
+    kwargs = dict(random_state=0, n_init=1)
+    plain = KeyMotionLearner.from_method("keymotion-positions", **kwargs).fit(fourth)
+    merged = KeyMotionLearner.from_method("keymotion-positions", **kwargs, merge_shapes=True)
+    merged.fit(fourth)
+    assert set(merged.keywords_) <= set(plain.keywords_)
+    assert len(merged.keywords_) < len(plain.keywords_), "some key motions are one shape here"
+    members = sorted(g for groups in merged.merged_.values() for g in groups)
+    assert members == sorted(g for groups in plain.merged_.values() for g in groups)
+    for kw, groups in merged.merged_.items():
+        assert groups[0] == kw
+        spans = {(o.session, o.start, o.stop) for o in merged.occurrences_[kw]}
+        assert merged.motions_[kw].exemplar in spans
+        for g in groups:  # every movement of its keyword groups lies in one of its occurrences
+            own = next(k for k, gs in plain.merged_.items() if g in gs)
+            for o in plain.occurrences_[own]:
+                assert any(s == o.session and a <= o.start and o.stop <= b for s, a, b in spans)
+    assert_recognizes_training(merged, fourth)
+    save_learner(merged, tmp_path / "m", data=fourth)
+    back = load_model(tmp_path / "m").learner
+    assert back.merge_shapes and back.merged_ == merged.merged_
+    assert back.occurrences_ == merged.occurrences_
+    assert_recognizes_training(back, fourth)
+    with pytest.raises(InvalidTypeError, match="merge_shapes must be True or False, got 1"):
+        KeyMotionLearner.from_method("keymotion-positions", merge_shapes=1).fit(fourth[:2])
+    with pytest.raises(InvalidInputError, match="merge_shapes=True compares whole movements"):
+        KeyMotionLearner.from_method("keymotion-positions", merge_shapes=True, bouts=False).fit(
+            fourth[:2]
+        )

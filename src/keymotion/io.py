@@ -521,6 +521,7 @@ def _learner_settings(learner: KeyMotionLearner) -> dict[str, Any]:
         "joined_motions": bool(learner.joined_motions),
         "align": bool(learner.align),
         "bouts": bool(learner.bouts),
+        "merge_shapes": bool(learner.merge_shapes),
         "perform": str(learner.perform),
         "restart_criterion": learner.restart_criterion,
         "random_state": int(rs) if isinstance(rs, int | np.integer) else None,

@@ -24,6 +24,7 @@ from .alignment import align_to_template, key_motion_template
 from .chunking import ChunkerConfig, ChunkExtraction, extract_keywords_mdl
 from .documents import Document, as_letters, compress, inside
 from .errors import InvalidInputError, InvalidTypeError, NotFittedError
+from .evaluation import dtw_distance
 from .keywords import Extraction, ExtractorConfig, extract_keywords
 from .motion import KeyMotion, exemplar_motion, keyword_motion
 from .movement import (
@@ -45,6 +46,7 @@ __all__ = [
     "KeyMotionLearner",
     "bout_occurrences",
     "choose_bout_rest",
+    "same_shapes",
     "method_constants",
     "Occurrence",
     "choose_rest",
@@ -416,6 +418,14 @@ class KeyMotionLearner:
         0.91) and both motions are kept in 99 of 100 seeds against 70
         (docs/demo.md, "Whole movements, rest to rest" and "One key motion
         per movement").
+    merge_shapes : bool, default False
+        With ``bouts``: key motions whose performed trajectories are within
+        their spread of each other become one (:func:`same_shapes`), after
+        the merge of the same movements: two whole readings of one motion
+        that occur in different repetitions. ``merged_`` then lists every
+        keyword group a key motion stands for, and its exemplar is the most
+        typical of all their occurrences. Not a default yet (docs/demo.md,
+        "Key motions of one shape").
     perform : {"rollout", "exemplar"}, default "rollout"
         What the robot performs for a keyword (:attr:`KeyMotion.trajectory`).
         ``"rollout"``: the noise-free AR rollout of its letters with their mean
@@ -549,6 +559,7 @@ class KeyMotionLearner:
         joined_motions: bool = False,
         align: bool = False,
         bouts: bool = False,
+        merge_shapes: bool = False,
         perform: Literal["rollout", "exemplar"] = "rollout",
         restart_criterion: Literal["likelihood", "description_length"] = "likelihood",
         random_state: int | np.random.Generator | None = None,
@@ -589,6 +600,7 @@ class KeyMotionLearner:
         self.joined_motions = joined_motions
         self.align = align
         self.bouts = bouts
+        self.merge_shapes = merge_shapes
         self.perform = perform
         self.restart_criterion = restart_criterion
         self.random_state = random_state
@@ -773,6 +785,15 @@ class KeyMotionLearner:
                 "trim=0.05, split_rest='auto' (method 'keymotion-positions'), or bouts=False "
                 "(--no-bouts)."
             )
+        if not isinstance(self.merge_shapes, bool | np.bool_):
+            raise InvalidTypeError(
+                f"merge_shapes must be True or False, got {self.merge_shapes!r}."
+            )
+        if self.merge_shapes and not self.bouts:
+            raise InvalidInputError(
+                "merge_shapes=True compares whole movements and needs bouts=True "
+                "(method 'keymotion-positions'), or merge_shapes=False."
+            )
         if self.perform not in PERFORM:
             raise InvalidInputError(
                 f"perform must be one of {', '.join(map(repr, PERFORM))}, got {self.perform!r}: "
@@ -835,7 +856,8 @@ class KeyMotionLearner:
             if MERGE_SAME_MOVEMENTS:
                 reads = bout_reads(before, self.occurrences_, speeds)
                 self.merged_ = same_movements(self.occurrences_, self.keywords_, reads)
-            self.occurrences_ = merged_occurrences(self.occurrences_, self.merged_)
+            bouts = self.occurrences_
+            self.occurrences_ = merged_occurrences(bouts, self.merged_)
             self.keywords_ = tuple(self.merged_)
         self.motions_ = {}
         for kw in self.keywords_:
@@ -848,7 +870,33 @@ class KeyMotionLearner:
                 spans = [(o.session, o.start, o.stop) for o in self.occurrences_[kw]]
                 motion = exemplar_motion(motion, sessions, spans)
             self.motions_[kw] = motion
+        if self.merge_shapes and self.bout_rest_:
+            self._merge_shapes(bouts, sessions)
         return self
+
+    def _merge_shapes(
+        self, bouts: Mapping[Letters, Sequence[Occurrence]], sessions: Sequence[FloatArray]
+    ) -> None:
+        """Key motions of one shape become one (``merge_shapes``, :func:`same_shapes`)."""
+        heads = same_shapes(self.keywords_, self.occurrences_, self.motions_, sessions)
+        rank = {g: i for i, g in enumerate(self.variants_)}
+        self.merged_ = {
+            h: (
+                h,
+                *sorted((g for m in ms for g in self.merged_[m] if g != h), key=rank.__getitem__),
+            )
+            for h, ms in heads.items()
+        }
+        self.occurrences_ = merged_occurrences(bouts, self.merged_)
+        self.keywords_ = tuple(self.merged_)
+        motions = {}
+        for h, ms in heads.items():
+            motion = self.motions_[h]
+            if len(ms) > 1 and self.perform == "exemplar":  # the most typical of them all
+                spans = [(o.session, o.start, o.stop) for o in self.occurrences_[h]]
+                motion = exemplar_motion(motion, sessions, spans)
+            motions[h] = motion
+        self.motions_ = motions
 
     def _extract(
         self, model: SARM, sessions: list[FloatArray], config: ExtractorConfig | ChunkerConfig
@@ -1629,6 +1677,73 @@ def same_movements(
     return {
         h: (h, *sorted(members[h][1:], key=rank.__getitem__))
         for h in sorted(heads, key=rank.__getitem__)
+    }
+
+
+def same_shapes(
+    keywords: Sequence[Letters],
+    occurrences: Mapping[Letters, Sequence[Occurrence]],
+    motions: Mapping[Letters, KeyMotion],
+    sessions: Sequence[FloatArray],
+) -> dict[Letters, tuple[Letters, ...]]:
+    """Key motions of one shape, as one: every key motion kept and those it stands for.
+
+    Two whole readings of one motion that occur in different repetitions have
+    different bouts, so :func:`same_movements` keeps them apart, and the
+    filter must keep both. Their shapes tell (``benchmarks/diagnose_same_motion.py``):
+    a key motion's *spread* is the median DTW distance
+    (:func:`keymotion.evaluation.dtw_distance`) from its performed trajectory
+    to its first eight occurrences, each minus its mean frame, and two key
+    motions of one motion are about a spread apart, two motions several.
+    Going from the key motion with the most occurrences to the fewest (ties:
+    in ``keywords`` order), one joins the nearest key motion kept so far whose
+    trajectory is within the *smaller* of their two spreads of its own (a
+    key motion of wide spread does not gather others), else it is kept.
+
+    Parameters
+    ----------
+    keywords : sequence of keywords
+        The key motions (``keywords_``), in their order.
+    occurrences : dict keyword -> list of Occurrence
+        Their occurrences (bouts).
+    motions : dict keyword -> KeyMotion
+        What the robot performs for each (its exemplar, with ``perform="exemplar"``).
+    sessions : list of ndarray, each (T_i, D)
+        The training sessions.
+
+    Returns
+    -------
+    dict keyword -> tuple of keywords
+        Every kept key motion, in ``keywords`` order, and the key motions it
+        stands for, itself first, then in ``keywords`` order.
+    """
+    rank = {kw: i for i, kw in enumerate(keywords)}
+    shape: dict[Letters, FloatArray] = {}
+    spread: dict[Letters, float] = {}
+    for kw in keywords:
+        trajectory = np.asarray(motions[kw].trajectory, dtype=np.float64)
+        shape[kw] = trajectory - trajectory.mean(axis=0)
+        distances = [
+            dtw_distance(shape[kw], frames - frames.mean(axis=0))
+            for o in occurrences.get(kw, ())[:8]
+            if o.stop - o.start > 2
+            for frames in (np.asarray(sessions[o.session][o.start : o.stop], dtype=np.float64),)
+        ]
+        spread[kw] = float(np.median(distances)) if distances else 0.0
+    members: dict[Letters, list[Letters]] = {}
+    for kw in sorted(keywords, key=lambda k: (-len(occurrences.get(k, ())), rank[k])):
+        near = [
+            (d, head)
+            for head in members
+            if (d := dtw_distance(shape[kw], shape[head])) <= min(spread[kw], spread[head])
+        ]
+        if near:
+            members[min(near, key=lambda x: (x[0], rank[x[1]]))[1]].append(kw)
+        else:
+            members[kw] = [kw]
+    return {
+        head: (head, *sorted((m for m in members[head] if m != head), key=rank.__getitem__))
+        for head in sorted(members, key=rank.__getitem__)
     }
 
 
