@@ -128,6 +128,7 @@ _LEARN_SETTINGS: dict[str, tuple[Any, str]] = {
     "joined-motions": (False, "bool"),
     "align": (False, "bool"),
     "bouts": (False, "bool"),
+    "merge-shapes": (False, "bool"),
     "perform": ("rollout", "perform"),
     "ub": (0.9, "float"),
     "ma": (2, "int"),
@@ -832,6 +833,14 @@ def learn(
         "and keywords whose movements are the same become one key motion (docs/demo.md). "
         "(default: no; yes with --method keymotion-positions)",
     ),
+    merge_shapes: bool | None = typer.Option(
+        None,
+        "--merge-shapes/--no-merge-shapes",
+        help="With --bouts: make key motions whose performed trajectories are within their "
+        "spread of each other one key motion (two whole readings of one motion met in "
+        "different repetitions). Not a default yet (docs/demo.md, 'Key motions of one "
+        "shape'). (default: no)",
+    ),
     perform: Perform | None = typer.Option(
         None,
         help="What the robot performs for a keyword: 'rollout', the AR rollout of its letters "
@@ -966,6 +975,7 @@ def learn(
         "joined-motions": joined_motions,
         "align": align,
         "bouts": bouts,
+        "merge-shapes": merge_shapes,
         "perform": None if perform is None else perform.value,
         "ub": ub,
         "ma": ma,
@@ -1058,6 +1068,7 @@ def learn(
         joined_motions=s["joined-motions"],
         align=s["align"],
         bouts=s["bouts"],
+        merge_shapes=s["merge-shapes"],
         perform=s["perform"],
         extractor=s["extractor"],
         restart_criterion=s["restart-criterion"],
