@@ -955,19 +955,9 @@ def _fitted_rest(root: Path, learner: KeyMotionLearner, fit: dict[str, Any]) -> 
             f"{root}: fit.split_rest and fit.join_gap in {MODEL_JSON} ({rest!r}, {gap!r}) do not "
             "fit the learner's settings; the file was edited."
         )
-    curve = fit.get("rest_curve")
-    bad = ModelFileError(f"{root}: fit.rest_curve in {MODEL_JSON} is invalid.")
-    arr = None
-    if curve is not None:
-        try:
-            arr = np.asarray(curve, dtype=np.float64)
-        except (TypeError, ValueError):
-            raise bad from None
-        arr = arr.reshape(0, 2) if arr.size == 0 else arr  # [] is no candidate
-        if arr.ndim != 2 or arr.shape[1] != 2:
-            raise bad
+    arr = _fitted_curve(root, fit, "rest_curve", 2)
     if (arr is None) == learner._chooses_rest():  # a curve exactly when fit made one
-        raise bad
+        raise ModelFileError(f"{root}: fit.rest_curve in {MODEL_JSON} is invalid.")
     learner.split_rest_, learner.join_gap_, learner.rest_curve_ = int(rest), int(gap), arr
     _fitted_bout_rest(root, learner, fit)
 
@@ -980,7 +970,6 @@ def _fitted_bout_rest(root: Path, learner: KeyMotionLearner, fit: dict[str, Any]
     """
     has_bouts = bool(learner.bouts and learner.split_rest_ and learner.trim is not None)
     rest: Any = fit.get("bout_rest", learner.split_rest_ if has_bouts else 0)
-    curve: Any = fit.get("bout_rest_curve")
     if (
         isinstance(rest, bool)
         or not isinstance(rest, int)
@@ -991,17 +980,26 @@ def _fitted_bout_rest(root: Path, learner: KeyMotionLearner, fit: dict[str, Any]
             f"must be {'an integer >= fit.split_rest' if has_bouts else '0 (no bouts)'}; the "
             "file was edited."
         )
-    arr = None
-    if curve is not None:
-        bad = ModelFileError(f"{root}: fit.bout_rest_curve in {MODEL_JSON} is invalid.")
-        try:
-            arr = np.asarray(curve, dtype=np.float64)
-        except (TypeError, ValueError):
-            raise bad from None
-        arr = arr.reshape(0, 3) if arr.size == 0 else arr
-        if arr.ndim != 2 or arr.shape[1] != 3 or not has_bouts:
-            raise bad
+    arr = _fitted_curve(root, fit, "bout_rest_curve", 3)
+    if arr is not None and not has_bouts:
+        raise ModelFileError(f"{root}: fit.bout_rest_curve in {MODEL_JSON} is invalid.")
     learner.bout_rest_, learner.bout_rest_curve_ = int(rest), arr
+
+
+def _fitted_curve(root: Path, fit: dict[str, Any], key: str, columns: int) -> FloatArray | None:
+    """``fit[key]``, a table of ``columns`` numbers per candidate, as an array (None: absent)."""
+    curve = fit.get(key)
+    if curve is None:
+        return None
+    bad = ModelFileError(f"{root}: fit.{key} in {MODEL_JSON} is invalid.")
+    try:
+        arr = np.asarray(curve, dtype=np.float64)
+    except (TypeError, ValueError):
+        raise bad from None
+    arr = arr.reshape(0, columns) if arr.size == 0 else arr  # [] is no candidate
+    if arr.ndim != 2 or arr.shape[1] != columns:
+        raise bad
+    return arr
 
 
 def _merged(

@@ -727,10 +727,7 @@ class KeyMotionLearner:
             raise InvalidInputError(f"decode must be 'map' or 'viterbi', got {self.decode!r}.")
         config = self.extractor_config
         check_fraction(self.trim, "trim")
-        if not isinstance(self.join_repeats, bool | np.bool_):
-            raise InvalidTypeError(
-                f"join_repeats must be True or False, got {self.join_repeats!r}."
-            )
+        _require_bool(self.join_repeats, "join_repeats")
         if self.join_repeats and self.trim is None:
             raise InvalidInputError(
                 "join_repeats=True needs trim (e.g. trim=0.05): repetitions are joined where "
@@ -761,23 +758,15 @@ class KeyMotionLearner:
                 f"split_rest={self.split_rest} needs trim (e.g. trim=0.05): a frame is still "
                 "when its speed is below trim times the occurrence's peak speed."
             )
-        if not isinstance(self.group_variants, bool | np.bool_):
-            raise InvalidTypeError(
-                f"group_variants must be True or False, got {self.group_variants!r}."
-            )
-        if not isinstance(self.joined_motions, bool | np.bool_):
-            raise InvalidTypeError(
-                f"joined_motions must be True or False, got {self.joined_motions!r}."
-            )
+        _require_bool(self.group_variants, "group_variants")
+        _require_bool(self.joined_motions, "joined_motions")
         if self.joined_motions and not self.join_repeats:
             raise InvalidInputError(
                 "joined_motions=True needs join_repeats=True (and trim): a key motion is "
                 "learned from the joined occurrences."
             )
-        if not isinstance(self.align, bool | np.bool_):
-            raise InvalidTypeError(f"align must be True or False, got {self.align!r}.")
-        if not isinstance(self.bouts, bool | np.bool_):
-            raise InvalidTypeError(f"bouts must be True or False, got {self.bouts!r}.")
+        _require_bool(self.align, "align")
+        _require_bool(self.bouts, "bouts")
         if self.bouts and (self.trim is None or (not wants_auto and self.split_rest == 0)):
             raise InvalidInputError(
                 f"bouts=True needs trim and a rest (trim={self.trim!r}, split_rest="
@@ -785,10 +774,7 @@ class KeyMotionLearner:
                 "trim=0.05, split_rest='auto' (method 'keymotion-positions'), or bouts=False "
                 "(--no-bouts)."
             )
-        if not isinstance(self.merge_shapes, bool | np.bool_):
-            raise InvalidTypeError(
-                f"merge_shapes must be True or False, got {self.merge_shapes!r}."
-            )
+        _require_bool(self.merge_shapes, "merge_shapes")
         if self.merge_shapes and not self.bouts:
             raise InvalidInputError(
                 "merge_shapes=True compares whole movements and needs bouts=True "
@@ -856,8 +842,7 @@ class KeyMotionLearner:
             if MERGE_SAME_MOVEMENTS:
                 reads = bout_reads(before, self.occurrences_, speeds)
                 self.merged_ = same_movements(self.occurrences_, self.keywords_, reads)
-            bouts = self.occurrences_
-            self.occurrences_ = merged_occurrences(bouts, self.merged_)
+            self.occurrences_ = merged_occurrences(self.occurrences_, self.merged_)
             self.keywords_ = tuple(self.merged_)
         self.motions_ = {}
         for kw in self.keywords_:
@@ -871,13 +856,15 @@ class KeyMotionLearner:
                 motion = exemplar_motion(motion, sessions, spans)
             self.motions_[kw] = motion
         if self.merge_shapes and self.bout_rest_:
-            self._merge_shapes(bouts, sessions)
+            self._merge_shapes(sessions)
         return self
 
-    def _merge_shapes(
-        self, bouts: Mapping[Letters, Sequence[Occurrence]], sessions: Sequence[FloatArray]
-    ) -> None:
-        """Key motions of one shape become one (``merge_shapes``, :func:`same_shapes`)."""
+    def _merge_shapes(self, sessions: Sequence[FloatArray]) -> None:
+        """Key motions of one shape become one (``merge_shapes``, :func:`same_shapes`).
+
+        A kept key motion's occurrences are the union of its members' (themselves
+        unions of their keyword groups' bouts), as one union of all the groups' bouts.
+        """
         heads = same_shapes(self.keywords_, self.occurrences_, self.motions_, sessions)
         rank = {g: i for i, g in enumerate(self.variants_)}
         self.merged_ = {
@@ -887,7 +874,7 @@ class KeyMotionLearner:
             )
             for h, ms in heads.items()
         }
-        self.occurrences_ = merged_occurrences(bouts, self.merged_)
+        self.occurrences_ = merged_occurrences(self.occurrences_, heads)
         self.keywords_ = tuple(self.merged_)
         motions = {}
         for h, ms in heads.items():
@@ -986,7 +973,7 @@ class KeyMotionLearner:
         if self.join_repeats:
             found = _join_tokens(found, self.join_gap_)
         occurrences = [t.occurrence for t in found]
-        bouts = self.bouts and self.split_rest_ and speed is not None and self.trim is not None
+        bouts = bool(self.bout_rest_) and speed is not None  # 0: fit made no bouts
         if not self.templates_ and not bouts:
             return occurrences
         by_keyword: dict[Letters, list[Occurrence]] = {}
@@ -1406,6 +1393,12 @@ def bout_occurrences(
         )  # fmt: skip
         out[kw] = _union(spans, kw)  # sorts them
     return out
+
+
+def _require_bool(value: object, name: str) -> None:
+    """Refuse an on/off setting that is not True or False (numpy's bools count)."""
+    if not isinstance(value, bool | np.bool_):
+        raise InvalidTypeError(f"{name} must be True or False, got {value!r}.")
 
 
 def choose_bout_rest(
