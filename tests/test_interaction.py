@@ -110,6 +110,56 @@ def test_confirmation_round_keeps_what_is_kept_again(setup):
     )
 
 
+
+def test_confirmation_round_draws_from_its_own_stream(setup):
+    """Its idle windows and reactions do not depend on how many keywords round one showed."""
+    learner, positive, rest, _ = setup
+    first, second = learner.keywords_[:2]
+
+    class Drawing(ScriptedTutor):
+        """Scripted reactions; records a number drawn from the generator at every call."""
+
+        def __init__(self, reactions):
+            super().__init__(reactions)
+            self.draws = []
+
+        def react(self, robot_motion, rng):
+            self.draws.append(("react", rng.random()))
+            return super().react(robot_motion, rng)
+
+        def idle(self, rng):
+            self.draws.append(("idle", rng.random()))
+            return rest
+
+    def run(keywords):
+        # `first` answered every time in both rounds; any other keyword never.
+        script = [positive] * 5 + [rest] * 5 * (len(keywords) - 1) + [positive] * 5
+        tutor = Drawing(script)
+        result = role_reversal(
+            learner,
+            tutor,
+            n_demos=5,
+            rule=ContingencyRule(),
+            keywords=keywords,
+            n_baseline=2,
+            n_confirm=5,
+            random_state=3,
+        )
+        assert result.kept == result.screened == (first,) and not tutor.reactions
+        return tutor.draws
+
+    alone, with_second = run([first]), run([first, second])
+    # Round one: two idle windows, then 5 (or 10) reactions, from the seed's stream.
+    assert alone[:7] == with_second[:7]
+    assert len(with_second) == len(alone) + 5
+    # Round two: two idle windows and five reactions, the same whatever round one showed.
+    assert alone[7:] == with_second[12:]
+    assert [kind for kind, _ in alone[7:]] == ["idle"] * 2 + ["react"] * 5
+    # ... and not a continuation of round one's stream.
+    continued = np.random.default_rng(3).random(17)
+    assert [v for _, v in with_second[:12]] == list(continued[:12])
+    assert [v for _, v in with_second[12:]] != list(continued[12:])
+
 def test_confirmation_round_records_its_own_idle_windows(setup):
     learner, positive, rest, _ = setup
     first = learner.keywords_[0]

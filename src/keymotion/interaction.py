@@ -266,6 +266,9 @@ def role_reversal(
         one of them about every other run; a meaningless keyword passes two
         independent rounds with chance about 0.05². 0 (the paper): one round.
     random_state : seed or Generator, passed to the tutor.
+        The confirmation round draws from a stream spawned from it
+        (``Generator.spawn``), so its idle windows are the same whichever and
+        however many keywords the first round demonstrated.
 
     Returns
     -------
@@ -289,6 +292,11 @@ def role_reversal(
         )
     rule = MajorityRule() if rule is None else rule
     rng = np.random.default_rng(random_state)
+    # The confirmation round draws from a stream of its own (spawning leaves ``rng`` as it
+    # is): its idle windows and reactions do not depend on how many keywords the first
+    # round demonstrated, so settings that find other keywords are compared on the same
+    # person's idle behaviour.
+    confirm_rng = rng.spawn(1)[0]
     actions = learner.keywords_ if keywords is None else tuple(tuple(k) for k in keywords)
     idle = getattr(tutor, "idle", None)
     if n_baseline and idle is None:
@@ -297,12 +305,14 @@ def role_reversal(
             f"{type(tutor).__name__} has none."
         )
 
-    def idle_windows() -> list[tuple[Occurrence, ...]]:
+    def idle_windows(rng: np.random.Generator) -> list[tuple[Occurrence, ...]]:
         if not n_baseline or idle is None:
             return []
         return [recognize_reaction(learner, idle(rng)) for _ in range(n_baseline)]
 
-    def demonstrate(action: Letters, n: int, confirming: bool) -> list[Demonstration]:
+    def demonstrate(
+        action: Letters, n: int, confirming: bool, rng: np.random.Generator
+    ) -> list[Demonstration]:
         motion = learner.motion(action)
         out = []
         for _ in range(n):
@@ -322,15 +332,17 @@ def role_reversal(
         kept, _ = select_keywords(evidence, rule, _baseline(windows, answers))
         return evidence, kept
 
-    baseline = idle_windows()
-    demos = [d for action in actions for d in demonstrate(action, n_demos, False)]
+    baseline = idle_windows(rng)
+    demos = [d for action in actions for d in demonstrate(action, n_demos, False, rng)]
     evidence, kept = judged(demos, baseline)
     screened = kept
     confirmation_baseline: list[tuple[Occurrence, ...]] = []
     confirmation_evidence: dict[Letters, Evidence] = {}
     if n_confirm and screened:
-        confirmation_baseline = idle_windows()
-        again = [d for action in screened for d in demonstrate(action, n_confirm, True)]
+        confirmation_baseline = idle_windows(confirm_rng)
+        again = [
+            d for action in screened for d in demonstrate(action, n_confirm, True, confirm_rng)
+        ]
         confirmation_evidence, kept = judged(again, confirmation_baseline)
         demos += again
     dropped = tuple(a for a in evidence if a not in kept)
