@@ -411,3 +411,29 @@ def test_demo_summary_table_is_the_one_in_the_docs():
         "docs/demo.md's summary table is stale: run python benchmarks/demo_summary.py "
         "--write docs/demo.md"
     )
+
+
+def test_recording_annealed_row_fits_every_recording_its_own_version_told_nothing(monkeypatch):
+    from keymotion.datasets import make_switching_ar
+    from keymotion.evaluate import ADAPT_PRIOR, ANNEAL, METHODS, PERSON_RESTARTS
+    from keymotion.sarm import SARM
+
+    fitted: list[tuple[SARM, object]] = []
+    fit = SARM.fit
+
+    def spy(self, sessions, groups=None):
+        fitted.append((fit(self, sessions, groups=groups), groups))
+        return fitted[-1][0]
+
+    monkeypatch.setattr(SARM, "fit", spy)
+    row = {(m.task, m.key): m for m in METHODS}[("segment", "keymotion-learned-adapted-annealed")]
+    data = make_switching_ar(n_sessions=3, n_frames=150, n_regimes=2, random_state=5)
+    # The people are known here, but the row must not use them.
+    unit = SegmentUnit("u", data.sessions, data.states, 2, [1] * 3, rate=10.0, people=[0, 0, 1])
+    paths = row.run(unit, 0)
+    ((model, groups),) = fitted
+    assert groups is None and model.session_groups_ == (0, 1, 2)
+    assert (model.adapt_prior, model.n_init, model.anneal) == (ADAPT_PRIOR, PERSON_RESTARTS, ANNEAL)
+    for i, (X, path) in enumerate(zip(data.sessions, paths, strict=True)):
+        own = SARM.from_params(model.group_params_[i])
+        np.testing.assert_array_equal(path, own.decode(X, "viterbi", 5))  # 0.5 s at 10 Hz

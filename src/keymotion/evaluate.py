@@ -443,6 +443,18 @@ METHODS: list[Method] = [
         lambda unit, seed: _keymotion_person_segment(unit, seed, anneal=ANNEAL),
     ),
     Method(
+        "keymotion-learned-adapted-annealed",
+        "keymotion's method with every recording's own version of every state "
+        f"(``adapt_prior`` {ADAPT_PRIOR:g} frames; told nothing about people), "
+        f"{PERSON_RESTARTS} restarts kept by likelihood, and deterministic annealing EM "
+        f"(beta from {ANNEAL:g})",
+        "segment",
+        _GIVEN,
+        lambda unit, seed: _keymotion_method_segment(
+            unit, seed, adapt_prior=ADAPT_PRIOR, n_init=PERSON_RESTARTS, anneal=ANNEAL
+        ),
+    ),
+    Method(
         "keymotion-hdp",
         f"keymotion sticky HDP-AR-HMM (weak-limit Gibbs, L = {HDP_STATES}, {HDP_SWEEPS} sweeps)",
         "segment",
@@ -1304,7 +1316,8 @@ def evaluate(
         "of the states), keymotion-learned-person (each person's own version, told who is who, "
         f"{PERSON_RESTARTS} restarts), keymotion-learned-annealed, "
         "keymotion-learned-person-annealed and keymotion-mdl-annealed (the same with "
-        "deterministic annealing EM), "
+        "deterministic annealing EM), keymotion-learned-adapted-annealed (every recording's "
+        f"own version, {PERSON_RESTARTS} restarts, annealed), "
         "keymotion-trim (for positions: trimmed, joined, cut at rests), keymotion-hdp (sticky "
         "HDP-AR-HMM, infers the number of states), kmeans, gaussian_hmm, ar_hmm, "
         "change_points, change_points_oracle, matrix_profile. "
