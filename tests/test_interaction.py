@@ -110,7 +110,6 @@ def test_confirmation_round_keeps_what_is_kept_again(setup):
     )
 
 
-
 def test_confirmation_round_draws_from_its_own_stream(setup):
     """Its idle windows and reactions do not depend on how many keywords round one showed."""
     learner, positive, rest, _ = setup
@@ -159,6 +158,7 @@ def test_confirmation_round_draws_from_its_own_stream(setup):
     continued = np.random.default_rng(3).random(17)
     assert [v for _, v in with_second[:12]] == list(continued[:12])
     assert [v for _, v in with_second[12:]] != list(continued[12:])
+
 
 def test_confirmation_round_records_its_own_idle_windows(setup):
     learner, positive, rest, _ = setup
