@@ -111,6 +111,9 @@ SETTINGS: dict[str, dict] = {
     "keymotion + key motions of one shape merged (merge_shapes, not a default) + contingency": dict(
         **DEMO, merge_shapes=True, **CONFIRMED
     ),
+    "keymotion + 20 idle windows per round (n_baseline=20, not a default) + contingency": dict(
+        **DEMO, **{**CONFIRMED, "n_baseline": 20}
+    ),
     "keymotion, a rest chosen from 2 frames up, not from the speed's window (the method "
     "before) + contingency": dict(**DEMO, **CONFIRMED, rest_floor_at_window=False),
     "keymotion, repeats joined only where they touch (split_rest=0, the method before the "

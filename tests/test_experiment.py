@@ -141,3 +141,18 @@ def test_demo_runs_every_named_vocabulary_and_names_the_choices_when_wrong(tmp_p
     assert main(["demo", "--out", str(tmp_path / "x"), "--vocabulary", "eights"]) == 2
     err = capsys.readouterr().err
     assert "'alternative', 'fifth', 'fourth', 'held-out', 'paper'" in err and "'eights'" in err
+
+
+def test_demo_idle_sets_the_filters_baseline_windows_per_round(tmp_path, capsys):
+    out = tmp_path / "idle"
+    argv = ["demo", "--out", str(out), "--idle", "3", "--quiet", "--no-report"]
+    assert main(argv) == 0
+    inter = json.loads((out / "interaction.json").read_text())
+    assert len(inter["baseline"]) == 3
+    if inter.get("screened"):  # a confirmation round records its own windows
+        assert len(inter["confirmation"]["baseline"]) == 3
+    capsys.readouterr()
+    for bad in (["--idle", "0"], ["--idle", "5", "--method", "paper"]):
+        assert main(["demo", "--out", str(tmp_path / "x"), *bad]) == 2
+        err = capsys.readouterr().err
+        assert f"--idle {bad[1]}" in err and "--method keymotion" in err

@@ -1607,6 +1607,13 @@ def demo(
         "a keyword stays kept only if the filter keeps it again on these trials. 0: one round, "
         "as the paper. (default: 5; 0 with --method paper)",
     ),
+    idle: int | None = typer.Option(
+        None,
+        "--idle",
+        help="Idle windows recorded per round (what the person does when nothing is shown), "
+        "the baseline keymotion's filter compares reactions with. (default: 10; none with "
+        "--method paper, whose filter does not use them)",
+    ),
     vocabulary: str = typer.Option(
         "paper",
         help="Simulated person's motions: 'paper' (up-down, square), 'alternative' (wave, "
@@ -1655,13 +1662,20 @@ def demo(
     rule = ContingencyRule() if method == "keymotion" else None
     if confirm is None:
         confirm = 5 if method == "keymotion" else 0
+    if idle is not None and (rule is None or idle < 1):
+        raise InvalidInputError(
+            f"--idle {idle} asks for idle windows; they are the baseline of keymotion's "
+            "contingency filter, so give --idle 1 or more with --method keymotion (the paper's "
+            "filter, --method paper, uses none)."
+        )
+    n_idle = (10 if idle is None else idle) if rule is not None else 0
     t0 = time.perf_counter()
     res = run_experiment(
         seed=seed,
         tutor=tutor,
         n_demos=demos,
         rule=rule,
-        n_baseline=10 if rule is not None else 0,
+        n_baseline=n_idle,
         n_confirm=confirm,
         progress=not quiet,
         ub=ub,
