@@ -158,6 +158,20 @@ def test_confirmation_round_draws_from_its_own_stream(setup):
     continued = np.random.default_rng(3).random(17)
     assert [v for _, v in with_second[:12]] == list(continued[:12])
     assert [v for _, v in with_second[12:]] != list(continued[12:])
+    # A generator that cannot spawn (a legacy RandomState's) still gets a stream of its own.
+    legacy = np.random.Generator(np.random.RandomState(3)._bit_generator)
+    tutor = Drawing([positive] * 5 + [positive] * 5)
+    result = role_reversal(
+        learner,
+        tutor,
+        n_demos=5,
+        rule=ContingencyRule(),
+        keywords=[first],
+        n_baseline=2,
+        n_confirm=5,
+        random_state=legacy,
+    )
+    assert result.kept == (first,) and len(tutor.draws) == 14
 
 
 def test_confirmation_round_records_its_own_idle_windows(setup):

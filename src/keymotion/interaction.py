@@ -296,7 +296,10 @@ def role_reversal(
     # is): its idle windows and reactions do not depend on how many keywords the first
     # round demonstrated, so settings that find other keywords are compared on the same
     # person's idle behaviour.
-    confirm_rng = rng.spawn(1)[0]
+    try:
+        confirm_rng = rng.spawn(1)[0]
+    except TypeError:  # a bit generator without a SeedSequence (e.g. a legacy RandomState's)
+        confirm_rng = np.random.default_rng(int(rng.integers(2**63)))
     actions = learner.keywords_ if keywords is None else tuple(tuple(k) for k in keywords)
     idle = getattr(tutor, "idle", None)
     if n_baseline and idle is None:
