@@ -149,8 +149,8 @@ def test_demo_idle_sets_the_filters_baseline_windows_per_round(tmp_path, capsys)
     assert main(argv) == 0
     inter = json.loads((out / "interaction.json").read_text())
     assert len(inter["baseline"]) == 3
-    if inter.get("screened"):  # a confirmation round records its own windows
-        assert len(inter["confirmation"]["baseline"]) == 3
+    assert inter["screened"], "seed 0 keeps some keywords, so a confirmation round ran"
+    assert len(inter["confirmation"]["baseline"]) == 3  # with its own windows, as many
     capsys.readouterr()
     for bad in (["--idle", "0"], ["--idle", "5", "--method", "paper"]):
         assert main(["demo", "--out", str(tmp_path / "x"), *bad]) == 2

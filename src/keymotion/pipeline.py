@@ -852,8 +852,7 @@ class KeyMotionLearner:
                 letters, where = typical
             motion = keyword_motion(self.model_.params_, letters, self.documents_, where, sessions)
             if self.perform == "exemplar":
-                spans = [(o.session, o.start, o.stop) for o in self.occurrences_[kw]]
-                motion = exemplar_motion(motion, sessions, spans)
+                motion = self._exemplar(motion, kw, sessions)
             self.motions_[kw] = motion
         if self.merge_shapes and self.bout_rest_:
             self._merge_shapes(sessions)
@@ -876,14 +875,21 @@ class KeyMotionLearner:
         }
         self.occurrences_ = merged_occurrences(self.occurrences_, heads)
         self.keywords_ = tuple(self.merged_)
-        motions = {}
-        for h, ms in heads.items():
-            motion = self.motions_[h]
-            if len(ms) > 1 and self.perform == "exemplar":  # the most typical of them all
-                spans = [(o.session, o.start, o.stop) for o in self.occurrences_[h]]
-                motion = exemplar_motion(motion, sessions, spans)
-            motions[h] = motion
-        self.motions_ = motions
+        self.motions_ = {
+            h: (
+                self._exemplar(self.motions_[h], h, sessions)  # the most typical of them all
+                if len(ms) > 1 and self.perform == "exemplar"
+                else self.motions_[h]
+            )
+            for h, ms in heads.items()
+        }
+
+    def _exemplar(
+        self, motion: KeyMotion, kw: Letters, sessions: Sequence[FloatArray]
+    ) -> KeyMotion:
+        """``motion`` performed as the most typical of ``kw``'s occurrences (``exemplar``)."""
+        spans = [(o.session, o.start, o.stop) for o in self.occurrences_[kw]]
+        return exemplar_motion(motion, sessions, spans)
 
     def _extract(
         self, model: SARM, sessions: list[FloatArray], config: ExtractorConfig | ChunkerConfig
@@ -1492,13 +1498,13 @@ def choose_bout_rest(
     session = np.array([o.session for _, o in items])
     start = np.array([o.start for _, o in items])
     stop = np.array([o.stop for _, o in items])
-    rows_ = np.arange(len(items))
+    index = np.arange(len(items))
 
     def bouts_at(n: int) -> tuple[int, list[list[int]]]:
         """The number of bouts at rest ``n`` and every keyword's bout lengths (as _union)."""
         i, j = (lb < n).sum(axis=1), (la < n).sum(axis=1)
-        a = np.where(lb[rows_, i] < np.inf, np.minimum(start, eb[rows_, i]), start)
-        b = np.where(la[rows_, j] < np.inf, np.maximum(stop, sa[rows_, j]), stop)
+        a = np.where(lb[index, i] < np.inf, np.minimum(start, eb[index, i]), start)
+        b = np.where(la[index, j] < np.inf, np.maximum(stop, sa[index, j]), stop)
         order = np.lexsort((b, a, session, kw_id))
         k, d, a, b = kw_id[order], session[order], a[order], b[order]
         segment = np.concatenate([[0], np.cumsum((k[1:] != k[:-1]) | (d[1:] != d[:-1]))])
