@@ -39,9 +39,10 @@ from keymotion.tutor import VOCABULARIES, SimulatedTutor
 # "held-out", "fourth" and "fifth" were each written after a change to the method (joining
 # and trimming, aligned occurrences, exemplars) and evaluated once as they were.
 
-CONTINGENCY = dict(rule=ContingencyRule(), n_baseline=10)
-# keymotion's filter: the contingency rule, and the keywords it keeps demonstrated again
-# with new idle windows (a confirmation round); kept only if kept twice.
+CONTINGENCY = dict(rule=ContingencyRule(), n_baseline=20)
+# keymotion's filter: the contingency rule against 20 idle windows per round, and the
+# keywords it keeps demonstrated again with new idle windows (a confirmation round); kept
+# only if kept twice.
 CONFIRMED = dict(**CONTINGENCY, n_confirm=5)
 # keymotion's learner as ``keymotion demo`` runs it on the tutor's hand positions.
 DEMO = method_settings("keymotion-positions")
@@ -111,8 +112,8 @@ SETTINGS: dict[str, dict] = {
     "keymotion + key motions of one shape merged (merge_shapes, not a default) + contingency": dict(
         **DEMO, merge_shapes=True, **CONFIRMED
     ),
-    "keymotion + 20 idle windows per round (n_baseline=20, not a default) + contingency": dict(
-        **DEMO, **{**CONFIRMED, "n_baseline": 20}
+    "keymotion, 10 idle windows per round (n_baseline=10, the method before) + contingency": dict(
+        **DEMO, **{**CONFIRMED, "n_baseline": 10}
     ),
     "keymotion, a rest chosen from 2 frames up, not from the speed's window (the method "
     "before) + contingency": dict(**DEMO, **CONFIRMED, rest_floor_at_window=False),

@@ -60,8 +60,8 @@ ROWS = {
     "keymotion + key motions of one shape merged (`merge_shapes`, not a default)": (
         "keymotion + key motions of one shape merged (merge_shapes, not a default) + contingency"
     ),
-    "keymotion + 20 idle windows per round (`--idle 20`, not a default)": (
-        "keymotion + 20 idle windows per round (n_baseline=20, not a default) + contingency"
+    "keymotion, 10 idle windows per round (`--idle 10`, the method before)": (
+        "keymotion, 10 idle windows per round (n_baseline=10, the method before) + contingency"
     ),
     "keymotion, a rest chosen from 2 frames up (no floor at the speed's window, the method "
     "before)": "keymotion, a rest chosen from 2 frames up, not from the speed's window (the "

@@ -121,7 +121,7 @@ def test_demo_command_writes_the_result_files(tmp_path, capsys):
     confirmed = inter["confirmation"]["evidence"]
     assert [e["action"] for e in confirmed] == inter["screened"]
     assert {e["n_trials"] for e in confirmed} == {5}
-    assert len(inter["confirmation"]["baseline"]) == 10
+    assert len(inter["baseline"]) == len(inter["confirmation"]["baseline"]) == 20  # the default
     for action, response in inter["responses"].items():
         assert [int(a) for a in action.split(",")] in inter["kept"]
         assert response in letters

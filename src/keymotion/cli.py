@@ -1611,7 +1611,7 @@ def demo(
         None,
         "--idle",
         help="Idle windows recorded per round (what the person does when nothing is shown), "
-        "the baseline keymotion's filter compares reactions with. (default: 10; none with "
+        "the baseline keymotion's filter compares reactions with. (default: 20; none with "
         "--method paper, whose filter does not use them)",
     ),
     vocabulary: str = typer.Option(
@@ -1668,7 +1668,7 @@ def demo(
             "contingency filter, so give --idle 1 or more with --method keymotion (the paper's "
             "filter, --method paper, uses none)."
         )
-    n_idle = (10 if idle is None else idle) if rule is not None else 0
+    n_idle = (20 if idle is None else idle) if rule is not None else 0
     t0 = time.perf_counter()
     res = run_experiment(
         seed=seed,
