@@ -55,6 +55,7 @@ CONSTANTS = {
     "merge_same_movements": (pipeline, "MERGE_SAME_MOVEMENTS"),
     "chained_variants": (pipeline, "CHAINED_VARIANTS"),
     "bout_rest_chosen": (pipeline, "BOUT_REST_CHOSEN"),
+    "rest_within_se": (pipeline, "REST_WITHIN_SE"),
 }
 SETTINGS: dict[str, dict] = {
     "paper": dict(n_states=10, n_iter=5),
@@ -112,6 +113,8 @@ SETTINGS: dict[str, dict] = {
     "keymotion + key motions of one shape merged (merge_shapes, not a default) + contingency": dict(
         **DEMO, merge_shapes=True, **CONFIRMED
     ),
+    "keymotion + the shortest rest within one standard error of the best (REST_WITHIN_SE, not a "
+    "default) + contingency": dict(**DEMO, **CONFIRMED, rest_within_se=True),
     "keymotion, 10 idle windows per round (n_baseline=10, the method before) + contingency": dict(
         **DEMO, **{**CONFIRMED, "n_baseline": 10}
     ),

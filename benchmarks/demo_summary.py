@@ -60,6 +60,10 @@ ROWS = {
     "keymotion + key motions of one shape merged (`merge_shapes`, not a default)": (
         "keymotion + key motions of one shape merged (merge_shapes, not a default) + contingency"
     ),
+    "keymotion + the shortest rest within one standard error (`REST_WITHIN_SE`, not a default)": (
+        "keymotion + the shortest rest within one standard error of the best (REST_WITHIN_SE, "
+        "not a default) + contingency"
+    ),
     "keymotion, 10 idle windows per round (`--idle 10`, the method before)": (
         "keymotion, 10 idle windows per round (n_baseline=10, the method before) + contingency"
     ),

@@ -446,6 +446,7 @@ def test_method_constants_are_recorded_and_a_change_warns(folder, monkeypatch):
         "merge_same_movements": True,
         "chained_variants": False,
         "bout_rest_chosen": True,
+        "rest_within_se": False,
     }
     assert meta["fit"]["constants"] == pipeline.method_constants() == now
     with warnings.catch_warnings():

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from unittest import mock
+
 import numpy as np
 import pytest
 from hypothesis import given, settings
@@ -455,6 +457,43 @@ def test_duration_spread_is_the_mean_sd_of_log_lengths_over_repeated_keywords():
     assert np.isnan(duration_spread({(5, 6): occ[(5, 6)]}))
 
 
+@settings(max_examples=200, deadline=None)
+@given(
+    st.lists(st.one_of(st.floats(0, 1), st.just(float("nan"))), min_size=1, max_size=8),
+    st.floats(0, 0.5),
+)
+def test_shortest_within_is_the_first_candidate_no_worse_than_the_best_plus_tolerance(
+    values, tolerance
+):
+    from keymotion.pipeline import shortest_within
+
+    curve = np.column_stack([np.arange(len(values)) * 3 + 5, values])
+    finite = [v for v in values if v == v]
+    if not finite:
+        with pytest.raises(ValueError):
+            shortest_within(curve, tolerance)
+        return
+    brute = next(5 + 3 * i for i, v in enumerate(values) if v == v and v <= min(finite) + tolerance)
+    assert shortest_within(curve, tolerance) == brute
+    assert shortest_within(curve, 0.0) == 5 + 3 * values.index(min(finite))  # the first best
+
+
+def test_spread_standard_error_is_the_sample_sds_averaged():
+    from keymotion.pipeline import _log_spread_se
+
+    lists = [[10, 20], [5, 5, 5], [8, 12, 9, 30], [7]]
+    sds = [np.std(np.log(x)) for x in lists[:3]]
+    spread, se = _log_spread_se(lists)
+    assert spread == pytest.approx(np.mean(sds))
+    assert se == pytest.approx(np.sqrt(sds[0] ** 2 / 2 + 0 + sds[2] ** 2 / 6) / 3)
+    assert all(np.isnan(_log_spread_se([[7], []])))
+    # the large-sample formula against the sd's own spread over normal samples
+    rng = np.random.default_rng(0)
+    sd_hat = [np.std(rng.normal(3.0, 0.2, 40)) for _ in range(4000)]
+    _, one = _log_spread_se([np.exp(rng.normal(3.0, 0.2, 40))])
+    assert one == pytest.approx(np.std(sd_hat), rel=0.15)
+
+
 def test_auto_rest_picks_the_candidate_with_the_most_alike_occurrences(
     tmp_path, assert_recognizes_training
 ):
@@ -465,15 +504,15 @@ def test_auto_rest_picks_the_candidate_with_the_most_alike_occurrences(
     from keymotion.tutor import SimulatedTutor, held_out_vocabulary
 
     tutor = SimulatedTutor(vocabulary=held_out_vocabulary())
-    sessions = [r.X for r in tutor.record_sessions(np.random.default_rng(0), n_per_topic=3)]
-    auto = KeyMotionLearner.from_method(
-        "keymotion-positions",
+    sessions = [r.X for r in tutor.record_sessions(np.random.default_rng(2), n_per_topic=3)]
+    settings = dict(
         random_state=0,
         n_init=1,
         split_rest="auto",
         align=False,
         bouts=False,  # the occurrences the rest gives, not extended (tests/test_bouts.py)
-    ).fit(sessions)
+    )
+    auto = KeyMotionLearner.from_method("keymotion-positions", **settings).fit(sessions)
     curve = auto.rest_curve_
     # no rest shorter than the speed's window (REST_FLOOR_AT_WINDOW)
     assert curve.shape[1] == 2 and np.all(np.diff(curve[:, 0]) > 0)
@@ -490,6 +529,23 @@ def test_auto_rest_picks_the_candidate_with_the_most_alike_occurrences(
     for i in np.linspace(0, len(curve) - 1, 8).astype(int):  # the fast search agrees with it
         n = int(curve[i, 0])
         assert curve[i, 1] == pytest.approx(duration_spread(occurrences(n)))
+    # within one standard error of the best (REST_WITHIN_SE): the SE from the public path
+    from keymotion import pipeline
+
+    repeated = [o for o in occurrences(auto.split_rest_).values() if len(o) >= 2]
+    logs = [np.log([x.n_frames for x in o]) for o in repeated]
+    se = np.sqrt(sum(x.std() ** 2 / (2 * (x.size - 1)) for x in logs)) / len(logs)
+    expected = int(curve[np.flatnonzero(curve[:, 1] <= curve[best, 1] + se)[0], 0])
+    args = (auto.extraction_, auto.documents_, sessions, auto.trim, auto.trim_window)
+    rest_se, curve_se = pipeline.choose_rest(
+        *args, auto.variants_, shortest=auto.trim_window, within_se=True
+    )
+    np.testing.assert_array_equal(curve_se, curve)
+    assert rest_se == expected < auto.split_rest_  # seed 2: 5 frames within the SE of 9
+    with mock.patch.object(pipeline, "REST_WITHIN_SE", True):
+        assert pipeline.method_constants()["rest_within_se"] is True
+        within = KeyMotionLearner.from_method("keymotion-positions", **settings).fit(sessions)
+    assert within.split_rest_ == rest_se and within.join_gap_ == rest_se - 1
     assert_recognizes_training(auto, sessions)
     save_learner(auto, tmp_path / "a")
     back = load_model(tmp_path / "a").learner

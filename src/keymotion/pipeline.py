@@ -92,6 +92,16 @@ MERGE_SAME_MOVEMENTS = True
 #: "The bouts' own rest").
 BOUT_REST_CHOSEN = True
 
+#: With ``split_rest="auto"``, whether the rest is the shortest candidate whose
+#: spread is within one standard error of the smallest (the one-standard-error
+#: rule of Breiman et al. 1984; :func:`choose_rest`), instead of the smallest
+#: itself. The spread is a mean over keywords of a few occurrences each, so near
+#: its minimum the curve is often flat within its noise, and its smallest value then
+#: sometimes lies at a rest that joins repetitions (fourth vocabulary seed 18: 0.248
+#: at 30 frames against 0.250 at 10). Not a default yet (2026-12-23; docs/demo.md,
+#: "The shortest rest within its noise").
+REST_WITHIN_SE = False
+
 
 def method_constants() -> dict[str, float | bool]:
     """The module constants that shape a fit beyond the learner's settings, as they are now.
@@ -103,7 +113,8 @@ def method_constants() -> dict[str, float | bool]:
     :data:`BOUT_NOISE_FACTOR` (the noise floor of a rest, with ``bouts``),
     :data:`MERGE_SAME_MOVEMENTS` (keywords of the same movements as one key motion,
     with ``bouts``), :data:`CHAINED_VARIANTS` (how ``group_variants`` groups
-    spellings) and :data:`BOUT_REST_CHOSEN` (the bouts' own rest). A saved model records
+    spellings), :data:`BOUT_REST_CHOSEN` (the bouts' own rest) and
+    :data:`REST_WITHIN_SE` (how the cut's rest is read off its curve). A saved model records
     them (``fit.constants`` of ``model.json``), and loading one learned with
     other values warns, since a benchmark that patches one of them makes a model
     that this keymotion's settings alone would not.
@@ -116,6 +127,7 @@ def method_constants() -> dict[str, float | bool]:
         "merge_same_movements": bool(MERGE_SAME_MOVEMENTS),
         "chained_variants": bool(CHAINED_VARIANTS),
         "bout_rest_chosen": bool(BOUT_REST_CHOSEN),
+        "rest_within_se": bool(REST_WITHIN_SE),
     }
 
 
@@ -815,7 +827,7 @@ class KeyMotionLearner:
             shortest = max(2, self.trim_window) if REST_FLOOR_AT_WINDOW else 2
             rest, self.rest_curve_ = choose_rest(
                 self.extraction_, self.documents_, sessions, float(self.trim),  # type: ignore[arg-type]
-                self.trim_window, self.variants_, shortest=shortest,
+                self.trim_window, self.variants_, shortest=shortest, within_se=REST_WITHIN_SE,
             )  # fmt: skip
             self.split_rest_, self.join_gap_ = rest, max(rest - 1, 0)
         else:
@@ -1195,8 +1207,38 @@ def duration_spread(tokens: Mapping[Letters, Sequence[Token | Occurrence]]) -> f
 
 def _log_spread(lengths: Iterable[Sequence[int]]) -> float:
     """Mean over the length lists with two or more entries of their log lengths' sd."""
-    spreads = [float(np.std(np.log(n))) for n in lengths if len(n) >= 2]
-    return float(np.mean(spreads)) if spreads else float("nan")
+    return _log_spread_se(lengths)[0]
+
+
+def _log_spread_se(lengths: Iterable[Sequence[int]]) -> tuple[float, float]:
+    """:func:`_log_spread` and its standard error (NaN, NaN with no list of two or more).
+
+    The sd ``s`` of ``n`` log lengths has the large-sample standard error
+    ``s / sqrt(2 (n - 1))`` of a normal sample's sd, and a mean of ``K``
+    independent ones ``sqrt(sum of their squares) / K``.
+    """
+    logs = [np.log(np.asarray(n, dtype=np.float64)) for n in lengths if len(n) >= 2]
+    if not logs:
+        return float("nan"), float("nan")
+    sds = np.array([x.std() for x in logs])
+    sizes = np.array([x.size for x in logs], dtype=np.float64)
+    se = float(np.sqrt(np.sum(sds**2 / (2.0 * (sizes - 1.0))))) / len(logs)
+    return float(sds.mean()), se
+
+
+def shortest_within(curve: FloatArray, tolerance: float) -> int:
+    """The first candidate of ``curve`` whose value is at most the smallest plus ``tolerance``.
+
+    ``curve`` is (n, 2): candidates in increasing order and their values (NaN:
+    none). With ``tolerance`` 0 this is the smallest value's candidate, the
+    shortest on ties. Raises ``ValueError`` when no value is finite.
+    """
+    values = curve[:, 1]
+    finite = np.isfinite(values)
+    if not finite.any():
+        raise ValueError("the curve has no finite value")
+    best = float(values[finite].min())
+    return int(curve[int(np.flatnonzero(finite & (values <= best + tolerance))[0]), 0])
 
 
 def choose_rest(
@@ -1208,6 +1250,7 @@ def choose_rest(
     variants: Mapping[Letters, Sequence[Letters]] | None = None,
     *,
     shortest: int = 2,
+    within_se: bool = False,
 ) -> tuple[int, FloatArray]:
     """The shortest rest, in frames, that makes each keyword's occurrences most alike in length.
 
@@ -1217,7 +1260,8 @@ def choose_rest(
     two or three. Each of the candidates ``N >= shortest`` is tried (occurrences cut
     at still runs of ``N`` frames or more and joined across ``N - 1`` or fewer,
     as ``split_rest=N, join_gap=N - 1``), and the one with the smallest
-    :func:`duration_spread` is kept (ties: the shortest). The candidates are
+    :func:`duration_spread` is kept (ties: the shortest; with ``within_se``, the
+    shortest whose spread is within one standard error of the smallest). The candidates are
     ``shortest`` and the values at which the occurrences can change: one more than the
     length of a still run inside a trimmed occurrence (from there on it is not
     cut) and one more than the gap between a keyword's consecutive occurrences
@@ -1239,6 +1283,12 @@ def choose_rest(
         The shortest candidate. The learner passes ``trim_window`` (at least 2;
         :data:`REST_FLOOR_AT_WINDOW`): shorter stills are turning points
         smoothed by the window. ``benchmarks/bench_rest_floor.py`` compares both.
+    within_se : bool, default False
+        The one-standard-error rule (Breiman et al. 1984, *Classification and
+        Regression Trees*, section 3.4.3): the shortest candidate whose spread is at
+        most the smallest plus that spread's standard error (:func:`_log_spread_se`,
+        the keywords' sds taken as independent), so that a minimum no deeper than the
+        curve's noise does not move the rest (:data:`REST_WITHIN_SE`).
 
     Returns
     -------
@@ -1294,16 +1344,16 @@ def choose_rest(
             last = [d, a, b]
         return lengths if last is None else [*lengths, last[2] - last[1]]
 
-    def spread_at(n: int) -> float:
-        return _log_spread(joined_lengths(items, n) for items in base)
+    def spread_at(n: int) -> tuple[float, float]:
+        return _log_spread_se(joined_lengths(items, n) for items in base)
 
-    spread = [spread_at(n) for n in grid]
+    spread, se = np.array([spread_at(n) for n in grid], dtype=np.float64).reshape(-1, 2).T
     curve = np.array([grid, spread], dtype=np.float64).T.reshape(-1, 2)
-    finite = np.isfinite(curve[:, 1]) if curve.size else np.zeros(0, bool)
+    finite = np.isfinite(spread)
     if not finite.any():
         return 0, curve
-    best = int(np.argmin(np.where(finite, curve[:, 1], np.inf)))
-    return int(curve[best, 0]), curve
+    tolerance = float(se[int(np.argmin(np.where(finite, spread, np.inf)))]) if within_se else 0.0
+    return shortest_within(curve, tolerance), curve
 
 
 def training_occurrences(
