@@ -465,17 +465,17 @@ def test_duration_spread_is_the_mean_sd_of_log_lengths_over_repeated_keywords():
 def test_shortest_within_is_the_first_candidate_no_worse_than_the_best_plus_tolerance(
     values, tolerance
 ):
-    from keymotion.pipeline import shortest_within
+    from keymotion.pipeline import _shortest_within
 
     curve = np.column_stack([np.arange(len(values)) * 3 + 5, values])
     finite = [v for v in values if v == v]
     if not finite:
         with pytest.raises(ValueError):
-            shortest_within(curve, tolerance)
+            _shortest_within(curve, tolerance)
         return
     brute = next(5 + 3 * i for i, v in enumerate(values) if v == v and v <= min(finite) + tolerance)
-    assert shortest_within(curve, tolerance) == brute
-    assert shortest_within(curve, 0.0) == 5 + 3 * values.index(min(finite))  # the first best
+    assert _shortest_within(curve, tolerance) == brute
+    assert _shortest_within(curve, 0.0) == 5 + 3 * values.index(min(finite))  # the first best
 
 
 def test_spread_standard_error_is_the_sample_sds_averaged():

@@ -1226,7 +1226,7 @@ def _log_spread_se(lengths: Iterable[Sequence[int]]) -> tuple[float, float]:
     return float(sds.mean()), se
 
 
-def shortest_within(curve: FloatArray, tolerance: float) -> int:
+def _shortest_within(curve: FloatArray, tolerance: float) -> int:
     """The first candidate of ``curve`` whose value is at most the smallest plus ``tolerance``.
 
     ``curve`` is (n, 2): candidates in increasing order and their values (NaN:
@@ -1285,7 +1285,8 @@ def choose_rest(
         smoothed by the window. ``benchmarks/bench_rest_floor.py`` compares both.
     within_se : bool, default False
         The one-standard-error rule (Breiman et al. 1984, *Classification and
-        Regression Trees*, section 3.4.3): the shortest candidate whose spread is at
+        Regression Trees*; Hastie et al., *The Elements of Statistical Learning*,
+        7.10): the shortest candidate whose spread is at
         most the smallest plus that spread's standard error (:func:`_log_spread_se`,
         the keywords' sds taken as independent), so that a minimum no deeper than the
         curve's noise does not move the rest (:data:`REST_WITHIN_SE`).
@@ -1353,7 +1354,7 @@ def choose_rest(
     if not finite.any():
         return 0, curve
     tolerance = float(se[int(np.argmin(np.where(finite, spread, np.inf)))]) if within_se else 0.0
-    return shortest_within(curve, tolerance), curve
+    return _shortest_within(curve, tolerance), curve
 
 
 def training_occurrences(
