@@ -6,6 +6,7 @@
     python benchmarks/bench_demo.py --first-seed 100 --seeds 40 --out /tmp/fresh  # unseen seeds
     python benchmarks/bench_demo.py --seeds 20 --merge --only "SETTING"  # rerun one row
     python benchmarks/bench_demo.py --dwell-s 0.2 0.8 --rest-s 1 4 --out /tmp/slow  # slower person
+    python benchmarks/bench_demo.py --seeds 20 --jobs 2   # runs in 2 processes, the same results
 
 For every setting and seed: record 21 sessions from the simulated tutor, learn,
 demonstrate every keyword 5 times, filter (SPEC R3), and score against the
@@ -20,10 +21,13 @@ per-seed JSON to ``--out`` (default ``docs/``).
 from __future__ import annotations
 
 import argparse
+import concurrent.futures
 import contextlib
 import inspect
 import json
+import multiprocessing
 import time
+from collections.abc import Iterator
 from pathlib import Path
 from unittest import mock
 
@@ -209,6 +213,43 @@ def run(
     return dict(setting=name, kwargs=shown, vocabulary=vocabulary, runs=rows)
 
 
+def _single_threaded() -> None:
+    """A worker process's numba kernels run on one thread: the processes share the cores."""
+    import numba
+
+    numba.set_num_threads(1)
+
+
+def _one_seed(task: tuple[str, int, str, dict | None]) -> dict:
+    name, seed, vocabulary, person = task
+    return run(name, SETTINGS[name], [seed], vocabulary, person)
+
+
+def run_all(
+    names: list[str], seeds: list[int], vocabulary: str, person: dict | None, jobs: int = 1
+) -> Iterator[dict]:
+    """:func:`run` of every setting, yielded in order as each finishes.
+
+    With ``jobs > 1`` the runs (one per setting and seed) go to that many processes.
+    Every run draws only from its own seed, so the results are the same for any
+    ``jobs``; only the ``seconds`` they report depend on how busy the machine is.
+    """
+    if jobs == 1:
+        for name in names:
+            yield run(name, SETTINGS[name], seeds, vocabulary, person)
+        return
+    tasks = [(name, seed, vocabulary, person) for name in names for seed in seeds]
+    # spawned, not forked: numba's OpenMP threads do not survive a fork
+    spawn = multiprocessing.get_context("spawn")
+    with concurrent.futures.ProcessPoolExecutor(
+        jobs, mp_context=spawn, initializer=_single_threaded
+    ) as pool:
+        done = pool.map(_one_seed, tasks)
+        for _ in names:
+            parts = [next(done) for _ in seeds]
+            yield {**parts[0], "runs": [r for part in parts for r in part["runs"]]}
+
+
 def summarise(result: dict) -> str:
     runs = result["runs"]
 
@@ -302,6 +343,9 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--out", type=Path, default=Path("docs"))
     add_person_options(parser)
     parser.add_argument(
+        "--jobs", type=int, default=1, help="processes to run in (the results are the same)"
+    )
+    parser.add_argument(
         "--merge",
         action="store_true",
         help="replace only the settings run in --out's existing JSON, keep the others",
@@ -314,10 +358,14 @@ def main(argv: list[str] | None = None) -> int:
         parser.error(
             "--dwell-s/--rest-s/--noise-mm: give --out, the committed tables use the default person"
         )
+    if args.jobs < 1:
+        parser.error(f"--jobs must be 1 or more, got {args.jobs}")
+    unknown = [name for name in names if name not in SETTINGS]
+    if unknown:
+        parser.error(f"--only: no setting {unknown[0]!r}; the settings are bench_demo.SETTINGS")
     results = []
     print(HEADER)
-    for name in names:
-        result = run(name, SETTINGS[name], seeds, args.vocabulary, person)
+    for result in run_all(names, seeds, args.vocabulary, person, args.jobs):
         results.append(result)
         print(summarise(result), flush=True)
     args.out.mkdir(parents=True, exist_ok=True)

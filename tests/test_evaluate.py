@@ -437,3 +437,24 @@ def test_recording_annealed_row_fits_every_recording_its_own_version_told_nothin
     for i, (X, path) in enumerate(zip(data.sessions, paths, strict=True)):
         own = SARM.from_params(model.group_params_[i])
         np.testing.assert_array_equal(path, own.decode(X, "viterbi", 5))  # 0.5 s at 10 Hz
+
+
+def test_bench_demo_gives_the_same_runs_in_several_processes(monkeypatch, tmp_path, capsys):
+    import sys
+    from pathlib import Path
+
+    bench = _script("bench_demo")
+    monkeypatch.setitem(sys.modules, "bench_demo", bench)  # the workers import it by name
+    monkeypatch.syspath_prepend(str(Path(bench.__file__).parent))
+    one = list(bench.run_all(["paper"], [0, 1], "paper", None, jobs=1))
+    two = list(bench.run_all(["paper"], [0, 1], "paper", None, jobs=2))
+
+    def without_time(results):
+        return [{**r, "runs": [{**x, "seconds": None} for x in r["runs"]]} for r in results]
+
+    assert without_time(one) == without_time(two)
+    assert [x["seed"] for x in two[0]["runs"]] == [0, 1] and two[0]["setting"] == "paper"
+    for bad, message in ((["--jobs", "0"], "--jobs must be 1 or more"), (["--only", "x"], "'x'")):
+        with pytest.raises(SystemExit):
+            bench.main([*bad, "--seeds", "1", "--out", str(tmp_path)])
+        assert message in capsys.readouterr().err
