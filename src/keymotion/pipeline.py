@@ -1286,10 +1286,10 @@ def choose_rest(
     within_se : bool, default False
         The one-standard-error rule (Breiman et al. 1984, *Classification and
         Regression Trees*; Hastie et al., *The Elements of Statistical Learning*,
-        7.10): the shortest candidate whose spread is at
-        most the smallest plus that spread's standard error (:func:`_log_spread_se`,
-        the keywords' sds taken as independent), so that a minimum no deeper than the
-        curve's noise does not move the rest (:data:`REST_WITHIN_SE`).
+        7.10): the shortest candidate whose spread is at most the smallest plus that
+        spread's standard error (:func:`_log_spread_se`, the keywords' sds taken as
+        independent), so that a minimum no deeper than the curve's noise does not
+        move the rest (:data:`REST_WITHIN_SE`).
 
     Returns
     -------
@@ -1350,10 +1350,9 @@ def choose_rest(
 
     spread, se = np.array([spread_at(n) for n in grid], dtype=np.float64).reshape(-1, 2).T
     curve = np.array([grid, spread], dtype=np.float64).T.reshape(-1, 2)
-    finite = np.isfinite(spread)
-    if not finite.any():
+    if not np.isfinite(spread).any():
         return 0, curve
-    tolerance = float(se[int(np.argmin(np.where(finite, spread, np.inf)))]) if within_se else 0.0
+    tolerance = float(se[int(np.nanargmin(spread))]) if within_se else 0.0
     return _shortest_within(curve, tolerance), curve
 
 
