@@ -458,3 +458,28 @@ def test_bench_demo_gives_the_same_runs_in_several_processes(monkeypatch, tmp_pa
         with pytest.raises(SystemExit):
             bench.main([*bad, "--seeds", "1", "--out", str(tmp_path)])
         assert message in capsys.readouterr().err
+
+
+def test_bench_rest_rules_helpers(monkeypatch):
+    import sys
+    from pathlib import Path
+
+    demo = _script("bench_demo")
+    monkeypatch.setitem(sys.modules, "bench_demo", demo)
+    monkeypatch.syspath_prepend(str(Path(demo.__file__).parent))
+    bench = _script("bench_rest_rules")
+    # rest, spread, number of bouts: the search stops where the bouts become more numerous
+    curve = np.array([[5, 0.50, 9], [6, 0.42, 8], [8, 0.45, 8], [20, 0.44, 7], [24, 0.6, 7],
+                      [30, 0.3, 8]], dtype=float)  # fmt: skip
+    kept = bench.searched(curve)
+    assert kept[:, 0].tolist() == [5, 6, 8, 20, 24]
+    assert bench.longest_within(kept, 0.03) == 20  # 0.42 + 0.03 admits 6, 8 and 20
+    assert bench.longest_within(kept, 0.0) == 6
+    # runs of one count: 5 (to 6), 6 (to 20, the longest in log rest), 20 (open: not counted)
+    assert bench.most_persistent(kept) == 6
+    assert bench.most_persistent(kept[:1]) is None
+    lengths = [[10, 10, 10, 40], [12, 20]]
+    scale, se = bench.robust_spread_se(lengths)
+    assert scale == pytest.approx(np.std(np.log([12, 20])) / 2)  # the first's MAD is 0
+    assert se > 0 and np.isnan(bench.robust_spread_se([[5]])[0])
+    assert set(bench.RULES) >= {"default", "se"} and bench.RULES["default"] == {}
