@@ -60,6 +60,7 @@ CONSTANTS = {
     "chained_variants": (pipeline, "CHAINED_VARIANTS"),
     "bout_rest_chosen": (pipeline, "BOUT_REST_CHOSEN"),
     "rest_within_se": (pipeline, "REST_WITHIN_SE"),
+    "rest_letters_alike": (pipeline, "REST_LETTERS_ALIKE"),
 }
 SETTINGS: dict[str, dict] = {
     "paper": dict(n_states=10, n_iter=5),
@@ -119,6 +120,8 @@ SETTINGS: dict[str, dict] = {
     ),
     "keymotion + the shortest rest within one standard error of the best (REST_WITHIN_SE, not a "
     "default) + contingency": dict(**DEMO, **CONFIRMED, rest_within_se=True),
+    "keymotion + spellings that differ only in rest letters one key motion (REST_LETTERS_ALIKE, "
+    "not a default) + contingency": dict(**DEMO, **CONFIRMED, rest_letters_alike=True),
     "keymotion, 10 idle windows per round (n_baseline=10, the method before) + contingency": dict(
         **DEMO, **{**CONFIRMED, "n_baseline": 10}
     ),

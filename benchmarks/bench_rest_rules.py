@@ -1,4 +1,4 @@
-"""Rules for the rests of ``split_rest="auto"`` compared on four simulated persons (issue 6).
+"""Rules for the rests (``split_rest="auto"``, rest letters) compared on four simulated persons.
 
     python benchmarks/bench_rest_rules.py --jobs 2                   # seeds 0-19, all rules
     python benchmarks/bench_rest_rules.py --person slower --only default se --seeds 5
@@ -24,7 +24,11 @@ its fit runs:
   longest in log frames, over which the number of bouts stays the same (the
   segmentation that persists longest over scale, after Witkin 1983's
   scale-space filtering);
-- ``se, persistent bouts``: that with the cut's one-standard-error rule.
+- ``se, persistent bouts``: that with the cut's one-standard-error rule;
+- ``rest letters alike``: not a rule for the rests but for the letters of
+  rest: keyword groups whose spellings differ only in which rest letter they
+  hold are one key motion (``REST_LETTERS_ALIKE``);
+- ``se, rest letters alike``: both ``REST_WITHIN_SE`` and ``REST_LETTERS_ALIKE``.
 
 Persons: ``default`` (pauses 0.1-0.4 s, rests 0.5-2.5 s, 1 mm of noise),
 ``slower`` (pauses 0.2-0.8 s, rests 1-4 s), ``quicker`` (0.05-0.2 s,
@@ -140,6 +144,8 @@ RULES: dict[str, dict[str, object]] = {
     "mad, cut only": {"_log_spread_se": robust_spread_se, "_log_spread": _sd_spread},
     "persistent bouts": {"choose_bout_rest": _bouts_persistent},
     "se, persistent bouts": {"REST_WITHIN_SE": True, "choose_bout_rest": _bouts_persistent},
+    "rest letters alike": {"REST_LETTERS_ALIKE": True},
+    "se, rest letters alike": {"REST_WITHIN_SE": True, "REST_LETTERS_ALIKE": True},
 }
 
 

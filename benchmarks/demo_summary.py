@@ -64,6 +64,11 @@ ROWS = {
         "keymotion + the shortest rest within one standard error of the best (REST_WITHIN_SE, "
         "not a default) + contingency"
     ),
+    "keymotion + spellings that differ only in rest letters one key motion "
+    "(`REST_LETTERS_ALIKE`, not a default)": (
+        "keymotion + spellings that differ only in rest letters one key motion "
+        "(REST_LETTERS_ALIKE, not a default) + contingency"
+    ),
     "keymotion, 10 idle windows per round (`--idle 10`, the method before)": (
         "keymotion, 10 idle windows per round (n_baseline=10, the method before) + contingency"
     ),

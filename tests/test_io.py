@@ -447,6 +447,7 @@ def test_method_constants_are_recorded_and_a_change_warns(folder, monkeypatch):
         "chained_variants": False,
         "bout_rest_chosen": True,
         "rest_within_se": False,
+        "rest_letters_alike": False,
     }
     assert meta["fit"]["constants"] == pipeline.method_constants() == now
     with warnings.catch_warnings():

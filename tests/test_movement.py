@@ -586,3 +586,109 @@ def test_auto_rest_picks_the_candidate_with_the_most_alike_occurrences(
         KeyMotionLearner(split_rest="auto", trim=0.05, join_repeats=True, join_gap=4).fit(
             sessions[:2]
         )
+
+
+def test_rest_letters_are_the_states_mostly_still():
+    from keymotion.documents import Document
+    from keymotion.pipeline import BOUT_NOISE_FACTOR, rest_letters
+
+    rng = np.random.default_rng(3)
+    scale = np.array([0.05, 0.1, 5.0, 8.0, 0.6])  # 0, 1 slow; 2, 3 fast; 4 in between
+    docs, speeds, frames, letters_of = [], [], [], []
+    for _ in range(3):
+        T = 240
+        bounds = np.r_[1, np.sort(rng.choice(np.arange(3, T - 2), 20, replace=False)), T]
+        letters = [int(rng.integers(5))]
+        while len(letters) < bounds.size - 1:
+            x = int(rng.integers(5))
+            if x != letters[-1]:
+                letters.append(x)
+        per_frame = np.repeat(letters, np.diff(bounds))
+        speed = np.r_[0.0, rng.gamma(2.0, 1.0, T - 1) * scale[per_frame]]
+        docs.append(Document(tuple(letters), np.diff(bounds), bounds[:-1]))
+        speeds.append(speed)
+        floor = BOUT_NOISE_FACTOR * np.percentile(speed, 10)
+        frames.append(speed[1:] < floor)
+        letters_of.append(per_frame)
+    still, per_frame = np.concatenate(frames), np.concatenate(letters_of)
+    expected = tuple(
+        j for j in range(5) if (per_frame == j).any() and still[per_frame == j].mean() > 0.5
+    )
+    assert rest_letters(docs, speeds) == expected
+    assert {0, 1} <= set(expected) and not {2, 3} & set(expected)
+    with pytest.raises(InvalidInputError, match="2 documents and 3 speeds"):
+        rest_letters(docs[:2], speeds)
+
+
+def test_alike_at_rest_joins_groups_that_differ_only_in_rest_letters():
+    from keymotion.pipeline import alike_at_rest
+
+    groups = {
+        (5, 0, 5, 0): ((5, 0, 5, 0), (5, 0, 5)),
+        (2, 4): ((2, 4),),
+        (5, 1, 5, 1): ((5, 1, 5, 1),),
+        (0, 1): ((0, 1),),
+        (1, 0): ((1, 0),),
+        (5, 1, 5): ((5, 1, 5),),
+        (6, 1, 5, 1): ((6, 1, 5, 1),),
+    }
+    counts = {(5, 0, 5, 0): 4, (5, 0, 5): 3, (2, 4): 9, (5, 1, 5, 1): 6, (0, 1): 20, (1, 0): 20,
+              (5, 1, 5): 2, (6, 1, 5, 1): 5}  # fmt: skip
+    out = alike_at_rest(groups, counts, frozenset({0, 1}))
+    # 4 + 3 occurrences against 6: the first group heads, its spellings first
+    assert out[(5, 0, 5, 0)] == ((5, 0, 5, 0), (5, 0, 5), (5, 1, 5, 1))
+    assert (5, 1, 5, 1) not in out
+    assert out[(0, 1)] == ((0, 1),) and out[(1, 0)] == ((1, 0),)  # rest alone stays alone
+    assert out[(5, 1, 5)] == ((5, 1, 5),) and out[(6, 1, 5, 1)] == ((6, 1, 5, 1),)
+    spellings = sorted(k for v in out.values() for k in v)
+    assert spellings == sorted(k for v in groups.values() for k in v)  # every spelling once
+    assert list(out) == [k for k in groups if k in out]
+    assert alike_at_rest(groups, counts, frozenset()) == groups
+    counts[(5, 1, 5, 1)] = 8  # now the second group has more occurrences and heads
+    assert alike_at_rest(groups, counts, frozenset({0, 1}))[(5, 1, 5, 1)] == (
+        (5, 1, 5, 1), (5, 0, 5, 0), (5, 0, 5),
+    )  # fmt: skip
+
+
+def test_learner_groups_spellings_alike_at_rest(tmp_path):
+    import json
+
+    from keymotion import pipeline
+    from keymotion.io import ModelFileError
+    from keymotion.tutor import SimulatedTutor, held_out_vocabulary
+
+    # 5 mm of sensor noise: the beckon passes through rest states that change by session
+    tutor = SimulatedTutor(vocabulary=held_out_vocabulary(), noise_mm=5.0)
+    sessions = [r.X for r in tutor.record_sessions(np.random.default_rng(9))]
+    plain = KeyMotionLearner.from_method("keymotion-positions", random_state=9).fit(sessions)
+    assert plain.rest_letters_ == ()
+    with mock.patch.object(pipeline, "REST_LETTERS_ALIKE", True):
+        assert pipeline.method_constants()["rest_letters_alike"] is True
+        alike = KeyMotionLearner.from_method("keymotion-positions", random_state=9).fit(sessions)
+        speeds = [movement_speed(X, alike.trim_window) for X in sessions]
+        assert alike.rest_letters_ == pipeline.rest_letters(alike.documents_, speeds) != ()
+        rest = set(alike.rest_letters_)
+
+        def skeleton(kw):
+            return tuple(-1 if x in rest else x for x in kw)
+
+        # every group is a union of the plain groups whose heads read alike at rest
+        assert plain.documents_ == alike.documents_
+        joined = 0
+        for head, spellings in alike.variants_.items():
+            members = [r for r in plain.variants_ if plain.variants_[r][0] in spellings]
+            assert sorted(k for r in members for k in plain.variants_[r]) == sorted(spellings)
+            assert len({skeleton(r) for r in members}) == 1 and head in members
+            joined += len(members) > 1
+        assert joined >= 1 and len(alike.variants_) < len(plain.variants_)
+        save_learner(alike, tmp_path / "a")
+        back = load_model(tmp_path / "a").learner
+    assert back.rest_letters_ == alike.rest_letters_ and back.variants_ == alike.variants_
+    assert back.occurrences_ == alike.occurrences_
+    meta = json.loads((tmp_path / "a" / "model.json").read_text())
+    assert meta["fit"]["rest_letters"] == list(alike.rest_letters_)
+    meta["fit"]["rest_letters"] = [alike.model_.n_states]  # an edited file
+    (tmp_path / "a" / "model.json").write_text(json.dumps(meta))
+    with mock.patch.object(pipeline, "REST_LETTERS_ALIKE", True):
+        with pytest.raises(ModelFileError, match="fit.rest_letters"):
+            load_model(tmp_path / "a")

@@ -694,6 +694,7 @@ def save_learner(
             if learner.rest_curve_ is None
             else [[int(n), float(v)] for n, v in learner.rest_curve_],
             "bout_rest": int(learner.bout_rest_),
+            "rest_letters": [int(x) for x in getattr(learner, "rest_letters_", ())],
             "bout_rest_curve": None
             if learner.bout_rest_curve_ is None
             else [[int(n), float(v), int(c)] for n, v, c in learner.bout_rest_curve_],
@@ -984,6 +985,22 @@ def _fitted_bout_rest(root: Path, learner: KeyMotionLearner, fit: dict[str, Any]
     if arr is not None and not has_bouts:
         raise ModelFileError(f"{root}: fit.bout_rest_curve in {MODEL_JSON} is invalid.")
     learner.bout_rest_, learner.bout_rest_curve_ = int(rest), arr
+
+
+def _fitted_rest_letters(root: Path, fit: dict[str, Any], n_states: int) -> tuple[int, ...]:
+    """``rest_letters_`` from the fit record (none in a file saved before they were recorded)."""
+    letters = fit.get("rest_letters", [])
+    if not (
+        isinstance(letters, list)
+        and all(isinstance(x, int) and not isinstance(x, bool) for x in letters)
+        and letters == sorted(set(letters))
+        and all(0 <= x < n_states for x in letters)
+    ):
+        raise ModelFileError(
+            f"{root}: fit.rest_letters in {MODEL_JSON} is {letters!r}; it must list distinct "
+            f"states 0..{n_states - 1} in increasing order; the file was edited."
+        )
+    return tuple(letters)
 
 
 def _fitted_curve(root: Path, fit: dict[str, Any], key: str, columns: int) -> FloatArray | None:
@@ -1357,7 +1374,8 @@ def _build(root: Path, meta: dict[str, Any]) -> SavedModel:
             totals=tuple(float(t) for t in a["seg_totals"]),
             keywords=tuple(extracted),
         )
-    variants = keyword_variants(extraction, learner.group_variants)
+    learner.rest_letters_ = _fitted_rest_letters(root, fit, params.n_states)
+    variants = keyword_variants(extraction, learner.group_variants, learner.rest_letters_)
     merged = _merged(npz, a, list(variants), kws)
     if merged is None or not all(k in entries for k in extracted):
         raise ModelFileError(

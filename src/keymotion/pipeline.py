@@ -53,6 +53,8 @@ __all__ = [
     "duration_spread",
     "one_edit_apart",
     "variant_groups",
+    "rest_letters",
+    "alike_at_rest",
     "same_movements",
     "merged_occurrences",
     "bout_reads",
@@ -102,6 +104,14 @@ BOUT_REST_CHOSEN = True
 #: "The shortest rest within its noise").
 REST_WITHIN_SE = False
 
+#: With ``group_variants`` and ``trim``, whether keyword groups whose spellings differ
+#: only in which rest letter they hold are one key motion (:func:`rest_letters`,
+#: :func:`alike_at_rest`). The rest posture often splits over several states, and with
+#: more sensor noise a motion that passes through it is then spelled once per rest
+#: state (the held-out beckon at 5 mm: ``5 0 5 0``, ``5 1 5 1``, ``5 2 5 2``). Not a
+#: default yet (2026-12-24; docs/demo.md, "Tried on 2026-12-24, not kept").
+REST_LETTERS_ALIKE = False
+
 
 def method_constants() -> dict[str, float | bool]:
     """The module constants that shape a fit beyond the learner's settings, as they are now.
@@ -114,7 +124,8 @@ def method_constants() -> dict[str, float | bool]:
     :data:`MERGE_SAME_MOVEMENTS` (keywords of the same movements as one key motion,
     with ``bouts``), :data:`CHAINED_VARIANTS` (how ``group_variants`` groups
     spellings), :data:`BOUT_REST_CHOSEN` (the bouts' own rest) and
-    :data:`REST_WITHIN_SE` (how the cut's rest is read off its curve). A saved model records
+    :data:`REST_WITHIN_SE` (how the cut's rest is read off its curve) and
+    :data:`REST_LETTERS_ALIKE` (spellings alike but for rest letters grouped). A saved model records
     them (``fit.constants`` of ``model.json``), and loading one learned with
     other values warns, since a benchmark that patches one of them makes a model
     that this keymotion's settings alone would not.
@@ -128,6 +139,7 @@ def method_constants() -> dict[str, float | bool]:
         "chained_variants": bool(CHAINED_VARIANTS),
         "bout_rest_chosen": bool(BOUT_REST_CHOSEN),
         "rest_within_se": bool(REST_WITHIN_SE),
+        "rest_letters_alike": bool(REST_LETTERS_ALIKE),
     }
 
 
@@ -484,6 +496,10 @@ class KeyMotionLearner:
         Every extracted keyword group and its spellings, its representative
         first (just itself without ``group_variants``); before ``bouts``
         merges them, so it may hold keywords that are not in ``keywords_``.
+    rest_letters_ : tuple of int
+        With :data:`REST_LETTERS_ALIKE` (and ``group_variants``, ``trim``): the
+        letters most of whose frames are still (:func:`rest_letters`), which
+        ``variants_`` reads as one; empty otherwise.
     merged_ : dict keyword -> tuple of tuple of int
         With ``bouts``: every key motion's keyword, first, and the keyword
         groups (keys of ``variants_``) whose movements are its own
@@ -820,7 +836,11 @@ class KeyMotionLearner:
             self.restart_description_lengths_ = lengths
             fits = [fits[int(np.argmin(lengths))]]
         self.model_, self.documents_, self.extraction_ = fits[0]
-        self.variants_ = keyword_variants(self.extraction_, self.group_variants)
+        self.rest_letters_: tuple[int, ...] = ()
+        if REST_LETTERS_ALIKE and self.group_variants and self.trim is not None:
+            speeds = [movement_speed(X, self.trim_window) for X in sessions]
+            self.rest_letters_ = rest_letters(self.documents_, speeds)
+        self.variants_ = keyword_variants(self.extraction_, self.group_variants, self.rest_letters_)
         self.keywords_ = tuple(self.variants_)
         self.rest_curve_ = None
         if self._chooses_rest():
@@ -1985,13 +2005,14 @@ def variant_groups(
 
 
 def keyword_variants(
-    extraction: Extraction | ChunkExtraction, group: bool
+    extraction: Extraction | ChunkExtraction, group: bool, rest: Iterable[int] = ()
 ) -> dict[Letters, tuple[Letters, ...]]:
     """The learner's keywords and the spellings each stands for (``variants_``).
 
     With ``group``, :func:`variant_groups` of the extraction's keywords,
     counted by their training occurrences (with the MDL chunker including
-    those read with one edit); otherwise every keyword alone.
+    those read with one edit), and with ``rest`` letters (``rest_letters_``)
+    the groups :func:`alike_at_rest` then joins; otherwise every keyword alone.
     """
     keywords = tuple(extraction.keywords)
     if not group:
@@ -2000,7 +2021,80 @@ def keyword_variants(
         counts = [len(extraction.occurrence_spans(kw)) for kw in keywords]
     else:
         counts = [len(extraction.occurrences(kw)) for kw in keywords]
-    return variant_groups(keywords, counts)
+    groups = variant_groups(keywords, counts)
+    rest = frozenset(int(x) for x in rest)
+    return alike_at_rest(groups, dict(zip(keywords, counts, strict=True)), rest) if rest else groups
+
+
+def rest_letters(documents: Sequence[Document], speeds: Sequence[FloatArray]) -> tuple[int, ...]:
+    """The letters most of whose frames are still: the states of the rest posture.
+
+    A frame is still when its speed is below its session's resting floor
+    (:data:`BOUT_NOISE_FACTOR` times the session's 10th percentile of speed,
+    the noise floor of a rest with ``bouts``); a letter is a rest letter when
+    more than half of the frames of all its runs are still.
+
+    Parameters
+    ----------
+    documents : list of Document
+        The sessions' documents (``documents_``); ``starts`` index the frames.
+    speeds : list of ndarray, each (T_i,)
+        Every session's speed (:func:`keymotion.movement.movement_speed`).
+
+    Returns
+    -------
+    tuple of int
+        The rest letters, in increasing order.
+    """
+    if len(documents) != len(speeds):
+        raise InvalidInputError(
+            f"rest_letters got {len(documents)} documents and {len(speeds)} speeds; give one "
+            "speed per session."
+        )
+    still: Counter[int] = Counter()
+    total: Counter[int] = Counter()
+    for doc, speed, floor in zip(documents, speeds, _rest_floors(speeds), strict=True):
+        for letter, start, n in zip(doc.letters, doc.starts, doc.durations, strict=True):
+            run = speed[int(start) : int(start) + int(n)]
+            still[letter] += int(np.count_nonzero(run < floor))
+            total[letter] += run.size
+    return tuple(sorted(j for j, n in total.items() if n and 2 * still[j] > n))
+
+
+def alike_at_rest(
+    groups: Mapping[Letters, Sequence[Letters]],
+    counts: Mapping[Letters, int],
+    rest: frozenset[int],
+) -> dict[Letters, tuple[Letters, ...]]:
+    """Keyword groups whose representatives differ only in rest letters, as one group.
+
+    Two representatives are alike when they have the same length and the same
+    letter at every place where either holds a letter not in ``rest``: a
+    motion through the rest posture spelled with one rest state or another.
+    A representative of rest letters alone stays alone (every rest would be
+    one). A joined group is keyed by the member with the most occurrences
+    (the sum of ``counts`` over its spellings; ties: the earlier group) and
+    lists that member's spellings, then the others', in group order; groups
+    come in the order of their representatives in ``groups``.
+
+    Examples
+    --------
+    >>> groups = {(5, 0, 5, 0): ((5, 0, 5, 0),), (3, 4): ((3, 4),), (5, 1, 5, 1): ((5, 1, 5, 1),)}
+    >>> alike_at_rest(groups, {(5, 0, 5, 0): 9, (3, 4): 7, (5, 1, 5, 1): 12}, frozenset({0, 1}))
+    {(3, 4): ((3, 4),), (5, 1, 5, 1): ((5, 1, 5, 1), (5, 0, 5, 0))}
+    """
+    joined: dict[object, list[Letters]] = {}
+    for rep in groups:
+        moving = any(x not in rest for x in rep)
+        key = tuple(-1 if x in rest else x for x in rep) if moving else ("alone", rep)
+        joined.setdefault(key, []).append(rep)
+    order = {rep: i for i, rep in enumerate(groups)}
+    out: list[tuple[Letters, tuple[Letters, ...]]] = []
+    for members in joined.values():
+        head = max(members, key=lambda r: (sum(counts.get(k, 0) for k in groups[r]), -order[r]))
+        rest_of = [r for r in members if r != head]
+        out.append((head, tuple(k for r in (head, *rest_of) for k in groups[r])))
+    return dict(sorted(out, key=lambda item: order[item[0]]))
 
 
 def _split_tokens(
