@@ -69,15 +69,8 @@ _LOG_SPREAD_SE = pipeline._log_spread_se
 _LOG_SPREAD = pipeline._log_spread
 
 
-def searched(curve: np.ndarray) -> np.ndarray:
-    """A ``choose_bout_rest`` curve up to its stop (no row with more bouts than the one before)."""
-    ok = np.ones(len(curve), bool)
-    ok[1:] = curve[1:, 2] <= curve[:-1, 2]
-    return curve[np.cumprod(ok).astype(bool)]
-
-
 def longest_within(curve: np.ndarray, se: float) -> int:
-    """The longest rest of a searched bouts' curve whose spread is within ``se`` of the best."""
+    """The longest rest of a bouts' curve whose spread is within ``se`` of the best."""
     best = float(np.nanmin(curve[:, 1]))
     return int(curve[np.flatnonzero(curve[:, 1] <= best + se)[-1], 0])
 
@@ -85,7 +78,8 @@ def longest_within(curve: np.ndarray, se: float) -> int:
 def most_persistent(curve: np.ndarray) -> int | None:
     """The rest that starts the longest-lived (in log rest) run of one bout count.
 
-    ``curve`` is searched (:func:`searched`): rests in increasing order, counts
+    ``curve`` is a ``choose_bout_rest`` curve (it ends at the search's stop, so no
+    row has more bouts than the one before): rests in increasing order, counts
     in its third column. The last run, which no larger rest ends, does not
     count. None with fewer than two runs.
     """
@@ -99,18 +93,17 @@ def most_persistent(curve: np.ndarray) -> int | None:
 
 def _bouts_longest_within(occurrences, speeds, trim, shortest):
     rest, curve = _CHOOSE_BOUT_REST(occurrences, speeds, trim, shortest)
-    c = searched(curve)
-    if not c.size or not np.isfinite(c[:, 1]).any():
+    if not curve.size or not np.isfinite(curve[:, 1]).any():
         return rest, curve
-    best = int(c[int(np.nanargmin(c[:, 1])), 0])
+    best = int(curve[int(np.nanargmin(curve[:, 1])), 0])
     bouts = pipeline.bout_occurrences(occurrences, speeds, trim, best)
     _, se = _LOG_SPREAD_SE([o.n_frames for o in occ] for occ in bouts.values())
-    return longest_within(c, se), curve
+    return longest_within(curve, se), curve
 
 
 def _bouts_persistent(occurrences, speeds, trim, shortest):
     rest, curve = _CHOOSE_BOUT_REST(occurrences, speeds, trim, shortest)
-    chosen = most_persistent(searched(curve)) if len(curve) else None
+    chosen = most_persistent(curve) if len(curve) else None
     return (rest if chosen is None else chosen), curve
 
 

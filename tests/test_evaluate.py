@@ -468,11 +468,9 @@ def test_bench_rest_rules_helpers(monkeypatch):
     monkeypatch.setitem(sys.modules, "bench_demo", demo)
     monkeypatch.syspath_prepend(str(Path(demo.__file__).parent))
     bench = _script("bench_rest_rules")
-    # rest, spread, number of bouts: the search stops where the bouts become more numerous
-    curve = np.array([[5, 0.50, 9], [6, 0.42, 8], [8, 0.45, 8], [20, 0.44, 7], [24, 0.6, 7],
-                      [30, 0.3, 8]], dtype=float)  # fmt: skip
-    kept = bench.searched(curve)
-    assert kept[:, 0].tolist() == [5, 6, 8, 20, 24]
+    # rest, spread, number of bouts, as choose_bout_rest gives them (up to its stop)
+    kept = np.array([[5, 0.50, 9], [6, 0.42, 8], [8, 0.45, 8], [20, 0.44, 7], [24, 0.6, 7]],
+                    dtype=float)  # fmt: skip
     assert bench.longest_within(kept, 0.03) == 20  # 0.42 + 0.03 admits 6, 8 and 20
     assert bench.longest_within(kept, 0.0) == 6
     # runs of one count: 5 (to 6), 6 (to 20, the longest in log rest), 20 (open: not counted)

@@ -694,7 +694,7 @@ def save_learner(
             if learner.rest_curve_ is None
             else [[int(n), float(v)] for n, v in learner.rest_curve_],
             "bout_rest": int(learner.bout_rest_),
-            "rest_letters": [int(x) for x in getattr(learner, "rest_letters_", ())],
+            "rest_letters": [int(x) for x in learner.rest_letters_],
             "bout_rest_curve": None
             if learner.bout_rest_curve_ is None
             else [[int(n), float(v), int(c)] for n, v, c in learner.bout_rest_curve_],

@@ -109,7 +109,7 @@ REST_WITHIN_SE = False
 #: :func:`alike_at_rest`). The rest posture often splits over several states, and with
 #: more sensor noise a motion that passes through it is then spelled once per rest
 #: state (the held-out beckon at 5 mm: ``5 0 5 0``, ``5 1 5 1``, ``5 2 5 2``). Not a
-#: default yet (2026-12-24; docs/demo.md, "Tried on 2026-12-24, not kept").
+#: default yet (2026-12-24; docs/demo.md, "Rest letters alike").
 REST_LETTERS_ALIKE = False
 
 
@@ -123,10 +123,10 @@ def method_constants() -> dict[str, float | bool]:
     :data:`BOUT_NOISE_FACTOR` (the noise floor of a rest, with ``bouts``),
     :data:`MERGE_SAME_MOVEMENTS` (keywords of the same movements as one key motion,
     with ``bouts``), :data:`CHAINED_VARIANTS` (how ``group_variants`` groups
-    spellings), :data:`BOUT_REST_CHOSEN` (the bouts' own rest) and
+    spellings), :data:`BOUT_REST_CHOSEN` (the bouts' own rest),
     :data:`REST_WITHIN_SE` (how the cut's rest is read off its curve) and
-    :data:`REST_LETTERS_ALIKE` (spellings alike but for rest letters grouped). A saved model records
-    them (``fit.constants`` of ``model.json``), and loading one learned with
+    :data:`REST_LETTERS_ALIKE` (spellings alike but for rest letters grouped). A
+    saved model records them (``fit.constants`` of ``model.json``), and loading one learned with
     other values warns, since a benchmark that patches one of them makes a model
     that this keymotion's settings alone would not.
     """
@@ -2051,14 +2051,18 @@ def rest_letters(documents: Sequence[Document], speeds: Sequence[FloatArray]) ->
             f"rest_letters got {len(documents)} documents and {len(speeds)} speeds; give one "
             "speed per session."
         )
-    still: Counter[int] = Counter()
-    total: Counter[int] = Counter()
+    letters, still = [], []
     for doc, speed, floor in zip(documents, speeds, _rest_floors(speeds), strict=True):
-        for letter, start, n in zip(doc.letters, doc.starts, doc.durations, strict=True):
-            run = speed[int(start) : int(start) + int(n)]
-            still[letter] += int(np.count_nonzero(run < floor))
-            total[letter] += run.size
-    return tuple(sorted(j for j, n in total.items() if n and 2 * still[j] > n))
+        if len(doc):  # the runs tile the frames from the first run's start on
+            first = int(doc.starts[0])
+            frames = speed[first : first + int(doc.durations.sum())]
+            letters.append(np.repeat(np.asarray(doc.letters, np.int64), doc.durations))
+            still.append(frames < floor)
+    if not letters:
+        return ()
+    letter, is_still = np.concatenate(letters), np.concatenate(still)
+    total = np.bincount(letter)
+    return tuple(int(j) for j in np.flatnonzero(2 * np.bincount(letter, weights=is_still) > total))
 
 
 def alike_at_rest(
