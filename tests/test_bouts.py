@@ -411,15 +411,20 @@ def test_the_learner_merges_key_motions_of_one_shape(fourth, tmp_path, assert_re
     for kw, groups in merged.merged_.items():
         assert groups[0] == kw
         spans = {(o.session, o.start, o.stop) for o in merged.occurrences_[kw]}
-        assert merged.motions_[kw].exemplar in spans
+        # it performs what it did before the merge, a movement inside one of its occurrences
+        assert merged.motions_[kw].exemplar == plain.motions_[kw].exemplar
+        s, a, b = merged.motions_[kw].exemplar
+        assert any(s == s2 and a2 <= a and b <= b2 for s2, a2, b2 in spans)
         for g in groups:  # every movement of its keyword groups lies in one of its occurrences
             own = next(k for k, gs in plain.merged_.items() if g in gs)
             for o in plain.occurrences_[own]:
                 assert any(s == o.session and a <= o.start and o.stop <= b for s, a, b in spans)
+    assert merged.movements_ == plain.merged_
     assert_recognizes_training(merged, fourth)
     save_learner(merged, tmp_path / "m", data=fourth)
     back = load_model(tmp_path / "m").learner
     assert back.merge_shapes and back.merged_ == merged.merged_
+    assert back.movements_ == merged.movements_
     assert back.occurrences_ == merged.occurrences_
     assert_recognizes_training(back, fourth)
     with pytest.raises(InvalidTypeError, match="merge_shapes must be True or False, got 1"):
@@ -428,3 +433,60 @@ def test_the_learner_merges_key_motions_of_one_shape(fourth, tmp_path, assert_re
         KeyMotionLearner.from_method("keymotion-positions", merge_shapes=True, bouts=False).fit(
             fourth[:2]
         )
+
+
+def test_saved_movements_that_do_not_fit_are_refused(fourth, tmp_path, forge_model):
+    from keymotion.io import ModelFileError, load_model, save_learner
+
+    kwargs = dict(random_state=0, n_init=1, merge_shapes=True)
+    merged = KeyMotionLearner.from_method("keymotion-positions", **kwargs).fit(fourth)
+    groups = list(merged.variants_)
+    index = {g: i for i, g in enumerate(groups)}
+    of = np.array([index[m] for g in groups for m, gs in merged.movements_.items() if g in gs])
+    assert len(of) == len(groups) and len(set(of)) > len(merged.keywords_)
+    folder = save_learner(merged, tmp_path / "m", data=fourth)
+    assert (load_model(folder).learner.movements_) == merged.movements_
+    other = next(i for i, g in enumerate(groups) if g in merged.keywords_ and of[i] != of[0])
+    for forged in (of[:-1], of + len(of), np.where(of == of[0], other, of)):
+        forge_model(folder, lambda a, forged=forged: a.update(movement_of=forged))
+        with pytest.raises(ModelFileError, match="movement_of does not group the keyword groups"):
+            load_model(folder)
+    # a file saved before (or without merge_shapes): the movements are the key motions
+    forge_model(folder, lambda a: a.pop("movement_of"))
+    assert load_model(folder).learner.movements_ == merged.merged_
+
+
+def test_members_are_read_on_their_own_where_their_movements_are(fourth):
+    from keymotion.interaction import _key_motion, recognize_reaction
+
+    kwargs = dict(random_state=0, n_init=1)
+    plain = KeyMotionLearner.from_method("keymotion-positions", **kwargs).fit(fourth)
+    merged = KeyMotionLearner.from_method("keymotion-positions", **kwargs, merge_shapes=True)
+    merged.fit(fourth)
+    members = [m for m in merged.movements_ if m not in merged.keywords_]
+    assert members, "some key motion is merged into another here"
+    assert plain.movements_ == plain.merged_
+    heads = {m: _key_motion(merged, m) for m in members}
+    read = 0
+    for X in fourth:
+        shapes = merged.recognize(X)
+        both = merged.recognize(X, members=True)
+        assert recognize_reaction(merged, X) == tuple(both)
+        assert recognize_reaction(plain, X) == tuple(plain.recognize(X))
+        assert plain.recognize(X, members=True) == plain.recognize(X)
+        # the shapes as before, and every member where the learner without the merge reads it
+        assert [o for o in both if o.keyword in merged.keywords_] == shapes
+        own = [o for o in plain.recognize(X) if o.keyword in members]
+        assert [o for o in both if o.keyword in members] == own
+        for o in own:  # inside an occurrence of the key motion it was merged into
+            assert any(
+                h.keyword == heads[o.keyword] and h.start <= o.start and o.stop <= h.stop
+                for h in shapes
+            )
+        read += len(own)
+    assert read, "the sessions hold some member's movements"
+    for m, h in heads.items():
+        assert m in merged.merged_[h] and h in merged.keywords_
+    assert _key_motion(merged, merged.keywords_[0]) == merged.keywords_[0]
+    with pytest.raises(InvalidTypeError, match="members must be True or False, got 'yes'"):
+        merged.recognize(fourth[0], members="yes")

@@ -178,7 +178,7 @@ def test_an_exemplar_model_round_trips_and_forged_exemplars_are_refused(
         arrays["kw_exemplar"][0, 1:] += 1
 
     forge_model(tmp_path / "m", moved)
-    with pytest.raises(ModelFileError, match="which are not one of its occurrences"):
+    with pytest.raises(ModelFileError, match="which are not in one of its occurrences"):
         load_model(tmp_path / "m")
     save_learner(a, tmp_path / "m2", data=held_out)
 

@@ -220,13 +220,28 @@ class RoleReversalResult:
         for occ in self.learner.recognize(observed_motion):
             if occ.keyword in self.responses:
                 r = self.responses[occ.keyword]
-                out.append(Response(occ, r, self.learner.motion(r)))
+                out.append(Response(occ, r, self.learner.motion(_key_motion(self.learner, r))))
         return out
 
 
 def recognize_reaction(learner: KeyMotionLearner, reaction: FloatArray) -> tuple[Occurrence, ...]:
-    """SPEC R1: keywords in the person's reaction, with the frozen model and word list."""
-    return tuple(learner.recognize(_check_motion(reaction, "reaction")))
+    """SPEC R1: keywords in the person's reaction, with the frozen model and word list.
+
+    With ``merge_shapes``, a key motion merged into another by its shape is
+    read on its own too (:meth:`KeyMotionLearner.recognize`, ``members``), so
+    an answer counts both as its shape and as the movements that spell it.
+    """
+    X = _check_motion(reaction, "reaction")
+    if getattr(learner, "merge_shapes", False):
+        return tuple(learner.recognize(X, members=True))
+    return tuple(learner.recognize(X))
+
+
+def _key_motion(learner: KeyMotionLearner, answer: Letters) -> Letters:
+    """The key motion that performs ``answer``: itself, or the one it was merged into."""
+    if not getattr(learner, "merge_shapes", False) or answer in learner.motions_:
+        return answer
+    return next(kw for kw, groups in learner.merged_.items() if answer in groups)
 
 
 def role_reversal(

@@ -597,6 +597,14 @@ def _model_arrays(learner: KeyMotionLearner) -> dict[str, Any]:
     # bouts, keywords whose movements are the same are one key motion.
     motion_of = {k: i for i, rep in enumerate(kws) for k in learner.merged_[rep]}
     arrays["merged_into"] = np.array([motion_of[k] for k in learner.variants_], dtype=np.int64)
+    if learner.merge_shapes:
+        # With merge_shapes: the key motion before the shape merge (index into the groups)
+        # every keyword group belongs to, for reading answers on their own.
+        index = {k: i for i, k in enumerate(learner.variants_)}
+        movement_of = {k: index[m] for m, groups in learner.movements_.items() for k in groups}
+        arrays["movement_of"] = np.array(
+            [movement_of[k] for k in learner.variants_], dtype=np.int64
+        )
     if learner.align:  # templates of every extracted keyword (group), merged or not
         tpl = [learner.templates_.get(k, np.zeros((0, D))) for k in learner.variants_]
         arrays["tpl"] = np.concatenate(tpl).astype(np.float64)
@@ -1047,6 +1055,38 @@ def _merged(
     return out
 
 
+def _movements(
+    npz: Path,
+    a: dict[str, np.ndarray],
+    groups: Sequence[Letters],
+    merged: Mapping[Letters, tuple[Letters, ...]],
+) -> dict[Letters, tuple[Letters, ...]]:
+    """The key motions before the shape merge (``movements_``), checked against ``merged``.
+
+    ``movement_of[i]`` is the group (index into ``groups``) whose key motion
+    ``groups[i]`` belonged to before ``merge_shapes``; a model saved without it
+    (before 2026-12-24, or without ``merge_shapes``) has them as ``merged``.
+    """
+    if "movement_of" not in a:
+        return dict(merged)
+    of = a["movement_of"].tolist()
+    bad = ModelFileError(
+        f"{npz}: movement_of does not group the keyword groups within their key motions; "
+        "the file was edited or written by an incompatible keymotion version."
+    )
+    if len(of) != len(groups) or not all(0 <= k < len(groups) and of[k] == k for k in of):
+        raise bad
+    head = {g: kw for kw, gs in merged.items() for g in gs}
+    out: dict[Letters, tuple[Letters, ...]] = {}
+    for group, k in zip(groups, of, strict=True):
+        if head[group] != head[groups[k]]:
+            raise bad
+        out[groups[k]] = (*out.get(groups[k], ()), group)
+    if any(kw not in out for kw in merged):
+        raise bad
+    return out
+
+
 def _templates(
     npz: Path, a: dict[str, np.ndarray], learner: KeyMotionLearner, kws: Sequence[Letters], D: int
 ) -> dict[Letters, FloatArray]:
@@ -1199,6 +1239,8 @@ _TEMPLATE_KEYS = ("tpl", "tpl_offsets")
 _EXEMPLAR_KEYS = ("kw_exemplar",)
 # Since bouts merge keywords (2026-12-23): the key motion every keyword group belongs to.
 _MERGED_KEYS = ("merged_into",)
+# With merge_shapes (since 2026-12-24): the key motion before the shape merge of every group.
+_MOVEMENT_KEYS = ("movement_of",)
 
 _KINDS = {
     "occ_spans": ("i", 2),
@@ -1246,10 +1288,12 @@ def _build(root: Path, meta: dict[str, Any]) -> SavedModel:
             *_TEMPLATE_KEYS,
             *_EXEMPLAR_KEYS,
             *_MERGED_KEYS,
+            *_MOVEMENT_KEYS,
         ),
     )
     optional = (
-        *_EXTRACTED_KEYS, *_MOTION_KEYS, *_TEMPLATE_KEYS, *_EXEMPLAR_KEYS, *_MERGED_KEYS
+        *_EXTRACTED_KEYS, *_MOTION_KEYS, *_TEMPLATE_KEYS, *_EXEMPLAR_KEYS, *_MERGED_KEYS,
+        *_MOVEMENT_KEYS,
     )  # fmt: skip
     for key in (*_MODEL_KEYS, *(k for k in optional if k in a)):
         kind, ndim = _KINDS.get(key, ("i", 1))
@@ -1424,16 +1468,19 @@ def _build(root: Path, meta: dict[str, Any]) -> SavedModel:
     learner.keywords_ = tuple(kws)
     learner.variants_ = variants
     learner.merged_ = merged
+    learner.movements_ = _movements(npz, a, list(variants), merged)
     learner.motions_ = motions
     learner.templates_ = _templates(npz, a, learner, list(variants), D)
     learner.occurrences_ = _occurrences(npz, a, learner, extraction, documents, kws)
-    for kw, motion in motions.items():
-        if motion.exemplar is not None and motion.exemplar not in {
-            (o.session, o.start, o.stop) for o in learner.occurrences_[kw]
-        }:
+    for kw, motion in motions.items():  # with merge_shapes, inside one of them
+        if motion.exemplar is not None and not any(
+            o.session == motion.exemplar[0] and o.start <= motion.exemplar[1]
+            and motion.exemplar[2] <= o.stop
+            for o in learner.occurrences_[kw]
+        ):  # fmt: skip
             raise ModelFileError(
                 f"{npz}: the motion of {list(kw)} performs frames {list(motion.exemplar)}, "
-                "which are not one of its occurrences; the file was edited."
+                "which are not in one of its occurrences; the file was edited."
             )
     channels = tuple(str(c) for c in meta["channels"])
     if len(channels) != D:

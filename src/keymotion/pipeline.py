@@ -447,9 +447,12 @@ class KeyMotionLearner:
         their spread of each other become one (:func:`same_shapes`), after
         the merge of the same movements: two whole readings of one motion
         that occur in different repetitions. ``merged_`` then lists every
-        keyword group a key motion stands for, and its exemplar is the most
-        typical of all their occurrences. Not a default yet (docs/demo.md,
-        "Key motions of one shape").
+        keyword group a key motion stands for, and it performs what its own
+        keyword performed before the merge; ``movements_`` keeps the key
+        motions before the merge, and :func:`keymotion.interaction.role_reversal`
+        reads the person's answers both ways (:meth:`recognize`, ``members``).
+        Not a default yet (docs/demo.md, "Key motions of one shape", "Answers
+        read both ways").
     perform : {"rollout", "exemplar"}, default "rollout"
         What the robot performs for a keyword (:attr:`KeyMotion.trajectory`).
         ``"rollout"``: the noise-free AR rollout of its letters with their mean
@@ -503,8 +506,14 @@ class KeyMotionLearner:
     merged_ : dict keyword -> tuple of tuple of int
         With ``bouts``: every key motion's keyword, first, and the keyword
         groups (keys of ``variants_``) whose movements are its own
-        (:func:`same_movements`); without, every keyword alone.
+        (:func:`same_movements`; with ``merge_shapes``, also those of the key
+        motions of its shape); without, every keyword alone.
         :meth:`spellings` gives all the spellings a key motion stands for.
+    movements_ : dict keyword -> tuple of tuple of int
+        ``merged_`` before ``merge_shapes`` merged key motions of one shape
+        (the same without it): the key motions of :func:`same_movements`.
+        ``recognize(X, members=True)`` reads those merged into another on
+        their own too.
     restart_description_lengths_ : ndarray, shape (n_init,) or None
         With ``restart_criterion="description_length"``: every restart's
         description length in bits (``model_.restart_`` is the shortest's);
@@ -886,6 +895,7 @@ class KeyMotionLearner:
             if self.perform == "exemplar":
                 motion = self._exemplar(motion, kw, sessions)
             self.motions_[kw] = motion
+        self.movements_ = dict(self.merged_)
         if self.merge_shapes and self.bout_rest_:
             self._merge_shapes(sessions)
         return self
@@ -894,7 +904,9 @@ class KeyMotionLearner:
         """Key motions of one shape become one (``merge_shapes``, :func:`same_shapes`).
 
         A kept key motion's occurrences are the union of its members' (themselves
-        unions of their keyword groups' bouts), as one union of all the groups' bouts.
+        unions of their keyword groups' bouts), as one union of all the groups'
+        bouts. It performs what it performed before (its own exemplar, the most
+        typical of its own movements), a movement that lies in one of them.
         """
         heads = same_shapes(self.keywords_, self.occurrences_, self.motions_, sessions)
         rank = {g: i for i, g in enumerate(self.variants_)}
@@ -907,14 +919,7 @@ class KeyMotionLearner:
         }
         self.occurrences_ = merged_occurrences(self.occurrences_, heads)
         self.keywords_ = tuple(self.merged_)
-        self.motions_ = {
-            h: (
-                self._exemplar(self.motions_[h], h, sessions)  # the most typical of them all
-                if len(ms) > 1 and self.perform == "exemplar"
-                else self.motions_[h]
-            )
-            for h, ms in heads.items()
-        }
+        self.motions_ = {h: self.motions_[h] for h in heads}
 
     def _exemplar(
         self, motion: KeyMotion, kw: Letters, sessions: Sequence[FloatArray]
@@ -979,7 +984,7 @@ class KeyMotionLearner:
         states = self.model_.decode(X, algorithm=self.decode, min_duration=self.min_duration)
         return compress(states[self.order :], offset=self.order)
 
-    def recognize(self, X: FloatArray) -> list[Occurrence]:
+    def recognize(self, X: FloatArray, *, members: bool = False) -> list[Occurrence]:
         """Keywords recognised in a new recording (SPEC R1), as frame spans.
 
         Runs the frozen SARM, writes the document, segments it with the
@@ -989,7 +994,21 @@ class KeyMotionLearner:
         (:meth:`keymotion.chunking.ChunkExtraction.recognize_spans`). With
         ``align`` the occurrences are aligned to ``templates_`` as in training,
         so a training session is recognised with its training occurrences.
+
+        Parameters
+        ----------
+        X : ndarray, shape (T, D)
+        members : bool, default False
+            With ``merge_shapes``: also report every key motion that was
+            merged into another by its shape (a key of ``movements_`` that is
+            not one of ``keywords_``) where its own movements are read, with
+            its own keyword. :func:`keymotion.interaction.role_reversal` reads
+            the person's reactions so: a merged key motion is read wherever
+            any of its readings is, which makes an answer spelled broadly as
+            common in idle behaviour as its broadest spelling, while a
+            specific reading of it stays rare there.
         """
+        _require_bool(members, "members")
         doc = self.document(X)
         if isinstance(self.extraction_, ChunkExtraction):
             spans = self.extraction_.recognize_spans(doc)
@@ -1022,7 +1041,10 @@ class KeyMotionLearner:
         if bouts:
             assert speed is not None and self.trim is not None  # bouts says so
             out = bout_occurrences(out, [speed], float(self.trim), self.bout_rest_)
-            out = merged_occurrences(out, self.merged_)
+            groups = self.merged_
+            if members:
+                groups = groups | {m: g for m, g in self.movements_.items() if m not in groups}
+            out = merged_occurrences(out, groups)
         return sorted((o for occ in out.values() for o in occ), key=lambda o: (o.start, o.stop))
 
     def _chooses_rest(self) -> bool:
