@@ -105,7 +105,7 @@ SETTINGS: dict[str, dict] = {
     "shapes (the method before) + contingency": dict(**DEMO, **CONFIRMED, centred_exemplar=False),
     "keymotion, occurrences not extended to their movement, spellings grouped by chains "
     "(bouts=False, chained variants: the method before) + contingency": dict(
-        **{**DEMO, "bouts": False}, **CONFIRMED, chained_variants=True
+        **{**DEMO, "bouts": False, "merge_shapes": False}, **CONFIRMED, chained_variants=True
     ),
     "keymotion, every keyword its own key motion (no merging of keywords of the same "
     "movements, the method before) + contingency": dict(
@@ -115,9 +115,8 @@ SETTINGS: dict[str, dict] = {
     "+ contingency": dict(**DEMO, **CONFIRMED, chained_variants=True),
     "keymotion, bouts end at rests as long as the cut's (no rest of their own, the method "
     "before) + contingency": dict(**DEMO, **CONFIRMED, bout_rest_chosen=False),
-    "keymotion + key motions of one shape merged (merge_shapes, not a default) + contingency": dict(
-        **DEMO, merge_shapes=True, **CONFIRMED
-    ),
+    "keymotion, key motions of one shape kept apart (merge_shapes=False, the method before) "
+    "+ contingency": dict(**{**DEMO, "merge_shapes": False}, **CONFIRMED),
     "keymotion + the shortest rest within one standard error of the best (REST_WITHIN_SE, not a "
     "default) + contingency": dict(**DEMO, **CONFIRMED, rest_within_se=True),
     "keymotion + spellings that differ only in rest letters one key motion (REST_LETTERS_ALIKE, "
@@ -129,7 +128,7 @@ SETTINGS: dict[str, dict] = {
     "before) + contingency": dict(**DEMO, **CONFIRMED, rest_floor_at_window=False),
     "keymotion, repeats joined only where they touch (split_rest=0, the method before the "
     "rest was chosen) + contingency": dict(
-        **{**DEMO, "split_rest": 0, "bouts": False}, **CONFIRMED
+        **{**DEMO, "split_rest": 0, "bouts": False, "merge_shapes": False}, **CONFIRMED
     ),
     "keymotion, one round of demonstrations (no confirmation) + contingency": dict(
         **DEMO, **CONTINGENCY
@@ -138,9 +137,15 @@ SETTINGS: dict[str, dict] = {
         **{**DEMO, "joined_motions": False}, **CONFIRMED
     ),
     "keymotion, repeats joined across pauses of up to 5 frames (0.2 s, join_gap=5) + "
-    "contingency": dict(**{**DEMO, "join_gap": 5, "split_rest": 0, "bouts": False}, **CONFIRMED),
+    "contingency": dict(
+        **{**DEMO, "join_gap": 5, "split_rest": 0, "bouts": False, "merge_shapes": False},
+        **CONFIRMED,
+    ),
     "keymotion, repeats joined across pauses of up to 10 frames (0.4 s, join_gap=10) + "
-    "contingency": dict(**{**DEMO, "join_gap": 10, "split_rest": 0, "bouts": False}, **CONFIRMED),
+    "contingency": dict(
+        **{**DEMO, "join_gap": 10, "split_rest": 0, "bouts": False, "merge_shapes": False},
+        **CONFIRMED,
+    ),
     "keymotion, stills under 12 frames joined across, from 12 frames cut at (0.48 s, "
     "join_gap=11, split_rest=12) + contingency": dict(
         **{**DEMO, "join_gap": 11, "split_rest": 12}, **CONFIRMED
@@ -152,7 +157,14 @@ SETTINGS: dict[str, dict] = {
         **{**DEMO, "join_repeats": False, "joined_motions": False}, **CONFIRMED
     ),
     "keymotion, no trim + contingency": dict(
-        **{**DEMO, "trim": None, "join_repeats": False, "joined_motions": False, "bouts": False},
+        **{
+            **DEMO,
+            "trim": None,
+            "join_repeats": False,
+            "joined_motions": False,
+            "bouts": False,
+            "merge_shapes": False,
+        },
         **CONFIRMED,
     ),
     "keymotion, contingency against idle and the other actions": dict(

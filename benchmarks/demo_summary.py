@@ -57,8 +57,9 @@ ROWS = {
         "keymotion, bouts end at rests as long as the cut's (no rest of their own, the method "
         "before) + contingency"
     ),
-    "keymotion + key motions of one shape merged (`merge_shapes`, not a default)": (
-        "keymotion + key motions of one shape merged (merge_shapes, not a default) + contingency"
+    "keymotion, key motions of one shape kept apart (`merge_shapes=False`, the method before)": (
+        "keymotion, key motions of one shape kept apart (merge_shapes=False, the method before) "
+        "+ contingency"
     ),
     "keymotion + the shortest rest within one standard error (`REST_WITHIN_SE`, not a default)": (
         "keymotion + the shortest rest within one standard error of the best (REST_WITHIN_SE, "

@@ -401,9 +401,10 @@ def test_the_learner_merges_key_motions_of_one_shape(fourth, tmp_path, assert_re
     from keymotion.io import load_model, save_learner
 
     kwargs = dict(random_state=0, n_init=1)
-    plain = KeyMotionLearner.from_method("keymotion-positions", **kwargs).fit(fourth)
-    merged = KeyMotionLearner.from_method("keymotion-positions", **kwargs, merge_shapes=True)
-    merged.fit(fourth)
+    plain = KeyMotionLearner.from_method("keymotion-positions", **kwargs, merge_shapes=False)
+    plain.fit(fourth)
+    merged = KeyMotionLearner.from_method("keymotion-positions", **kwargs).fit(fourth)
+    assert merged.merge_shapes  # the method's default since 2026-12-24
     assert set(merged.keywords_) <= set(plain.keywords_)
     assert len(merged.keywords_) < len(plain.keywords_), "some key motions are one shape here"
     members = sorted(g for groups in merged.merged_.values() for g in groups)
@@ -460,9 +461,10 @@ def test_members_are_read_on_their_own_where_their_movements_are(fourth):
     from keymotion.interaction import _key_motion, recognize_reaction
 
     kwargs = dict(random_state=0, n_init=1)
-    plain = KeyMotionLearner.from_method("keymotion-positions", **kwargs).fit(fourth)
-    merged = KeyMotionLearner.from_method("keymotion-positions", **kwargs, merge_shapes=True)
-    merged.fit(fourth)
+    plain = KeyMotionLearner.from_method("keymotion-positions", **kwargs, merge_shapes=False)
+    plain.fit(fourth)
+    merged = KeyMotionLearner.from_method("keymotion-positions", **kwargs).fit(fourth)
+    assert merged.merge_shapes  # the method's default since 2026-12-24
     members = [m for m in merged.movements_ if m not in merged.keywords_]
     assert members, "some key motion is merged into another here"
     assert plain.movements_ == plain.merged_

@@ -756,7 +756,7 @@ def test_method_presets_and_transition_weight_reach_the_model(tmp_path, capsys, 
                         ("own", ["--method", "keymotion-positions", "--no-joined-motions"]),
                         ("unaligned", ["--method", "keymotion-positions", "--no-align"]),
                         ("bouted", ["--method", "keymotion-positions", "--no-bouts"]),
-                        ("shapes", ["--method", "keymotion-positions", "--merge-shapes"]),
+                        ("shapes", ["--method", "keymotion-positions", "--no-merge-shapes"]),
                         ("aligned", ["--align"]),
                         ("rolled", ["--method", "keymotion-positions", "--perform", "rollout"]),
                         ("exemplar", ["--perform", "exemplar"]),
@@ -783,7 +783,8 @@ def test_method_presets_and_transition_weight_reach_the_model(tmp_path, capsys, 
     # bouts: on for positions, off by flag (what they do: tests/test_bouts.py)
     assert stored["positions"].bouts and not stored["bouted"].bouts
     assert not stored["default"].bouts
-    assert stored["shapes"].merge_shapes and not stored["positions"].merge_shapes
+    assert stored["positions"].merge_shapes and not stored["shapes"].merge_shapes
+    assert not stored["bouted"].merge_shapes and not stored["default"].merge_shapes
     names = ("default", "positions", "rolled", "exemplar")
     assert [stored[k].perform for k in names] == ["rollout", "exemplar", "rollout", "exemplar"]
     sources = {k: {m.source for m in stored[k].motions_.values()} for k in names}

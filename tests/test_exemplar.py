@@ -113,10 +113,26 @@ def held_out():
 
 @pytest.fixture(scope="module")
 def pair(held_out):
-    kwargs = dict(random_state=0, n_init=1)
+    # without the shape merge, whose key motions perform their own keyword's exemplar
+    kwargs = dict(random_state=0, n_init=1, merge_shapes=False)
     rolled = KeyMotionLearner.from_method("keymotion-positions", perform="rollout", **kwargs)
     shown = KeyMotionLearner.from_method("keymotion-positions", **kwargs)
     return rolled.fit(held_out), shown.fit(held_out)
+
+
+def test_the_shape_merge_finds_the_same_key_motions_whatever_is_performed(held_out, pair):
+    kwargs = dict(random_state=0, n_init=1)
+    rolled = KeyMotionLearner.from_method("keymotion-positions", perform="rollout", **kwargs)
+    shown = KeyMotionLearner.from_method("keymotion-positions", **kwargs)
+    rolled.fit(held_out), shown.fit(held_out)
+    assert rolled.merge_shapes and shown.merge_shapes
+    assert len(shown.keywords_) < len(pair[1].keywords_), "some are one shape here"
+    # shapes are compared on the exemplars, not on what the robot performs
+    assert shown.keywords_ == rolled.keywords_ and shown.merged_ == rolled.merged_
+    assert shown.occurrences_ == rolled.occurrences_
+    for kw in shown.keywords_:
+        assert rolled.motion(kw).source == "rollout"
+        assert shown.motion(kw).exemplar == pair[1].motion(kw).exemplar  # its own keyword's
 
 
 def test_the_learner_performs_the_medoid_of_its_aligned_occurrences(held_out, pair):

@@ -193,6 +193,11 @@ def test_named_methods():
     assert METHODS["keymotion"]["align"] is METHODS["paper"]["align"] is False
     assert pos.pop("bouts") is True  # whole movements, one key motion each (docs/demo.md)
     assert METHODS["keymotion"]["bouts"] is METHODS["paper"]["bouts"] is False
+    assert pos.pop("merge_shapes") is True  # key motions of one shape one (docs/demo.md)
+    assert METHODS["keymotion"]["merge_shapes"] is METHODS["paper"]["merge_shapes"] is False
+    # it compares whole movements: without them the method's shape merge is off too
+    loose = KeyMotionLearner.from_method("keymotion-positions", bouts=False)
+    assert not loose.merge_shapes and not loose.bouts
     assert pos.pop("perform") == "exemplar"  # the robot performs a recorded occurrence
     assert METHODS["keymotion"]["perform"] == METHODS["paper"]["perform"] == "rollout"
     assert METHODS["keymotion"]["min_state"] == 0.5

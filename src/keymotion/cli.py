@@ -345,6 +345,7 @@ _PRESET_KEYS = {
     "joined_motions": "joined-motions",
     "align": "align",
     "bouts": "bouts",
+    "merge_shapes": "merge-shapes",
     "perform": "perform",
     "restart_criterion": "restart-criterion",
     "sort_states": "sort-states",
@@ -838,8 +839,8 @@ def learn(
         "--merge-shapes/--no-merge-shapes",
         help="With --bouts: make key motions whose performed trajectories are within their "
         "spread of each other one key motion (two whole readings of one motion met in "
-        "different repetitions). Not a default yet (docs/demo.md, 'Key motions of one "
-        "shape'). (default: no)",
+        "different repetitions; docs/demo.md, 'Key motions of one shape'). (default: no; yes "
+        "with --method keymotion-positions)",
     ),
     perform: Perform | None = typer.Option(
         None,
@@ -1046,6 +1047,8 @@ def learn(
         _apply_rest(s, recs[0].rate, given)
     if "bouts" not in given and (s["trim"] is None or s["split-rest"] == 0):
         s["bouts"] = False  # a bout runs from rest to rest; without a rest the preset's is off
+    if not s["bouts"] and "merge-shapes" not in given:
+        s["merge-shapes"] = False  # it compares whole movements, the bouts
     if s["states"] == "auto":
         s["states"] = _select_states(s, [r.X for r in recs], out_dir, console)
     learner = KeyMotionLearner(

@@ -540,7 +540,8 @@ METHODS: list[Method] = [
         "repeats without a rest joined, cut at rests (the rest chosen from the data), "
         "spelling variants grouped, occurrences aligned to each key motion's trajectory "
         "(``align``) and extended to their movement between rests, keywords of the same "
-        "movements one key motion (``bouts``)",
+        "movements one key motion (``bouts``), key motions of one shape one "
+        "(``merge_shapes``)",
         "motif",
         "nothing (unsupervised)",
         lambda unit, seed: _keymotion_motifs(unit, seed, "keymotion-positions"),

@@ -200,7 +200,9 @@ def method_constants() -> dict[str, float | bool]:
 #: 0.88 -> 0.91 on the held-out one, both motions kept in 99 of 100 seeds against 70, the
 #: filter exact as often; with a slower or noisier person exact less often on the
 #: held-out vocabulary; docs/demo.md, "Whole movements, rest to rest" and "One key motion
-#: per movement").
+#: per movement"), and key motions of one shape one key motion (``merge_shapes``, since
+#: 2026-12-24: held-out 0.91 -> 0.94, fifth 0.90 -> 0.92, a third to a half fewer
+#: meaningful key motions; docs/demo.md, "Key motions of one shape").
 
 METHODS: Mapping[str, Mapping[str, Any]] = {
     "paper": {
@@ -222,6 +224,7 @@ METHODS: Mapping[str, Mapping[str, Any]] = {
         "min_state": None,
         "align": False,
         "bouts": False,
+        "merge_shapes": False,
         "perform": "rollout",
     },
     "keymotion": {
@@ -243,6 +246,7 @@ METHODS: Mapping[str, Mapping[str, Any]] = {
         "min_state": 0.5,
         "align": False,
         "bouts": False,
+        "merge_shapes": False,
         "perform": "rollout",
     },
     "keymotion-positions": {
@@ -264,6 +268,7 @@ METHODS: Mapping[str, Mapping[str, Any]] = {
         "min_state": None,
         "align": True,
         "bouts": True,
+        "merge_shapes": True,
         "perform": "exemplar",
     },
 }
@@ -443,7 +448,7 @@ class KeyMotionLearner:
         (docs/demo.md, "Whole movements, rest to rest" and "One key motion
         per movement").
     merge_shapes : bool, default False
-        With ``bouts``: key motions whose performed trajectories are within
+        With ``bouts``: key motions whose exemplars' trajectories are within
         their spread of each other become one (:func:`same_shapes`), after
         the merge of the same movements: two whole readings of one motion
         that occur in different repetitions. ``merged_`` then lists every
@@ -451,8 +456,13 @@ class KeyMotionLearner:
         keyword performed before the merge; ``movements_`` keeps the key
         motions before the merge, and :func:`keymotion.interaction.role_reversal`
         reads the person's answers both ways (:meth:`recognize`, ``members``).
-        Not a default yet (docs/demo.md, "Key motions of one shape", "Answers
-        read both ways").
+        On for ``"keymotion-positions"`` (since 2026-12-24): over 500 tutor runs
+        (five vocabularies; unseen seeds; a slower and a noisier person) motif-set
+        F1 rises on the held-out vocabulary (0.91 -> 0.94; slower person 0.78 ->
+        0.86) and the fifth (0.90 -> 0.92), level on the others, the filter exact
+        in 485 runs against 484, both motions kept in 486 against 490, and the
+        list of meaningful key motions a third to a half shorter (docs/demo.md,
+        "Key motions of one shape", "Answers read both ways").
     perform : {"rollout", "exemplar"}, default "rollout"
         What the robot performs for a keyword (:attr:`KeyMotion.trajectory`).
         ``"rollout"``: the noise-free AR rollout of its letters with their mean
@@ -907,8 +917,15 @@ class KeyMotionLearner:
         unions of their keyword groups' bouts), as one union of all the groups'
         bouts. It performs what it performed before (its own exemplar, the most
         typical of its own movements), a movement that lies in one of them.
+        Shapes are compared on the exemplars whatever is performed: a rollout of
+        linear regimes need not look like the motion (tutor held-out F1 0.94 ->
+        0.81 when rollouts were compared), and the key motions found do not
+        depend on ``perform``.
         """
-        heads = same_shapes(self.keywords_, self.occurrences_, self.motions_, sessions)
+        shapes = self.motions_
+        if self.perform != "exemplar":
+            shapes = {kw: self._exemplar(m, kw, sessions) for kw, m in self.motions_.items()}
+        heads = same_shapes(self.keywords_, self.occurrences_, shapes, sessions)
         rank = {g: i for i, g in enumerate(self.variants_)}
         self.merged_ = {
             h: (
@@ -1083,6 +1100,8 @@ def method_settings(
         settings["restart_criterion"] = "likelihood"  # Umemura's extractor has no code length
     if overrides.get("join_repeats") is False and "joined_motions" not in overrides:
         settings["joined_motions"] = False  # learned from joined occurrences
+    if overrides.get("bouts") is False and "merge_shapes" not in overrides:
+        settings["merge_shapes"] = False  # compares whole movements, the bouts
     min_state = settings.pop("min_state", None)
     whose = f"method {method!r} keeps every state at least {min_state} s (min_state), which"
     if "min_state" in overrides:
@@ -1783,8 +1802,9 @@ def same_shapes(
     different bouts, so :func:`same_movements` keeps them apart, and the
     filter must keep both. Their shapes tell (``benchmarks/diagnose_same_motion.py``):
     a key motion's *spread* is the median DTW distance
-    (:func:`keymotion.evaluation.dtw_distance`) from its performed trajectory
-    to its first eight occurrences, each minus its mean frame, and two key
+    (:func:`keymotion.evaluation.dtw_distance`) from its trajectory (the
+    learner gives its exemplar's) to its first eight occurrences, each minus
+    its mean frame, and two key
     motions of one motion are about a spread apart, two motions several.
     Going from the key motion with the most occurrences to the fewest (ties:
     in ``keywords`` order), one joins the nearest key motion kept so far whose
@@ -1798,7 +1818,8 @@ def same_shapes(
     occurrences : dict keyword -> list of Occurrence
         Their occurrences (bouts).
     motions : dict keyword -> KeyMotion
-        What the robot performs for each (its exemplar, with ``perform="exemplar"``).
+        The shape of each: the learner passes its exemplar (the most typical
+        occurrence, :func:`keymotion.motion.exemplar_motion`), whatever it performs.
     sessions : list of ndarray, each (T_i, D)
         The training sessions.
 
