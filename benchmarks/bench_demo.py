@@ -50,6 +50,8 @@ CONTINGENCY = dict(rule=ContingencyRule(), n_baseline=20)
 CONFIRMED = dict(**CONTINGENCY, n_confirm=5)
 # keymotion's learner as ``keymotion demo`` runs it on the tutor's hand positions.
 DEMO = method_settings("keymotion-positions")
+#: Without bouts there are no whole movements to compare, so no shape merge either.
+NO_BOUTS = dict(bouts=False, merge_shapes=False)
 #: Rows of the method before a change that is a module constant, not a learner setting:
 #: their key -> (module, constant), patched while the row runs.
 CONSTANTS = {
@@ -105,7 +107,7 @@ SETTINGS: dict[str, dict] = {
     "shapes (the method before) + contingency": dict(**DEMO, **CONFIRMED, centred_exemplar=False),
     "keymotion, occurrences not extended to their movement, spellings grouped by chains "
     "(bouts=False, chained variants: the method before) + contingency": dict(
-        **{**DEMO, "bouts": False, "merge_shapes": False}, **CONFIRMED, chained_variants=True
+        **{**DEMO, **NO_BOUTS}, **CONFIRMED, chained_variants=True
     ),
     "keymotion, every keyword its own key motion (no merging of keywords of the same "
     "movements, the method before) + contingency": dict(
@@ -127,9 +129,7 @@ SETTINGS: dict[str, dict] = {
     "keymotion, a rest chosen from 2 frames up, not from the speed's window (the method "
     "before) + contingency": dict(**DEMO, **CONFIRMED, rest_floor_at_window=False),
     "keymotion, repeats joined only where they touch (split_rest=0, the method before the "
-    "rest was chosen) + contingency": dict(
-        **{**DEMO, "split_rest": 0, "bouts": False, "merge_shapes": False}, **CONFIRMED
-    ),
+    "rest was chosen) + contingency": dict(**{**DEMO, "split_rest": 0, **NO_BOUTS}, **CONFIRMED),
     "keymotion, one round of demonstrations (no confirmation) + contingency": dict(
         **DEMO, **CONTINGENCY
     ),
@@ -138,12 +138,12 @@ SETTINGS: dict[str, dict] = {
     ),
     "keymotion, repeats joined across pauses of up to 5 frames (0.2 s, join_gap=5) + "
     "contingency": dict(
-        **{**DEMO, "join_gap": 5, "split_rest": 0, "bouts": False, "merge_shapes": False},
+        **{**DEMO, "join_gap": 5, "split_rest": 0, **NO_BOUTS},
         **CONFIRMED,
     ),
     "keymotion, repeats joined across pauses of up to 10 frames (0.4 s, join_gap=10) + "
     "contingency": dict(
-        **{**DEMO, "join_gap": 10, "split_rest": 0, "bouts": False, "merge_shapes": False},
+        **{**DEMO, "join_gap": 10, "split_rest": 0, **NO_BOUTS},
         **CONFIRMED,
     ),
     "keymotion, stills under 12 frames joined across, from 12 frames cut at (0.48 s, "
@@ -162,8 +162,7 @@ SETTINGS: dict[str, dict] = {
             "trim": None,
             "join_repeats": False,
             "joined_motions": False,
-            "bouts": False,
-            "merge_shapes": False,
+            **NO_BOUTS,
         },
         **CONFIRMED,
     ),

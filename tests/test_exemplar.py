@@ -124,7 +124,8 @@ def test_the_shape_merge_finds_the_same_key_motions_whatever_is_performed(held_o
     kwargs = dict(random_state=0, n_init=1)
     rolled = KeyMotionLearner.from_method("keymotion-positions", perform="rollout", **kwargs)
     shown = KeyMotionLearner.from_method("keymotion-positions", **kwargs)
-    rolled.fit(held_out), shown.fit(held_out)
+    rolled.fit(held_out)
+    shown.fit(held_out)
     assert rolled.merge_shapes and shown.merge_shapes
     assert len(shown.keywords_) < len(pair[1].keywords_), "some are one shape here"
     # shapes are compared on the exemplars, not on what the robot performs

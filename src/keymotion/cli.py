@@ -837,7 +837,7 @@ def learn(
     merge_shapes: bool | None = typer.Option(
         None,
         "--merge-shapes/--no-merge-shapes",
-        help="With --bouts: make key motions whose performed trajectories are within their "
+        help="With --bouts: make key motions whose exemplars' trajectories are within their "
         "spread of each other one key motion (two whole readings of one motion met in "
         "different repetitions; docs/demo.md, 'Key motions of one shape'). (default: no; yes "
         "with --method keymotion-positions)",

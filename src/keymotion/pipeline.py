@@ -918,8 +918,9 @@ class KeyMotionLearner:
         bouts. It performs what it performed before (its own exemplar, the most
         typical of its own movements), a movement that lies in one of them.
         Shapes are compared on the exemplars whatever is performed: a rollout of
-        linear regimes need not look like the motion (tutor held-out F1 0.94 ->
-        0.81 when rollouts were compared), and the key motions found do not
+        linear regimes need not look like the motion (the tables' rollout row,
+        held-out F1 0.81 when rollouts were compared, 0.94 now; docs/demo.md,
+        "The shape merge as the default"), and the key motions found do not
         depend on ``perform``.
         """
         shapes = self.motions_
