@@ -439,6 +439,33 @@ def test_recording_annealed_row_fits_every_recording_its_own_version_told_nothin
         np.testing.assert_array_equal(path, own.decode(X, "viterbi", 5))  # 0.5 s at 10 Hz
 
 
+def test_adapted_annealed_motif_row_gives_every_recording_one_version_for_its_documents(
+    monkeypatch,
+):
+    from keymotion.datasets import make_motif_sessions
+    from keymotion.evaluate import ADAPT_PRIOR, ANNEAL, METHODS
+    from keymotion.pipeline import METHODS as LEARNER_METHODS
+    from keymotion.sarm import SARM
+
+    fitted: list[tuple[SARM, object]] = []
+    fit = SARM.fit
+
+    def spy(self, sessions, groups=None):
+        fitted.append((fit(self, sessions, groups=groups), groups))
+        return fitted[-1][0]
+
+    monkeypatch.setattr(SARM, "fit", spy)
+    row = {(m.task, m.key): m for m in METHODS}[("motif", "keymotion-mdl-adapted-annealed")]
+    d = make_motif_sessions(n_per_topic=1, n_frames=400, random_state=0)
+    recordings = d.sessions[:2]
+    unit = MotifUnit("m", recordings, {}, [[0, 1]], document_frames=200)  # two documents each
+    row.run(unit, 0)
+    ((model, groups),) = fitted
+    assert (model.adapt_prior, model.anneal) == (ADAPT_PRIOR, ANNEAL)
+    assert model.n_init == LEARNER_METHODS["keymotion"]["n_init"]
+    assert list(groups) == [0, 0, 1, 1]  # the documents of one recording share its version
+
+
 def test_bench_demo_gives_the_same_runs_in_several_processes(monkeypatch, tmp_path, capsys):
     import sys
     from pathlib import Path

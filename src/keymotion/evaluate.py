@@ -533,6 +533,16 @@ METHODS: list[Method] = [
         lambda unit, seed: _keymotion_motifs(unit, seed, "keymotion", anneal=ANNEAL),
     ),
     Method(
+        "keymotion-mdl-adapted-annealed",
+        "keymotion's method with every recording's own version of every state (``adapt_prior`` "
+        f"{ADAPT_PRIOR:g} frames) and deterministic annealing EM (beta from {ANNEAL:g})",
+        "motif",
+        "nothing (unsupervised)",
+        lambda unit, seed: _keymotion_motifs(
+            unit, seed, "keymotion", adapt_prior=ADAPT_PRIOR, anneal=ANNEAL
+        ),
+    ),
+    Method(
         "keymotion-trim",
         f"keymotion's method for positions (``keymotion-positions``, ``keymotion demo``): "
         f"no prior on Z, no phrases, occurrences trimmed to the movement "
@@ -1318,7 +1328,8 @@ def evaluate(
         f"{PERSON_RESTARTS} restarts), keymotion-learned-annealed, "
         "keymotion-learned-person-annealed and keymotion-mdl-annealed (the same with "
         "deterministic annealing EM), keymotion-learned-adapted-annealed (every recording's "
-        f"own version, {PERSON_RESTARTS} restarts, annealed), "
+        f"own version, {PERSON_RESTARTS} restarts, annealed), keymotion-mdl-adapted-annealed "
+        "(every recording's own version, annealed, the method's restarts), "
         "keymotion-trim (for positions: trimmed, joined, cut at rests), keymotion-hdp (sticky "
         "HDP-AR-HMM, infers the number of states), kmeans, gaussian_hmm, ar_hmm, "
         "change_points, change_points_oracle, matrix_profile. "
