@@ -58,6 +58,24 @@ def test_csv_time_column_counting_frames_gets_a_note(tmp_path, writers, X):
     assert read_recording(path).rate == 1.0 and not read_recording(path).notes
 
 
+def test_a_counter_read_as_a_channel_gets_a_note_unless_chosen(tmp_path):
+    # mocap6's CSVs hold start_frame_120hz (0, 12, 24, ...) beside the joint angles.
+    path = tmp_path / "m.csv"
+    path.write_text(
+        "t,start_frame,x,clock\n0,0,1.5,0.04\n1,12,-0.2,0.08\n2,24,0.7,0.12\n3,36,0.1,0.16\n"
+    )
+    rec = read_recording(path)
+    assert rec.channels == ("start_frame", "x", "clock")
+    (note,) = [n for n in rec.notes if "counter" in n]
+    assert "'start_frame'" in note and "'clock'" in note and "'x'" not in note
+    assert "--channels" in note
+    chosen = read_recording(path, channels=["start_frame", "x"])
+    assert not any("counter" in n for n in chosen.notes)
+    # A channel that stays still or wanders is motion, however it starts.
+    path.write_text("x,y\n1,0\n1,1\n1,2\n1,4\n")
+    assert not any("counter" in n for n in read_recording(path).notes)
+
+
 def test_csv_frame_and_index_columns_are_not_channels(tmp_path):
     path = tmp_path / "a.csv"
     path.write_text(",frame,x,label_hand\n0,0,1.5,a\n1,1,2.5,b\n2,2,4.0,c\n")

@@ -602,6 +602,15 @@ def _clean(
         raise RecordingError(
             f"{source}: only {kept.shape[0]} complete frame(s) left; at least 2 are needed."
         )
+    if channels is None:  # channels the user chose are kept without comment
+        counters = [names[k] for k in range(D) if _is_counter(kept[:, k])]
+        if counters:
+            notes = (
+                *notes,
+                f"channel(s) {', '.join(map(repr, counters))} rise by the same step every "
+                "frame, like a frame counter or a clock, not like motion; they are used as "
+                "channels all the same: choose the channels with --channels to leave them out",
+            )
     report = MissingReport(
         n_missing=int((~ok).sum()),
         dropped_start=first,
@@ -621,6 +630,15 @@ def _clean(
         missing=report,
         notes=notes,
     )
+
+
+def _is_counter(x: FloatArray) -> bool:
+    """Whether ``x`` (3 or more frames) rises by one positive step every frame, to rounding."""
+    if x.size < 3:
+        return False
+    d = np.diff(x)
+    step = float(np.median(d))
+    return step > 0 and bool(np.all(np.abs(d - step) <= 1e-6 * step))
 
 
 def _runs(mask: BoolArray) -> list[tuple[int, int]]:
