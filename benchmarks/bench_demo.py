@@ -96,7 +96,9 @@ SETTINGS: dict[str, dict] = {
     "keymotion, occurrences as the letters give them (no alignment, align=False, the method "
     "before) + contingency": dict(**{**DEMO, "align": False}, **CONFIRMED),
     "keymotion, the robot performs each keyword's AR rollout (perform='rollout', the method "
-    "before) + contingency": dict(**{**DEMO, "perform": "rollout"}, **CONFIRMED),
+    "before) + contingency": dict(
+        **{**DEMO, "perform": "rollout", "verify_shape": None}, **CONFIRMED
+    ),
     "keymotion, responses counted only where recognised (ContingencyRule(inside=False), the "
     "filter before) + contingency": dict(
         **DEMO, **{**CONFIRMED, "rule": ContingencyRule(inside=False)}
@@ -119,6 +121,8 @@ SETTINGS: dict[str, dict] = {
     "before) + contingency": dict(**DEMO, **CONFIRMED, bout_rest_chosen=False),
     "keymotion, key motions of one shape kept apart (merge_shapes=False, the method before) "
     "+ contingency": dict(**{**DEMO, "merge_shapes": False}, **CONFIRMED),
+    "keymotion, reactions read from the letters alone (verify_shape=None, the method before) "
+    "+ contingency": dict(**{**DEMO, "verify_shape": None}, **CONFIRMED),
     "keymotion + the shortest rest within one standard error of the best (REST_WITHIN_SE, not a "
     "default) + contingency": dict(**DEMO, **CONFIRMED, rest_within_se=True),
     "keymotion + spellings that differ only in rest letters one key motion (REST_LETTERS_ALIKE, "

@@ -244,9 +244,24 @@ def _assert_recognizes_training(learner, sessions):
             (o.start, o.stop, o.keyword)
             for occ in learner.occurrences_.values()
             for o in occ
-            if o.session == k
+            if o.session == k and _looks_like(learner, X, o)
         )
         assert found == expected
+
+
+def _looks_like(learner, X, o):
+    """With ``verify_shape``: ``o`` within that many spreads of its key motion's exemplar."""
+    if getattr(learner, "verify_shape", None) is None:
+        return True
+    from keymotion.evaluation import dtw_distance
+
+    spread = learner.shape_spreads_[o.keyword]
+    if o.stop - o.start <= 2 or np.isnan(spread):
+        return True
+    shape = np.asarray(learner.motions_[o.keyword].trajectory, dtype=np.float64)
+    frames = np.asarray(X[o.start : o.stop], dtype=np.float64)
+    d = dtw_distance(shape - shape.mean(axis=0), frames - frames.mean(axis=0))
+    return d <= learner.verify_shape * spread
 
 
 @pytest.fixture(scope="session")

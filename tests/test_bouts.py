@@ -7,6 +7,7 @@ import pytest
 
 from keymotion import KeyMotionLearner
 from keymotion.errors import InvalidInputError, InvalidTypeError
+from keymotion.evaluation import dtw_distance
 from keymotion.movement import movement_bout, still_frames
 from keymotion.pipeline import bout_occurrences
 
@@ -460,7 +461,9 @@ def test_saved_movements_that_do_not_fit_are_refused(fourth, tmp_path, forge_mod
 def test_members_are_read_on_their_own_where_their_movements_are(fourth):
     from keymotion.interaction import _key_motion, recognize_reaction
 
-    kwargs = dict(random_state=0, n_init=1)
+    # read from the letters alone: with verify_shape a member is checked against the shape
+    # it was merged into, and without the merge against its own
+    kwargs = dict(random_state=0, n_init=1, verify_shape=None)
     plain = KeyMotionLearner.from_method("keymotion-positions", **kwargs, merge_shapes=False)
     plain.fit(fourth)
     merged = KeyMotionLearner.from_method("keymotion-positions", **kwargs).fit(fourth)
@@ -492,3 +495,87 @@ def test_members_are_read_on_their_own_where_their_movements_are(fourth):
     assert _key_motion(merged, merged.keywords_[0]) == merged.keywords_[0]
     with pytest.raises(InvalidTypeError, match="members must be True or False, got 'yes'"):
         merged.recognize(fourth[0], members="yes")
+
+
+def _distance_to(learner, kw, frames):
+    shape = np.asarray(learner.motions_[kw].trajectory, dtype=np.float64)
+    frames = np.asarray(frames, dtype=np.float64)
+    return dtw_distance(shape - shape.mean(axis=0), frames - frames.mean(axis=0))
+
+
+def test_shape_spread_is_the_median_distance_of_the_first_eight_occurrences(fourth):
+    from keymotion.pipeline import SPREAD_OCCURRENCES, shape_spread
+
+    learner = KeyMotionLearner.from_method("keymotion-positions", random_state=0, n_init=1)
+    learner.fit(fourth)
+    assert SPREAD_OCCURRENCES == 8
+    for kw in learner.keywords_:
+        first = [o for o in learner.occurrences_[kw][:8] if o.stop - o.start > 2]
+        want = np.median([_distance_to(learner, kw, fourth[o.session][o.start : o.stop])
+                          for o in first])  # fmt: skip
+        assert learner.shape_spreads_[kw] == pytest.approx(want, rel=1e-12)
+        got = shape_spread(learner.motions_[kw].trajectory, learner.occurrences_[kw], fourth)
+        assert got == learner.shape_spreads_[kw]
+    assert np.isnan(shape_spread(np.zeros((5, 3)), [], fourth))
+
+
+def test_recognition_keeps_only_occurrences_that_look_like_their_key_motion(
+    fourth, tmp_path, forge_model
+):
+    from keymotion.interaction import recognize_reaction
+    from keymotion.io import ModelFileError, load_model, save_learner
+    from keymotion.tutor import SimulatedTutor, fourth_vocabulary
+
+    learner = KeyMotionLearner.from_method("keymotion-positions", random_state=0, n_init=1)
+    learner.fit(fourth)
+    assert learner.verify_shape == 2.0  # the method's default since 2026-12-24
+    tutor = SimulatedTutor(vocabulary=fourth_vocabulary())
+    rng = np.random.default_rng(1)
+    recordings = [*fourth, *(tutor.idle(rng) for _ in range(20))]
+    head = {m: next(h for h in learner.keywords_ if groups[0] in learner.merged_[h])
+            for m, groups in learner.movements_.items()}  # fmt: skip
+    dropped = 0
+    for X in recordings:
+        for members in (False, True):
+            verified = learner.recognize(X, members=members)
+            learner.verify_shape = None  # the letters alone
+            letters = learner.recognize(X, members=members)
+            learner.verify_shape = 2.0
+            want = [o for o in letters
+                    if _distance_to(learner, head[o.keyword], X[o.start : o.stop])
+                    <= 2.0 * learner.shape_spreads_[head[o.keyword]]]  # fmt: skip
+            assert verified == want
+            dropped += len(letters) - len(verified)
+        assert recognize_reaction(learner, X) == tuple(learner.recognize(X, members=True))
+    assert dropped > 0, "some reading here does not look like its key motion"
+    # saved and loaded, it recognises the same
+    folder = save_learner(learner, tmp_path / "m", data=fourth)
+    back = load_model(folder).learner
+    assert back.verify_shape == 2.0 and back.shape_spreads_ == learner.shape_spreads_
+    for X in recordings[-5:]:
+        assert back.recognize(X, members=True) == learner.recognize(X, members=True)
+    n = len(learner.keywords_)
+    forgeries = (
+        (lambda a: a.pop("kw_shape_spread"), "spreads .* are missing"),
+        (lambda a: a.update(kw_shape_spread=np.ones(n + 1)), "do not match"),
+        (lambda a: a.update(kw_shape_spread=-2 * np.ones(n)), "do not match"),
+    )
+    for forged, why in forgeries:
+        forge_model(folder, forged)
+        with pytest.raises(ModelFileError, match=why):
+            load_model(folder)
+
+
+def test_verify_shape_is_checked_and_needs_the_exemplar(fourth):
+    for bad in (0, -1.0, float("nan"), float("inf"), "2", True):
+        learner = KeyMotionLearner.from_method("keymotion-positions", verify_shape=bad)
+        with pytest.raises(InvalidInputError, match="verify_shape must be None or a positive"):
+            learner.fit(fourth[:2])
+    rolled = KeyMotionLearner.from_method("keymotion-positions", perform="rollout")
+    assert rolled.verify_shape is None  # it compares with the exemplar
+    forced = KeyMotionLearner.from_method("keymotion-positions", perform="rollout", verify_shape=2)
+    with pytest.raises(InvalidInputError, match="needs perform='exemplar'"):
+        forced.fit(fourth[:2])
+    plain = KeyMotionLearner.from_method("keymotion-positions", verify_shape=None)
+    plain.fit(fourth[:3])
+    assert plain.shape_spreads_ == {}

@@ -757,6 +757,8 @@ def test_method_presets_and_transition_weight_reach_the_model(tmp_path, capsys, 
                         ("unaligned", ["--method", "keymotion-positions", "--no-align"]),
                         ("bouted", ["--method", "keymotion-positions", "--no-bouts"]),
                         ("shapes", ["--method", "keymotion-positions", "--no-merge-shapes"]),
+                        ("letters", ["--method", "keymotion-positions", "--verify-shape", "none"]),
+                        ("strict", ["--method", "keymotion-positions", "--verify-shape", "1.5"]),
                         ("aligned", ["--align"]),
                         ("rolled", ["--method", "keymotion-positions", "--perform", "rollout"]),
                         ("exemplar", ["--perform", "exemplar"]),
@@ -785,6 +787,11 @@ def test_method_presets_and_transition_weight_reach_the_model(tmp_path, capsys, 
     assert not stored["default"].bouts
     assert stored["positions"].merge_shapes and not stored["shapes"].merge_shapes
     assert not stored["bouted"].merge_shapes and not stored["default"].merge_shapes
+    # recognised where it looks like the key motion: on for positions, off by flag and
+    # with the rollout (it compares with the exemplar)
+    verify = ("default", "positions", "letters", "strict", "rolled", "exemplar")
+    assert [stored[k].verify_shape for k in verify] == [None, 2.0, None, 1.5, None, None]
+    assert stored["positions"].shape_spreads_ and not stored["letters"].shape_spreads_
     names = ("default", "positions", "rolled", "exemplar")
     assert [stored[k].perform for k in names] == ["rollout", "exemplar", "rollout", "exemplar"]
     sources = {k: {m.source for m in stored[k].motions_.values()} for k in names}
@@ -1070,3 +1077,31 @@ def test_group_by_gives_files_with_one_name_one_version_like_the_library(tmp_pat
                             "is not a regular expression")):  # fmt: skip
         code, _, err = run(capsys, "learn", *files, "--out", tmp_path / "b", *NO_REPORT, *extra)
         assert code != 0 and message in err, err
+
+
+def test_verify_shape_flag_and_config_are_checked(tmp_path, capsys, motif):
+    files = [np.save(tmp_path / f"s{i}.npy", X) or tmp_path / f"s{i}.npy" for i, X in
+             enumerate(motif)]  # fmt: skip
+    args = ["--states", "4", "--iters", "3", "--n-init", "1", "--quiet", "--no-report",
+            "--method", "keymotion-positions"]  # fmt: skip
+    for bad in ("0", "-2", "inf", "wide"):
+        code, _, err = run(capsys, "learn", *files, "--out", tmp_path / "v", *args,
+                           "--verify-shape", bad)  # fmt: skip
+        assert code == 2 and "--verify-shape must be a positive number" in err
+        assert f"got {bad!r}" in err
+    code, _, err = run(capsys, "learn", *files, "--out", tmp_path / "r", *args,
+                       "--perform", "rollout", "--verify-shape", "2")  # fmt: skip
+    assert code == 2 and "needs perform='exemplar'" in err
+    cfg = tmp_path / "c.toml"
+    cfg.write_text('method = "keymotion-positions"\nverify-shape = 3\n')
+    code, _, err = run(capsys, "learn", *files, "--out", tmp_path / "c", *args[:8], "--config",
+                       cfg)  # fmt: skip
+    assert code == 0, err
+    assert load_model(tmp_path / "c").learner.verify_shape == 3.0
+    cfg.write_text('verify-shape = "none"\n')
+    code, _, err = run(capsys, "learn", *files, "--out", tmp_path / "n", *args, "--config", cfg)
+    assert code == 0, err
+    assert load_model(tmp_path / "n").learner.verify_shape is None
+    cfg.write_text("verify-shape = -1\n")
+    code, _, err = run(capsys, "learn", *files, "--out", tmp_path / "d", *args, "--config", cfg)
+    assert code == 2 and "verify-shape must be a positive number" in err

@@ -198,6 +198,8 @@ def test_named_methods():
     # it compares whole movements: without them the method's shape merge is off too
     loose = KeyMotionLearner.from_method("keymotion-positions", bouts=False)
     assert not loose.merge_shapes and not loose.bouts
+    assert pos.pop("verify_shape") == 2.0  # recognised where it looks like the key motion
+    assert METHODS["keymotion"]["verify_shape"] is METHODS["paper"]["verify_shape"] is None
     assert pos.pop("perform") == "exemplar"  # the robot performs a recorded occurrence
     assert METHODS["keymotion"]["perform"] == METHODS["paper"]["perform"] == "rollout"
     assert METHODS["keymotion"]["min_state"] == 0.5

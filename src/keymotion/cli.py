@@ -129,6 +129,7 @@ _LEARN_SETTINGS: dict[str, tuple[Any, str]] = {
     "align": (False, "bool"),
     "bouts": (False, "bool"),
     "merge-shapes": (False, "bool"),
+    "verify-shape": (None, "verify"),
     "perform": ("rollout", "perform"),
     "ub": (0.9, "float"),
     "ma": (2, "int"),
@@ -263,6 +264,8 @@ def _coerce(key: str, value: Any, kind: str, where: str) -> Any:
         return value
     if kind == "trim":
         return _trim(value, f"{where}: {key}")
+    if kind == "verify":
+        return _verify_shape(value, f"{where}: {key}")
     if kind == "constant":
         if value is False or (isinstance(value, str) and value.lower() == "none"):
             return None
@@ -346,6 +349,7 @@ _PRESET_KEYS = {
     "align": "align",
     "bouts": "bouts",
     "merge_shapes": "merge-shapes",
+    "verify_shape": "verify-shape",
     "perform": "perform",
     "restart_criterion": "restart-criterion",
     "sort_states": "sort-states",
@@ -406,6 +410,8 @@ def _resolve(
         settings["trim"] = _trim(given["trim"], "--trim")
         if settings["trim"] is None and "join-repeats" not in given:
             settings["join-repeats"] = False  # joining works on trimmed occurrences
+    if "verify-shape" in given:
+        settings["verify-shape"] = _verify_shape(given["verify-shape"], "--verify-shape")
     if not settings["join-repeats"] and "joined-motions" not in given:
         settings["joined-motions"] = False  # learned from joined occurrences
     if constant != "unset":
@@ -431,6 +437,32 @@ def _trim(value: Any, where: str) -> float | None:
         raise InvalidInputError(
             f"{where} must be a fraction of the peak speed in (0, 1), e.g. 0.05, or 'none' "
             f"to keep whole letter runs; got {value!r}."
+        )
+    return float(number)
+
+
+def _verify_shape(value: Any, where: str) -> float | None:
+    """``--verify-shape`` (flag text or config value) -> spreads > 0, or None for 'none'."""
+    if (
+        value is None
+        or value is False
+        or (isinstance(value, str) and value.strip().lower() == "none")
+    ):
+        return None
+    number = value
+    if isinstance(value, str):
+        try:
+            number = float(value)
+        except ValueError:
+            number = None
+    if (
+        isinstance(number, bool)
+        or not isinstance(number, int | float)
+        or not (math.isfinite(number) and number > 0)
+    ):
+        raise InvalidInputError(
+            f"{where} must be a positive number of spreads, e.g. 2, or 'none' to recognise "
+            f"from the letters alone; got {value!r}."
         )
     return float(number)
 
@@ -842,6 +874,16 @@ def learn(
         "different repetitions; docs/demo.md, 'Key motions of one shape'). (default: no; yes "
         "with --method keymotion-positions)",
     ),
+    verify_shape: str | None = typer.Option(
+        None,
+        "--verify-shape",
+        help="With --perform exemplar: recognise a key motion in a new recording (the "
+        "person's reactions, keymotion recognize) only where its DTW distance to the key "
+        "motion's exemplar is at most this many times the key motion's spread (the median "
+        "distance of its training occurrences); 'none' recognises from the letters alone "
+        "(docs/demo.md, 'Recognised where it looks like the key motion'). (default: none; 2 "
+        "with --method keymotion-positions)",
+    ),
     perform: Perform | None = typer.Option(
         None,
         help="What the robot performs for a keyword: 'rollout', the AR rollout of its letters "
@@ -977,6 +1019,7 @@ def learn(
         "align": align,
         "bouts": bouts,
         "merge-shapes": merge_shapes,
+        "verify-shape": verify_shape,
         "perform": None if perform is None else perform.value,
         "ub": ub,
         "ma": ma,
@@ -1049,6 +1092,8 @@ def learn(
         s["bouts"] = False  # a bout runs from rest to rest; without a rest the preset's is off
     if not s["bouts"] and "merge-shapes" not in given:
         s["merge-shapes"] = False  # it compares whole movements, the bouts
+    if s["perform"] != "exemplar" and "verify-shape" not in given:
+        s["verify-shape"] = None  # it compares with the exemplar
     if s["states"] == "auto":
         s["states"] = _select_states(s, [r.X for r in recs], out_dir, console)
     learner = KeyMotionLearner(
@@ -1072,6 +1117,7 @@ def learn(
         align=s["align"],
         bouts=s["bouts"],
         merge_shapes=s["merge-shapes"],
+        verify_shape=s["verify-shape"],
         perform=s["perform"],
         extractor=s["extractor"],
         restart_criterion=s["restart-criterion"],

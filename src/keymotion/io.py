@@ -522,6 +522,7 @@ def _learner_settings(learner: KeyMotionLearner) -> dict[str, Any]:
         "align": bool(learner.align),
         "bouts": bool(learner.bouts),
         "merge_shapes": bool(learner.merge_shapes),
+        "verify_shape": None if learner.verify_shape is None else float(learner.verify_shape),
         "perform": str(learner.perform),
         "restart_criterion": learner.restart_criterion,
         "random_state": int(rs) if isinstance(rs, int | np.integer) else None,
@@ -604,6 +605,12 @@ def _model_arrays(learner: KeyMotionLearner) -> dict[str, Any]:
         movement_of = {k: index[m] for m, groups in learner.movements_.items() for k in groups}
         arrays["movement_of"] = np.array(
             [movement_of[k] for k in learner.variants_], dtype=np.int64
+        )
+    if learner.verify_shape is not None:
+        # Every key motion's spread (shape_spreads_), -1 where it has none (NaN).
+        spreads = [learner.shape_spreads_.get(k, float("nan")) for k in kws]
+        arrays["kw_shape_spread"] = np.array(
+            [-1.0 if math.isnan(v) else v for v in spreads], dtype=np.float64
         )
     if learner.align:  # templates of every extracted keyword (group), merged or not
         tpl = [learner.templates_.get(k, np.zeros((0, D))) for k in learner.variants_]
@@ -1087,6 +1094,25 @@ def _movements(
     return out
 
 
+def _shape_spreads(
+    npz: Path, a: dict[str, np.ndarray], learner: KeyMotionLearner, kws: Sequence[Letters]
+) -> dict[Letters, float]:
+    """Every key motion's spread (``verify_shape``), NaN where it has none; empty without."""
+    if learner.verify_shape is None:
+        return {}
+    if "kw_shape_spread" not in a:
+        raise ModelFileError(
+            f"{npz}: verify_shape is on but the key motions' spreads (kw_shape_spread) are missing."
+        )
+    spreads = a["kw_shape_spread"]  # dtype, shape and finiteness checked with the others
+    if spreads.shape != (len(kws),) or np.any((spreads < 0) & (spreads != -1.0)):
+        raise ModelFileError(f"{npz}: the stored spreads do not match the keywords.")
+    return {
+        kw: float("nan") if v == -1.0 else float(v)
+        for kw, v in zip(kws, spreads.tolist(), strict=True)
+    }
+
+
 def _templates(
     npz: Path, a: dict[str, np.ndarray], learner: KeyMotionLearner, kws: Sequence[Letters], D: int
 ) -> dict[Letters, FloatArray]:
@@ -1241,6 +1267,8 @@ _EXEMPLAR_KEYS = ("kw_exemplar",)
 _MERGED_KEYS = ("merged_into",)
 # With merge_shapes (since 2026-12-24): the key motion before the shape merge of every group.
 _MOVEMENT_KEYS = ("movement_of",)
+# With verify_shape (since 2026-12-24): every key motion's spread, -1 for none.
+_SPREAD_KEYS = ("kw_shape_spread",)
 
 _KINDS = {
     "occ_spans": ("i", 2),
@@ -1256,6 +1284,7 @@ _KINDS = {
     "kw_start": ("f", 3),
     "kw_traj": ("f", 2),
     "tpl": ("f", 2),
+    "kw_shape_spread": ("f", 1),
 }
 
 
@@ -1289,11 +1318,12 @@ def _build(root: Path, meta: dict[str, Any]) -> SavedModel:
             *_EXEMPLAR_KEYS,
             *_MERGED_KEYS,
             *_MOVEMENT_KEYS,
+            *_SPREAD_KEYS,
         ),
     )
     optional = (
         *_EXTRACTED_KEYS, *_MOTION_KEYS, *_TEMPLATE_KEYS, *_EXEMPLAR_KEYS, *_MERGED_KEYS,
-        *_MOVEMENT_KEYS,
+        *_MOVEMENT_KEYS, *_SPREAD_KEYS,
     )  # fmt: skip
     for key in (*_MODEL_KEYS, *(k for k in optional if k in a)):
         kind, ndim = _KINDS.get(key, ("i", 1))
@@ -1470,6 +1500,7 @@ def _build(root: Path, meta: dict[str, Any]) -> SavedModel:
     learner.merged_ = merged
     learner.movements_ = _movements(npz, a, list(variants), merged)
     learner.motions_ = motions
+    learner.shape_spreads_ = _shape_spreads(npz, a, learner, kws)
     learner.templates_ = _templates(npz, a, learner, list(variants), D)
     learner.occurrences_ = _occurrences(npz, a, learner, extraction, documents, kws)
     for kw, motion in motions.items():  # with merge_shapes, inside one of them

@@ -10,12 +10,14 @@ without a dictionary (§2.3; Umemura's extractor, or the MDL chunker of
 from __future__ import annotations
 
 import dataclasses
+import math
 from collections import Counter
 from collections.abc import Hashable, Iterable, Mapping, Sequence
 from dataclasses import dataclass
 from typing import Any, Literal
 
 import numpy as np
+import numpy.typing as npt
 
 from . import motion as _motion
 from . import movement as _movement
@@ -47,6 +49,7 @@ __all__ = [
     "bout_occurrences",
     "choose_bout_rest",
     "same_shapes",
+    "shape_spread",
     "method_constants",
     "Occurrence",
     "choose_rest",
@@ -202,7 +205,11 @@ def method_constants() -> dict[str, float | bool]:
 #: held-out vocabulary; docs/demo.md, "Whole movements, rest to rest" and "One key motion
 #: per movement"), and key motions of one shape one key motion (``merge_shapes``, since
 #: 2026-12-24: held-out 0.91 -> 0.94, fifth 0.90 -> 0.92, a third to a half fewer
-#: meaningful key motions; docs/demo.md, "Key motions of one shape").
+#: meaningful key motions; docs/demo.md, "Key motions of one shape"), and an occurrence
+#: recognised in a new recording only where it looks like its key motion (``verify_shape``
+#: 2.0, since 2026-12-24: over 500 tutor runs the filter exact in 492 against 485, both
+#: motions kept in 490 against 486, none fewer; docs/demo.md, "Recognised where it looks
+#: like the key motion").
 
 METHODS: Mapping[str, Mapping[str, Any]] = {
     "paper": {
@@ -225,6 +232,7 @@ METHODS: Mapping[str, Mapping[str, Any]] = {
         "align": False,
         "bouts": False,
         "merge_shapes": False,
+        "verify_shape": None,
         "perform": "rollout",
     },
     "keymotion": {
@@ -247,6 +255,7 @@ METHODS: Mapping[str, Mapping[str, Any]] = {
         "align": False,
         "bouts": False,
         "merge_shapes": False,
+        "verify_shape": None,
         "perform": "rollout",
     },
     "keymotion-positions": {
@@ -269,6 +278,7 @@ METHODS: Mapping[str, Mapping[str, Any]] = {
         "align": True,
         "bouts": True,
         "merge_shapes": True,
+        "verify_shape": 2.0,
         "perform": "exemplar",
     },
 }
@@ -463,6 +473,22 @@ class KeyMotionLearner:
         in 485 runs against 484, both motions kept in 486 against 490, and the
         list of meaningful key motions a third to a half shorter (docs/demo.md,
         "Key motions of one shape", "Answers read both ways").
+    verify_shape : float or None, default None
+        With ``perform="exemplar"``: an occurrence that :meth:`recognize` finds
+        in a new recording counts only where it looks like its key motion, its
+        DTW distance to the key motion's exemplar (both minus their mean frame)
+        at most this many times the key motion's *spread*
+        (:func:`shape_spread`, ``shape_spreads_``: the median distance of its
+        training occurrences). The letters say where a key motion may be; the
+        trajectory confirms it, so a spelling that also reads rest and small
+        movements (the slower person's beckon, ``3 0 3 0``, read in 4 of 20
+        idle windows at 2.9-3.6 spreads, in the person's answers at a median of
+        1.1) is not "recognised" in idle behaviour. Training occurrences are
+        unchanged. 2.0 for ``"keymotion-positions"`` (since 2026-12-24): over
+        500 tutor runs the filter keeps exactly the meaningful key motions in
+        492 against 485 and both motions in 490 against 486, none fewer
+        (docs/demo.md, "Recognised where it looks like the key motion"). None
+        recognises from the letters alone.
     perform : {"rollout", "exemplar"}, default "rollout"
         What the robot performs for a keyword (:attr:`KeyMotion.trajectory`).
         ``"rollout"``: the noise-free AR rollout of its letters with their mean
@@ -554,6 +580,10 @@ class KeyMotionLearner:
         in recognition; with ``split_rest="auto"`` chosen on the bouts
         (:func:`choose_bout_rest`, at least ``split_rest_``), else
         ``split_rest_``. 0 without bouts.
+    shape_spreads_ : dict keyword -> float
+        With ``verify_shape``: every key motion's spread (:func:`shape_spread`,
+        NaN for one without an occurrence of three frames), the unit of
+        ``verify_shape``; empty otherwise.
     bout_rest_curve_ : ndarray, shape (n_candidates, 3) or None
         When ``bout_rest_`` was chosen: every candidate, the spread of the
         bouts' lengths and their number (:func:`choose_bout_rest`); None
@@ -607,6 +637,7 @@ class KeyMotionLearner:
         align: bool = False,
         bouts: bool = False,
         merge_shapes: bool = False,
+        verify_shape: float | None = None,
         perform: Literal["rollout", "exemplar"] = "rollout",
         restart_criterion: Literal["likelihood", "description_length"] = "likelihood",
         random_state: int | np.random.Generator | None = None,
@@ -648,6 +679,7 @@ class KeyMotionLearner:
         self.align = align
         self.bouts = bouts
         self.merge_shapes = merge_shapes
+        self.verify_shape = verify_shape
         self.perform = perform
         self.restart_criterion = restart_criterion
         self.random_state = random_state
@@ -833,6 +865,20 @@ class KeyMotionLearner:
                 "'rollout' for the AR rollout of the keyword (the paper), 'exemplar' for its "
                 "most typical recorded occurrence."
             )
+        if self.verify_shape is not None:
+            if not _is_number(self.verify_shape) or not (
+                math.isfinite(self.verify_shape) and self.verify_shape > 0
+            ):
+                raise InvalidInputError(
+                    "verify_shape must be None or a positive number of spreads (e.g. 2.0), "
+                    f"got {self.verify_shape!r}."
+                )
+            if self.perform != "exemplar":
+                raise InvalidInputError(
+                    f"verify_shape={self.verify_shape!r} compares a recognised occurrence with "
+                    "its key motion's exemplar and needs perform='exemplar'; pass "
+                    "verify_shape=None with perform='rollout'."
+                )
         check_window(self.trim_window)
         if self.restart_criterion not in RESTART_CRITERIA:
             raise InvalidInputError(
@@ -908,6 +954,12 @@ class KeyMotionLearner:
         self.movements_ = dict(self.merged_)
         if self.merge_shapes and self.bout_rest_:
             self._merge_shapes(sessions)
+        self.shape_spreads_: dict[Letters, float] = {}
+        if self.verify_shape is not None:
+            self.shape_spreads_ = {
+                kw: shape_spread(self.motions_[kw].trajectory, self.occurrences_[kw], sessions)
+                for kw in self.keywords_
+            }
         return self
 
     def _merge_shapes(self, sessions: Sequence[FloatArray]) -> None:
@@ -1011,7 +1063,9 @@ class KeyMotionLearner:
         ``extractor="mdl"`` a keyword read with one edit is recognised too
         (:meth:`keymotion.chunking.ChunkExtraction.recognize_spans`). With
         ``align`` the occurrences are aligned to ``templates_`` as in training,
-        so a training session is recognised with its training occurrences.
+        so a training session is recognised with its training occurrences. With
+        ``verify_shape`` only the occurrences that look like their key motion
+        are kept (within that many ``shape_spreads_`` of its exemplar).
 
         Parameters
         ----------
@@ -1050,7 +1104,7 @@ class KeyMotionLearner:
         occurrences = [t.occurrence for t in found]
         bouts = bool(self.bout_rest_) and speed is not None  # 0: fit made no bouts
         if not self.templates_ and not bouts:
-            return occurrences
+            return self._looking_alike(X, occurrences)
         by_keyword: dict[Letters, list[Occurrence]] = {}
         for o in occurrences:
             by_keyword.setdefault(o.keyword, []).append(o)
@@ -1063,7 +1117,36 @@ class KeyMotionLearner:
             if members:
                 groups = groups | {m: g for m, g in self.movements_.items() if m not in groups}
             out = merged_occurrences(out, groups)
-        return sorted((o for occ in out.values() for o in occ), key=lambda o: (o.start, o.stop))
+        ordered = sorted((o for occ in out.values() for o in occ), key=lambda o: (o.start, o.stop))
+        return self._looking_alike(X, ordered)
+
+    def _looking_alike(self, X: npt.ArrayLike, found: list[Occurrence]) -> list[Occurrence]:
+        """``found`` less the occurrences that do not look like their key motion (``verify_shape``).
+
+        A key motion merged into another by its shape (``recognize(members=True)``)
+        is compared with the one it was merged into.
+        """
+        spreads = getattr(self, "shape_spreads_", None)
+        if self.verify_shape is None or not spreads:
+            return found
+        head = {kw: kw for kw in self.keywords_}
+        for kw, groups in self.movements_.items():
+            if kw not in head:
+                head[kw] = next(h for h in self.keywords_ if groups[0] in self.merged_[h])
+        frames = np.asarray(X, dtype=np.float64)
+        kept = []
+        for o in found:
+            kw = head[o.keyword]
+            spread = spreads[kw]
+            if o.stop - o.start <= 2 or math.isnan(spread):
+                kept.append(o)  # nothing to compare, as in training
+                continue
+            distance = dtw_distance(
+                _centred(self.motions_[kw].trajectory), _centred(frames[o.start : o.stop])
+            )
+            if distance <= self.verify_shape * spread:
+                kept.append(o)
+        return kept
 
     def _chooses_rest(self) -> bool:
         """Whether ``fit`` chooses the rest (``split_rest="auto"``, trimmed and joined)."""
@@ -1103,6 +1186,8 @@ def method_settings(
         settings["joined_motions"] = False  # learned from joined occurrences
     if overrides.get("bouts") is False and "merge_shapes" not in overrides:
         settings["merge_shapes"] = False  # compares whole movements, the bouts
+    if overrides.get("perform") == "rollout" and "verify_shape" not in overrides:
+        settings["verify_shape"] = None  # compares with the exemplar
     min_state = settings.pop("min_state", None)
     whose = f"method {method!r} keeps every state at least {min_state} s (min_state), which"
     if "min_state" in overrides:
@@ -1831,18 +1916,11 @@ def same_shapes(
         stands for, itself first, then in ``keywords`` order.
     """
     rank = {kw: i for i, kw in enumerate(keywords)}
-    shape: dict[Letters, FloatArray] = {}
-    spread: dict[Letters, float] = {}
+    shape = {kw: _centred(motions[kw].trajectory) for kw in keywords}
+    spread = {}
     for kw in keywords:
-        trajectory = np.asarray(motions[kw].trajectory, dtype=np.float64)
-        shape[kw] = trajectory - trajectory.mean(axis=0)
-        distances = [
-            dtw_distance(shape[kw], frames - frames.mean(axis=0))
-            for o in occurrences.get(kw, ())[:8]
-            if o.stop - o.start > 2
-            for frames in (np.asarray(sessions[o.session][o.start : o.stop], dtype=np.float64),)
-        ]
-        spread[kw] = float(np.median(distances)) if distances else 0.0
+        value = shape_spread(motions[kw].trajectory, occurrences.get(kw, ()), sessions)
+        spread[kw] = 0.0 if math.isnan(value) else value
     members: dict[Letters, list[Letters]] = {}
     for kw in sorted(keywords, key=lambda k: (-len(occurrences.get(k, ())), rank[k])):
         near = [
@@ -1858,6 +1936,52 @@ def same_shapes(
         head: (head, *sorted((m for m in members[head] if m != head), key=rank.__getitem__))
         for head in sorted(members, key=rank.__getitem__)
     }
+
+
+def _centred(frames: npt.ArrayLike) -> FloatArray:
+    """``frames`` minus their mean frame: a shape, wherever it was performed."""
+    A = np.asarray(frames, dtype=np.float64)
+    return A - A.mean(axis=0)
+
+
+#: How many of a key motion's occurrences :func:`shape_spread` measures (its first ones).
+SPREAD_OCCURRENCES = 8
+
+
+def shape_spread(
+    trajectory: npt.ArrayLike,
+    occurrences: Sequence[Occurrence],
+    sessions: Sequence[FloatArray],
+) -> float:
+    """How far a key motion's occurrences lie from its trajectory: its *spread*.
+
+    The median DTW distance (:func:`keymotion.evaluation.dtw_distance`) from
+    ``trajectory`` to its first :data:`SPREAD_OCCURRENCES` occurrences of
+    three frames or more, each minus its mean frame (so where the person
+    stood does not count). :func:`same_shapes` merges key motions within it
+    of each other, and ``verify_shape`` recognises an occurrence within a
+    multiple of it. NaN with no such occurrence.
+
+    Parameters
+    ----------
+    trajectory : array_like, shape (L, D)
+        The key motion's shape (the learner passes its exemplar).
+    occurrences : sequence of Occurrence
+        Its training occurrences.
+    sessions : sequence of ndarray, each (T_i, D)
+        The training sessions.
+
+    Returns
+    -------
+    float
+    """
+    shape = _centred(trajectory)
+    distances = [
+        dtw_distance(shape, _centred(sessions[o.session][o.start : o.stop]))
+        for o in list(occurrences)[:SPREAD_OCCURRENCES]
+        if o.stop - o.start > 2
+    ]
+    return float(np.median(distances)) if distances else float("nan")
 
 
 def merged_occurrences(
