@@ -413,9 +413,9 @@ def test_demo_summary_table_is_the_one_in_the_docs():
     )
 
 
-def test_recording_annealed_row_fits_every_recording_its_own_version_told_nothing(monkeypatch):
-    from keymotion.datasets import make_switching_ar
-    from keymotion.evaluate import ADAPT_PRIOR, ANNEAL, METHODS, PERSON_RESTARTS
+@pytest.fixture
+def fitted_sarms(monkeypatch):
+    """Every ``(SARM, groups)`` that ``SARM.fit`` fits while the test runs, in order."""
     from keymotion.sarm import SARM
 
     fitted: list[tuple[SARM, object]] = []
@@ -426,6 +426,15 @@ def test_recording_annealed_row_fits_every_recording_its_own_version_told_nothin
         return fitted[-1][0]
 
     monkeypatch.setattr(SARM, "fit", spy)
+    return fitted
+
+
+def test_recording_annealed_row_fits_every_recording_its_own_version_told_nothing(fitted_sarms):
+    from keymotion.datasets import make_switching_ar
+    from keymotion.evaluate import ADAPT_PRIOR, ANNEAL, METHODS, PERSON_RESTARTS
+    from keymotion.sarm import SARM
+
+    fitted = fitted_sarms
     row = {(m.task, m.key): m for m in METHODS}[("segment", "keymotion-learned-adapted-annealed")]
     data = make_switching_ar(n_sessions=3, n_frames=150, n_regimes=2, random_state=5)
     # The people are known here, but the row must not use them.
@@ -440,21 +449,13 @@ def test_recording_annealed_row_fits_every_recording_its_own_version_told_nothin
 
 
 def test_adapted_annealed_motif_row_gives_every_recording_one_version_for_its_documents(
-    monkeypatch,
+    fitted_sarms,
 ):
     from keymotion.datasets import make_motif_sessions
     from keymotion.evaluate import ADAPT_PRIOR, ANNEAL, METHODS
     from keymotion.pipeline import METHODS as LEARNER_METHODS
-    from keymotion.sarm import SARM
 
-    fitted: list[tuple[SARM, object]] = []
-    fit = SARM.fit
-
-    def spy(self, sessions, groups=None):
-        fitted.append((fit(self, sessions, groups=groups), groups))
-        return fitted[-1][0]
-
-    monkeypatch.setattr(SARM, "fit", spy)
+    fitted = fitted_sarms
     row = {(m.task, m.key): m for m in METHODS}[("motif", "keymotion-mdl-adapted-annealed")]
     d = make_motif_sessions(n_per_topic=1, n_frames=400, random_state=0)
     recordings = d.sessions[:2]

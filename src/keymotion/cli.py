@@ -419,20 +419,30 @@ def _resolve(
     return settings
 
 
-def _trim(value: Any, where: str) -> float | None:
-    """``--trim`` (flag text or config value) -> a fraction in (0, 1), or None for 'none'."""
+def _number_or_none(value: Any) -> float | None | Any:
+    """A flag text or config value as a number; None for None, False or 'none'.
+
+    Anything else that is not a number comes back as it is, for the caller's message.
+    """
     if (
         value is None
         or value is False
         or (isinstance(value, str) and value.strip().lower() == "none")
     ):
         return None
-    number = value
     if isinstance(value, str):
         try:
-            number = float(value)
+            return float(value)
         except ValueError:
-            number = None
+            return value
+    return value
+
+
+def _trim(value: Any, where: str) -> float | None:
+    """``--trim`` (flag text or config value) -> a fraction in (0, 1), or None for 'none'."""
+    number = _number_or_none(value)
+    if number is None:
+        return None
     if isinstance(number, bool) or not isinstance(number, int | float) or not 0 < number < 1:
         raise InvalidInputError(
             f"{where} must be a fraction of the peak speed in (0, 1), e.g. 0.05, or 'none' "
@@ -443,18 +453,9 @@ def _trim(value: Any, where: str) -> float | None:
 
 def _verify_shape(value: Any, where: str) -> float | None:
     """``--verify-shape`` (flag text or config value) -> spreads > 0, or None for 'none'."""
-    if (
-        value is None
-        or value is False
-        or (isinstance(value, str) and value.strip().lower() == "none")
-    ):
+    number = _number_or_none(value)
+    if number is None:
         return None
-    number = value
-    if isinstance(value, str):
-        try:
-            number = float(value)
-        except ValueError:
-            number = None
     if (
         isinstance(number, bool)
         or not isinstance(number, int | float)
