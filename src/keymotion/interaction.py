@@ -239,9 +239,9 @@ def recognize_reaction(learner: KeyMotionLearner, reaction: FloatArray) -> tuple
 
 def _key_motion(learner: KeyMotionLearner, answer: Letters) -> Letters:
     """The key motion that performs ``answer``: itself, or the one it was merged into."""
-    if not getattr(learner, "merge_shapes", False) or answer in learner.motions_:
+    if not getattr(learner, "merge_shapes", False):
         return answer
-    return next(kw for kw, groups in learner.merged_.items() if answer in groups)
+    return learner._key_motion_of(answer)
 
 
 def role_reversal(

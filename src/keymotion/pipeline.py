@@ -1124,29 +1124,33 @@ class KeyMotionLearner:
         """``found`` less the occurrences that do not look like their key motion (``verify_shape``).
 
         A key motion merged into another by its shape (``recognize(members=True)``)
-        is compared with the one it was merged into.
+        is compared with the one it was merged into (:meth:`_key_motion_of`).
         """
         spreads = getattr(self, "shape_spreads_", None)
         if self.verify_shape is None or not spreads:
             return found
-        head = {kw: kw for kw in self.keywords_}
-        for kw, groups in self.movements_.items():
-            if kw not in head:
-                head[kw] = next(h for h in self.keywords_ if groups[0] in self.merged_[h])
         frames = np.asarray(X, dtype=np.float64)
+        shapes: dict[Letters, FloatArray] = {}
         kept = []
         for o in found:
-            kw = head[o.keyword]
+            kw = self._key_motion_of(o.keyword)
             spread = spreads[kw]
             if o.stop - o.start <= 2 or math.isnan(spread):
                 kept.append(o)  # nothing to compare, as in training
                 continue
-            distance = dtw_distance(
-                _centred(self.motions_[kw].trajectory), _centred(frames[o.start : o.stop])
-            )
-            if distance <= self.verify_shape * spread:
+            if kw not in shapes:
+                shapes[kw] = _centred(self.motions_[kw].trajectory)
+            if dtw_distance(shapes[kw], _centred(frames[o.start : o.stop])) <= (
+                self.verify_shape * spread
+            ):
                 kept.append(o)
         return kept
+
+    def _key_motion_of(self, keyword: Letters) -> Letters:
+        """The key motion that stands for ``keyword``: itself, or the one it was merged into."""
+        if keyword in self.motions_:
+            return keyword
+        return next(kw for kw, groups in self.merged_.items() if keyword in groups)
 
     def _chooses_rest(self) -> bool:
         """Whether ``fit`` chooses the rest (``split_rest="auto"``, trimmed and joined)."""
