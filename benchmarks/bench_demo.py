@@ -121,8 +121,10 @@ SETTINGS: dict[str, dict] = {
     "before) + contingency": dict(**DEMO, **CONFIRMED, bout_rest_chosen=False),
     "keymotion, key motions of one shape kept apart (merge_shapes=False, the method before) "
     "+ contingency": dict(**{**DEMO, "merge_shapes": False}, **CONFIRMED),
-    "keymotion, reactions read from the letters alone (verify_shape=None, the method before) "
-    "+ contingency": dict(**{**DEMO, "verify_shape": None}, **CONFIRMED),
+    "keymotion, occurrences read from the letters alone, in training and in reactions "
+    "(verify_shape=None, the method before) + contingency": dict(
+        **{**DEMO, "verify_shape": None}, **CONFIRMED
+    ),
     "keymotion + the shortest rest within one standard error of the best (REST_WITHIN_SE, not a "
     "default) + contingency": dict(**DEMO, **CONFIRMED, rest_within_se=True),
     "keymotion + spellings that differ only in rest letters one key motion (REST_LETTERS_ALIKE, "

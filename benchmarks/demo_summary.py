@@ -61,9 +61,9 @@ ROWS = {
         "keymotion, key motions of one shape kept apart (merge_shapes=False, the method before) "
         "+ contingency"
     ),
-    "keymotion, reactions read from the letters alone (`verify_shape=None`, the method before)": (
-        "keymotion, reactions read from the letters alone (verify_shape=None, the method before) "
-        "+ contingency"
+    "keymotion, occurrences from the letters alone (`verify_shape=None`, the method before)": (
+        "keymotion, occurrences read from the letters alone, in training and in reactions "
+        "(verify_shape=None, the method before) + contingency"
     ),
     "keymotion + the shortest rest within one standard error (`REST_WITHIN_SE`, not a default)": (
         "keymotion + the shortest rest within one standard error of the best (REST_WITHIN_SE, "

@@ -302,7 +302,7 @@ def test_aligned_learner_round_trips_and_forged_templates_are_refused(
         arrays["occ_spans"][0] = (arrays["occ_spans"][0][0], 10**6, 10**6 + 5)
 
     forge_model(tmp_path / "m", away)
-    with pytest.raises(ModelFileError, match="aligned occurrence"):
+    with pytest.raises(ModelFileError, match="occurrence of .* lies outside its session or away"):
         load_model(tmp_path / "m")
     save_learner(a, tmp_path / "m2", data=held_out)
 

@@ -97,7 +97,7 @@ def test_the_learner_extends_its_occurrences_to_whole_movements(
 ):
     from keymotion.io import keywords_record, load_model, save_learner
 
-    kwargs = dict(random_state=0, n_init=1)
+    kwargs = dict(random_state=0, n_init=1, verify_shape=None)  # the bouts as read
     plain = KeyMotionLearner.from_method("keymotion-positions", **kwargs, bouts=False).fit(fourth)
     whole = KeyMotionLearner.from_method("keymotion-positions", **kwargs).fit(fourth)
     assert whole.bouts and not plain.bouts and whole.split_rest_ == plain.split_rest_
@@ -508,15 +508,44 @@ def test_shape_spread_is_the_median_distance_of_the_first_eight_occurrences(four
 
     learner = KeyMotionLearner.from_method("keymotion-positions", random_state=0, n_init=1)
     learner.fit(fourth)
+    # the spreads are measured on the training occurrences before they are checked
+    letters = KeyMotionLearner.from_method(
+        "keymotion-positions", random_state=0, n_init=1, verify_shape=None
+    ).fit(fourth)
     assert SPREAD_OCCURRENCES == 8
     for kw in learner.keywords_:
-        first = [o for o in learner.occurrences_[kw][:8] if o.stop - o.start > 2]
+        first = [o for o in letters.occurrences_[kw][:8] if o.stop - o.start > 2]
         want = np.median([_distance_to(learner, kw, fourth[o.session][o.start : o.stop])
                           for o in first])  # fmt: skip
         assert learner.shape_spreads_[kw] == pytest.approx(want, rel=1e-12)
-        got = shape_spread(learner.motions_[kw].trajectory, learner.occurrences_[kw], fourth)
+        got = shape_spread(learner.motions_[kw].trajectory, letters.occurrences_[kw], fourth)
         assert got == learner.shape_spreads_[kw]
     assert np.isnan(shape_spread(np.zeros((5, 3)), [], fourth))
+
+
+def test_training_occurrences_are_those_that_look_like_their_key_motion(fourth):
+    learner = KeyMotionLearner.from_method("keymotion-positions", random_state=0, n_init=1)
+    learner.fit(fourth)
+    letters = KeyMotionLearner.from_method(
+        "keymotion-positions", random_state=0, n_init=1, verify_shape=None
+    ).fit(fourth)
+    assert learner.keywords_ == letters.keywords_
+    dropped = 0
+    for kw in learner.keywords_:
+        motion = learner.motions_[kw]
+        np.testing.assert_array_equal(motion.trajectory, letters.motions_[kw].trajectory)
+        limit = 2.0 * learner.shape_spreads_[kw]
+        d, a, b = motion.exemplar
+        want = [
+            o
+            for o in letters.occurrences_[kw]
+            if o.stop - o.start <= 2  # nothing to compare
+            or (o.session == d and o.start <= a and b <= o.stop)  # the frames it performs
+            or _distance_to(learner, kw, fourth[o.session][o.start : o.stop]) <= limit
+        ]
+        assert learner.occurrences_[kw] == want
+        dropped += len(letters.occurrences_[kw]) - len(want)
+    assert dropped > 0, "some training reading here does not look like its key motion"
 
 
 def test_recognition_keeps_only_occurrences_that_look_like_their_key_motion(
@@ -579,3 +608,29 @@ def test_verify_shape_is_checked_and_needs_the_exemplar(fourth):
     plain = KeyMotionLearner.from_method("keymotion-positions", verify_shape=None)
     plain.fit(fourth[:3])
     assert plain.shape_spreads_ == {}
+
+
+def test_checked_occurrences_as_the_letters_give_them_are_saved_and_loaded(
+    fourth, tmp_path, forge_model, assert_recognizes_training
+):
+    from keymotion.io import ModelFileError, load_model, save_learner
+
+    # no alignment, no bouts: the occurrences are the letters' spans, cut and joined
+    kwargs = dict(random_state=0, n_init=1, align=False, bouts=False, merge_shapes=False)
+    learner = KeyMotionLearner.from_method("keymotion-positions", **kwargs).fit(fourth)
+    letters = KeyMotionLearner.from_method("keymotion-positions", **kwargs, verify_shape=None)
+    letters.fit(fourth)
+    n, n_letters = (sum(map(len, m.occurrences_.values())) for m in (learner, letters))
+    assert n < n_letters, "some readings here do not look like their key motion"
+    assert_recognizes_training(learner, fourth)
+    folder = save_learner(learner, tmp_path / "m", data=fourth)
+    back = load_model(folder).learner
+    assert back.occurrences_ == learner.occurrences_
+    assert back.shape_spreads_ == learner.shape_spreads_
+
+    def far_away(a):  # the first occurrence moved to where its keyword is not read
+        a["occ_spans"][0] = (a["occ_spans"][0][0], 0, 1)
+
+    forge_model(folder, far_away)
+    with pytest.raises(ModelFileError, match="lies outside its session or away from"):
+        load_model(folder)

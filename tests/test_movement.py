@@ -226,6 +226,7 @@ def test_learner_with_a_join_gap_recognizes_its_training_and_round_trips(
     sessions = [r.X for r in tutor.record_sessions(np.random.default_rng(1), n_per_topic=3)]
     # joining alone: no rest chosen, occurrences as the letters give them (no alignment)
     kwargs = dict(random_state=1, n_init=1, split_rest=0, align=False, bouts=False)
+    kwargs["verify_shape"] = None  # every reading of the letters (tests/test_bouts.py)
     touching = KeyMotionLearner.from_method("keymotion-positions", **kwargs).fit(sessions)
     paused = KeyMotionLearner.from_method("keymotion-positions", **kwargs, join_gap=10)
     paused.fit(sessions)
@@ -349,6 +350,7 @@ def test_learner_cut_at_rests_finds_each_repetition_recognizes_and_round_trips(
     tutor = SimulatedTutor(vocabulary=held_out_vocabulary())
     sessions = [r.X for r in tutor.record_sessions(np.random.default_rng(0), n_per_topic=3)]
     kwargs = dict(random_state=0, n_init=1, join_gap=11, align=False, bouts=False)
+    kwargs["verify_shape"] = None  # every reading of the letters (tests/test_bouts.py)
     whole = KeyMotionLearner.from_method("keymotion-positions", **kwargs, split_rest=0)
     whole.fit(sessions)
     cut = KeyMotionLearner.from_method("keymotion-positions", **kwargs, split_rest=12)
@@ -398,6 +400,7 @@ def test_joined_occurrences_are_runs_of_trimmed_ones_and_round_trip(
     sessions = [r.X for r in tutor.record_sessions(np.random.default_rng(1), n_per_topic=3)]
     # for positions, never cut at rests; occurrences as the letters give them
     kwargs = dict(random_state=1, n_init=1, split_rest=0, align=False, bouts=False)
+    kwargs["verify_shape"] = None  # every reading of the letters (tests/test_bouts.py)
     cut = KeyMotionLearner.from_method("keymotion-positions", **kwargs, join_repeats=False)
     cut.fit(sessions)
     joined = KeyMotionLearner.from_method("keymotion-positions", **kwargs).fit(sessions)
@@ -511,6 +514,7 @@ def test_auto_rest_picks_the_candidate_with_the_most_alike_occurrences(
         split_rest="auto",
         align=False,
         bouts=False,  # the occurrences the rest gives, not extended (tests/test_bouts.py)
+        verify_shape=None,  # nor checked against the key motion's shape
     )
     auto = KeyMotionLearner.from_method("keymotion-positions", **settings).fit(sessions)
     curve = auto.rest_curve_

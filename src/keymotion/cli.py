@@ -878,10 +878,11 @@ def learn(
     verify_shape: str | None = typer.Option(
         None,
         "--verify-shape",
-        help="With --perform exemplar: recognise a key motion in a new recording (the "
-        "person's reactions, keymotion recognize) only where its DTW distance to the key "
-        "motion's exemplar is at most this many times the key motion's spread (the median "
-        "distance of its training occurrences); 'none' recognises from the letters alone "
+        help="With --perform exemplar: a key motion's occurrence counts, in training and in "
+        "a new recording (the person's reactions, keymotion recognize), only where its DTW "
+        "distance to the key motion's exemplar is at most this many times the key motion's "
+        "spread (the median distance of its training occurrences); 'none' reads them from "
+        "the letters alone "
         "(docs/demo.md, 'Recognised where it looks like the key motion'). (default: none; 2 "
         "with --method keymotion-positions)",
     ),

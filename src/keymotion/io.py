@@ -876,7 +876,9 @@ def _occurrences(
 ) -> dict[Letters, list[Occurrence]]:
     """The keywords' training occurrences: recomputed from the documents, then trimmed as stored.
 
-    Stored spans must be the recomputed ones, or lie inside them with ``trim``.
+    Stored spans must be the recomputed ones, or lie inside them with ``trim``;
+    aligned ones (``align``, ``bouts``) and those checked against the key
+    motion's shape (``verify_shape``, which drops some) must overlap them.
     """
     by_group = training_occurrences(
         extraction, documents, [], None, learner.trim_window, False, learner.variants_
@@ -908,10 +910,11 @@ def _occurrences(
     for k, kw in enumerate(kws):
         rows = [tuple(r) for r in spans[offsets[k] : offsets[k + 1]].tolist()]
         trimmed, join = learner.trim is not None, learner.join_repeats
-        if learner.align or learner.bouts:
+        # Aligned spans may reach past the letters; with verify_shape some are dropped.
+        if learner.align or learner.bouts or getattr(learner, "verify_shape", None) is not None:
             if not _aligned_fit(rows, whole[kw], ends):
                 raise ModelFileError(
-                    f"{npz}: an aligned occurrence of {list(kw)} lies outside its session or "
+                    f"{npz}: an occurrence of {list(kw)} lies outside its session or "
                     "away from the keyword's letters."
                 )
         elif not _spans_fit(rows, whole[kw], trimmed, join, bool(learner.split_rest_)):

@@ -483,12 +483,18 @@ class KeyMotionLearner:
         trajectory confirms it, so a spelling that also reads rest and small
         movements (the slower person's beckon, ``3 0 3 0``, read in 4 of 20
         idle windows at 2.9-3.6 spreads, in the person's answers at a median of
-        1.1) is not "recognised" in idle behaviour. Training occurrences are
-        unchanged. 2.0 for ``"keymotion-positions"`` (since 2026-12-24): over
+        1.1) is not "recognised" in idle behaviour. The training occurrences
+        are checked the same way once the spreads are measured (the one that
+        holds the exemplar is kept), so ``occurrences_`` lists where the
+        person performed the key motion, not every reading of its letters.
+        2.0 for ``"keymotion-positions"`` (since 2026-12-24): over
         500 tutor runs the filter keeps exactly the meaningful key motions in
         492 against 485 and both motions in 490 against 486, none fewer
-        (docs/demo.md, "Recognised where it looks like the key motion"). None
-        recognises from the letters alone.
+        (docs/demo.md, "Recognised where it looks like the key motion"); with
+        the training occurrences checked too, motif-set F1 rises in 19 of 20
+        vocabulary-person cells (held-out 0.94 -> 0.97, fourth 0.86 -> 0.88,
+        slower person's fourth 0.74 -> 0.81; "Training occurrences checked the
+        same way"). None reads occurrences from the letters alone.
     perform : {"rollout", "exemplar"}, default "rollout"
         What the robot performs for a keyword (:attr:`KeyMotion.trajectory`).
         ``"rollout"``: the noise-free AR rollout of its letters with their mean
@@ -563,7 +569,8 @@ class KeyMotionLearner:
         ``extractor="mdl"`` this includes repetitions read with one edit
         (:meth:`ChunkExtraction.occurrence_spans`), while ``motions_`` are
         learned from the exact repetitions only. With ``align`` the spans are
-        the aligned ones.
+        the aligned ones; with ``verify_shape`` only those that look like
+        their key motion.
     templates_ : dict keyword -> ndarray, shape (m, D)
         With ``align``: every key motion's template, the medoid of its
         occurrences under DTW (:func:`keymotion.alignment.key_motion_template`;
@@ -583,7 +590,8 @@ class KeyMotionLearner:
     shape_spreads_ : dict keyword -> float
         With ``verify_shape``: every key motion's spread (:func:`shape_spread`,
         NaN for one without an occurrence of three frames), the unit of
-        ``verify_shape``; empty otherwise.
+        ``verify_shape``, measured on the training occurrences before they are
+        checked; empty otherwise.
     bout_rest_curve_ : ndarray, shape (n_candidates, 3) or None
         When ``bout_rest_`` was chosen: every candidate, the spread of the
         bouts' lengths and their number (:func:`choose_bout_rest`); None
@@ -960,7 +968,32 @@ class KeyMotionLearner:
                 kw: shape_spread(self.motions_[kw].trajectory, self.occurrences_[kw], sessions)
                 for kw in self.keywords_
             }
+            self.occurrences_ = self._training_alike(sessions)
         return self
+
+    def _training_alike(self, sessions: Sequence[FloatArray]) -> dict[Letters, list[Occurrence]]:
+        """The training occurrences that look like their key motion (``verify_shape``).
+
+        Checked as :meth:`recognize` checks a new recording's, against the
+        spreads measured before; the occurrence that holds the frames a key
+        motion performs (its exemplar) is always kept.
+        """
+        shapes: dict[Letters, FloatArray] = {}
+        out: dict[Letters, list[Occurrence]] = {}
+        for kw, occurrences in self.occurrences_.items():
+            performed = self.motions_[kw].exemplar
+            out[kw] = [
+                o
+                for o in occurrences
+                if (
+                    performed is not None
+                    and o.session == performed[0]
+                    and o.start <= performed[1]
+                    and performed[2] <= o.stop
+                )
+                or self._looks_like(kw, sessions[o.session][o.start : o.stop], shapes)
+            ]
+        return out
 
     def _merge_shapes(self, sessions: Sequence[FloatArray]) -> None:
         """Key motions of one shape become one (``merge_shapes``, :func:`same_shapes`).
@@ -1131,20 +1164,28 @@ class KeyMotionLearner:
             return found
         frames = np.asarray(X, dtype=np.float64)
         shapes: dict[Letters, FloatArray] = {}
-        kept = []
-        for o in found:
-            kw = self._key_motion_of(o.keyword)
-            spread = spreads[kw]
-            if o.stop - o.start <= 2 or math.isnan(spread):
-                kept.append(o)  # nothing to compare, as in training
-                continue
-            if kw not in shapes:
-                shapes[kw] = _centred(self.motions_[kw].trajectory)
-            if dtw_distance(shapes[kw], _centred(frames[o.start : o.stop])) <= (
-                self.verify_shape * spread
-            ):
-                kept.append(o)
-        return kept
+        return [
+            o
+            for o in found
+            if self._looks_like(self._key_motion_of(o.keyword), frames[o.start : o.stop], shapes)
+        ]
+
+    def _looks_like(
+        self, keyword: Letters, frames: npt.ArrayLike, shapes: dict[Letters, FloatArray]
+    ) -> bool:
+        """Whether ``frames`` lie within ``verify_shape`` spreads of ``keyword``'s exemplar.
+
+        Both minus their mean frame; ``shapes`` caches the centred exemplars.
+        An occurrence of two frames or fewer, or of a key motion without a
+        spread, has nothing to compare and is kept.
+        """
+        factor, spread = self.verify_shape, self.shape_spreads_[keyword]
+        A = np.asarray(frames, dtype=np.float64)
+        if factor is None or len(A) <= 2 or math.isnan(spread):
+            return True
+        if keyword not in shapes:
+            shapes[keyword] = _centred(self.motions_[keyword].trajectory)
+        return dtw_distance(shapes[keyword], _centred(A)) <= factor * spread
 
     def _key_motion_of(self, keyword: Letters) -> Letters:
         """The key motion that stands for ``keyword``: itself, or the one it was merged into."""
