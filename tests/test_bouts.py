@@ -503,15 +503,22 @@ def _distance_to(learner, kw, frames):
     return dtw_distance(shape - shape.mean(axis=0), frames - frames.mean(axis=0))
 
 
-def test_shape_spread_is_the_median_distance_of_the_first_eight_occurrences(fourth):
+@pytest.fixture(scope="module")
+def checked_and_read(fourth):
+    """The method's learner on ``fourth`` and the same with occurrences read from the letters."""
+    kwargs = dict(random_state=0, n_init=1)
+    checked = KeyMotionLearner.from_method("keymotion-positions", **kwargs).fit(fourth)
+    read = KeyMotionLearner.from_method("keymotion-positions", **kwargs, verify_shape=None)
+    return checked, read.fit(fourth)
+
+
+def test_shape_spread_is_the_median_distance_of_the_first_eight_occurrences(
+    fourth, checked_and_read
+):
     from keymotion.pipeline import SPREAD_OCCURRENCES, shape_spread
 
-    learner = KeyMotionLearner.from_method("keymotion-positions", random_state=0, n_init=1)
-    learner.fit(fourth)
     # the spreads are measured on the training occurrences before they are checked
-    letters = KeyMotionLearner.from_method(
-        "keymotion-positions", random_state=0, n_init=1, verify_shape=None
-    ).fit(fourth)
+    learner, letters = checked_and_read
     assert SPREAD_OCCURRENCES == 8
     for kw in learner.keywords_:
         first = [o for o in letters.occurrences_[kw][:8] if o.stop - o.start > 2]
@@ -523,12 +530,9 @@ def test_shape_spread_is_the_median_distance_of_the_first_eight_occurrences(four
     assert np.isnan(shape_spread(np.zeros((5, 3)), [], fourth))
 
 
-def test_training_occurrences_are_those_that_look_like_their_key_motion(fourth):
-    learner = KeyMotionLearner.from_method("keymotion-positions", random_state=0, n_init=1)
-    learner.fit(fourth)
-    letters = KeyMotionLearner.from_method(
-        "keymotion-positions", random_state=0, n_init=1, verify_shape=None
-    ).fit(fourth)
+def test_training_occurrences_are_those_that_look_like_their_key_motion(fourth, checked_and_read):
+    learner, letters = checked_and_read
+    assert learner.verify_shape == 2.0 and letters.verify_shape is None
     assert learner.keywords_ == letters.keywords_
     dropped = 0
     for kw in learner.keywords_:
