@@ -530,6 +530,15 @@ def test_shape_spread_is_the_median_distance_of_the_first_eight_occurrences(
     assert np.isnan(shape_spread(np.zeros((5, 3)), [], fourth))
 
 
+def test_an_occurrence_holds_the_frames_inside_it():
+    from keymotion.pipeline import Occurrence
+
+    o = Occurrence(2, 10, 20, keyword=(1, 2))
+    assert o.holds((2, 10, 20)) and o.holds((2, 12, 15))
+    for outside in ((2, 9, 15), (2, 12, 21), (1, 12, 15), None):
+        assert not o.holds(outside)
+
+
 def test_training_occurrences_are_those_that_look_like_their_key_motion(fourth, checked_and_read):
     learner, letters = checked_and_read
     assert learner.verify_shape == 2.0 and letters.verify_shape is None

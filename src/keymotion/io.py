@@ -1508,10 +1508,8 @@ def _build(root: Path, meta: dict[str, Any]) -> SavedModel:
     learner.occurrences_ = _occurrences(npz, a, learner, extraction, documents, kws)
     for kw, motion in motions.items():  # with merge_shapes, inside one of them
         if motion.exemplar is not None and not any(
-            o.session == motion.exemplar[0] and o.start <= motion.exemplar[1]
-            and motion.exemplar[2] <= o.stop
-            for o in learner.occurrences_[kw]
-        ):  # fmt: skip
+            o.holds(motion.exemplar) for o in learner.occurrences_[kw]
+        ):
             raise ModelFileError(
                 f"{npz}: the motion of {list(kw)} performs frames {list(motion.exemplar)}, "
                 "which are not in one of its occurrences; the file was edited."

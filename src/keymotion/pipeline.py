@@ -301,6 +301,12 @@ class Occurrence:
     def n_frames(self) -> int:
         return self.stop - self.start
 
+    def holds(self, span: tuple[int, int, int] | None) -> bool:
+        """Whether the ``(session, start, stop)`` frames ``span`` lie inside this occurrence."""
+        return span is not None and (
+            self.session == span[0] and self.start <= span[1] and span[2] <= self.stop
+        )
+
 
 class KeyMotionLearner:
     """Learn key motions from unsegmented sessions (paper phases 1–2, SPEC §2–§5).
@@ -985,12 +991,7 @@ class KeyMotionLearner:
             out[kw] = [
                 o
                 for o in occurrences
-                if (
-                    performed is not None
-                    and o.session == performed[0]
-                    and o.start <= performed[1]
-                    and performed[2] <= o.stop
-                )
+                if o.holds(performed)
                 or self._looks_like(kw, sessions[o.session][o.start : o.stop], shapes)
             ]
         return out
