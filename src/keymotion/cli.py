@@ -462,8 +462,8 @@ def _verify_shape(value: Any, where: str) -> float | None:
         or not (math.isfinite(number) and number > 0)
     ):
         raise InvalidInputError(
-            f"{where} must be a positive number of spreads, e.g. 2, or 'none' to recognise "
-            f"from the letters alone; got {value!r}."
+            f"{where} must be a positive number of spreads, e.g. 2, or 'none' to read "
+            f"occurrences from the letters alone; got {value!r}."
         )
     return float(number)
 

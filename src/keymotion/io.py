@@ -911,7 +911,7 @@ def _occurrences(
         rows = [tuple(r) for r in spans[offsets[k] : offsets[k + 1]].tolist()]
         trimmed, join = learner.trim is not None, learner.join_repeats
         # Aligned spans may reach past the letters; with verify_shape some are dropped.
-        if learner.align or learner.bouts or getattr(learner, "verify_shape", None) is not None:
+        if learner.align or learner.bouts or learner.verify_shape is not None:
             if not _aligned_fit(rows, whole[kw], ends):
                 raise ModelFileError(
                     f"{npz}: an occurrence of {list(kw)} lies outside its session or "

@@ -497,10 +497,11 @@ class KeyMotionLearner:
         500 tutor runs the filter keeps exactly the meaningful key motions in
         492 against 485 and both motions in 490 against 486, none fewer
         (docs/demo.md, "Recognised where it looks like the key motion"); with
-        the training occurrences checked too, motif-set F1 rises in 19 of 20
-        vocabulary-person cells (held-out 0.94 -> 0.97, fourth 0.86 -> 0.88,
-        slower person's fourth 0.74 -> 0.81; "Training occurrences checked the
-        same way"). None reads occurrences from the letters alone.
+        the training occurrences checked too, motif-set F1 rises in 18 of 20
+        vocabulary-person cells, the paper vocabulary's two level (held-out
+        0.94 -> 0.97, fourth 0.86 -> 0.88, slower person's fourth 0.74 -> 0.81;
+        "Training occurrences checked the same way"). None reads occurrences
+        from the letters alone.
     perform : {"rollout", "exemplar"}, default "rollout"
         What the robot performs for a keyword (:attr:`KeyMotion.trajectory`).
         ``"rollout"``: the noise-free AR rollout of its letters with their mean
@@ -1160,8 +1161,7 @@ class KeyMotionLearner:
         A key motion merged into another by its shape (``recognize(members=True)``)
         is compared with the one it was merged into (:meth:`_key_motion_of`).
         """
-        spreads = getattr(self, "shape_spreads_", None)
-        if self.verify_shape is None or not spreads:
+        if self.verify_shape is None:
             return found
         frames = np.asarray(X, dtype=np.float64)
         shapes: dict[Letters, FloatArray] = {}
