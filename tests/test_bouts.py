@@ -503,6 +503,30 @@ def _distance_to(learner, kw, frames):
     return dtw_distance(shape - shape.mean(axis=0), frames - frames.mean(axis=0))
 
 
+def test_the_shape_merge_measures_the_spread_over_all_occurrences():
+    from keymotion.motion import KeyMotion
+    from keymotion.pipeline import Occurrence, same_shapes, shape_spread
+
+    # one line performed 10 % shorter, whose first eight occurrences happen to be its own
+    # shape exactly (as sessions grouped by topic can make them): over those its spread is
+    # 0 and it would stand apart; over all its occurrences it is the line it is
+    line = np.c_[np.linspace(-50, 50, 40), np.zeros(40)]
+    scales = {(1, 2): (0.7, 0.8, 1.2, 1.3) * 6, (3, 4): (0.9,) * 8 + (0.7, 0.8, 1.1, 1.2) * 4}
+    pieces, spans, start = [], {}, 0
+    for kw, kw_scales in scales.items():
+        spans[kw] = []
+        for scale in kw_scales:
+            pieces.append(line * scale)
+            spans[kw].append(Occurrence(0, start, start + 40, kw))
+            start += 40
+    X = np.concatenate(pieces)
+    shapes = {(1, 2): line, (3, 4): line * 0.9}
+    motions = {kw: KeyMotion(kw, np.array([20, 20]), shape[0], shape, 24)
+               for kw, shape in shapes.items()}  # fmt: skip
+    assert shape_spread(shapes[(3, 4)], spans[(3, 4)], [X], first=8) == 0.0
+    assert shape_spread(shapes[(3, 4)], spans[(3, 4)], [X]) > 0.0
+    assert same_shapes(list(shapes), spans, motions, [X]) == {(1, 2): ((1, 2), (3, 4))}
+
 @pytest.fixture(scope="module")
 def checked_and_read(fourth):
     """The method's learner on ``fourth`` and the same with occurrences read from the letters."""
@@ -512,22 +536,33 @@ def checked_and_read(fourth):
     return checked, read.fit(fourth)
 
 
-def test_shape_spread_is_the_median_distance_of_the_first_eight_occurrences(
-    fourth, checked_and_read
-):
+def test_shape_spread_is_the_median_distance_of_the_occurrences(fourth, checked_and_read):
+    from keymotion.errors import InvalidInputError
     from keymotion.pipeline import SPREAD_OCCURRENCES, shape_spread
 
-    # the spreads are measured on the training occurrences before they are checked
+    # recognition's spreads are measured on the first eight training occurrences before
+    # they are checked; the merge's and the training check's on all of them
     learner, letters = checked_and_read
     assert SPREAD_OCCURRENCES == 8
+    differ = 0
     for kw in learner.keywords_:
-        first = [o for o in letters.occurrences_[kw][:8] if o.stop - o.start > 2]
-        want = np.median([_distance_to(learner, kw, fourth[o.session][o.start : o.stop])
-                          for o in first])  # fmt: skip
-        assert learner.shape_spreads_[kw] == pytest.approx(want, rel=1e-12)
-        got = shape_spread(learner.motions_[kw].trajectory, letters.occurrences_[kw], fourth)
+        occurrences = letters.occurrences_[kw]
+        trajectory = learner.motions_[kw].trajectory
+        distances = [_distance_to(learner, kw, fourth[o.session][o.start : o.stop])
+                     for o in occurrences]  # fmt: skip
+        longer = [o.stop - o.start > 2 for o in occurrences]
+        first = np.median([d for d, keep in zip(distances[:8], longer[:8]) if keep])
+        every = np.median([d for d, keep in zip(distances, longer) if keep])
+        assert learner.shape_spreads_[kw] == pytest.approx(first, rel=1e-12)
+        got = shape_spread(trajectory, occurrences, fourth, first=8)
         assert got == learner.shape_spreads_[kw]
+        assert shape_spread(trajectory, occurrences, fourth) == pytest.approx(every, rel=1e-12)
+        differ += len(occurrences) > 8 and not np.isclose(first, every)
+    assert differ > 0, "some key motion here has more than eight occurrences"
     assert np.isnan(shape_spread(np.zeros((5, 3)), [], fourth))
+    for bad in (0, 2.5, True):
+        with pytest.raises(InvalidInputError, match=f"first must be .* got {bad!r}"):
+            shape_spread(trajectory, occurrences, fourth, first=bad)
 
 
 def test_an_occurrence_holds_the_frames_inside_it():
@@ -540,6 +575,8 @@ def test_an_occurrence_holds_the_frames_inside_it():
 
 
 def test_training_occurrences_are_those_that_look_like_their_key_motion(fourth, checked_and_read):
+    from keymotion.pipeline import shape_spread
+
     learner, letters = checked_and_read
     assert learner.verify_shape == 2.0 and letters.verify_shape is None
     assert learner.keywords_ == letters.keywords_
@@ -547,13 +584,15 @@ def test_training_occurrences_are_those_that_look_like_their_key_motion(fourth, 
     for kw in learner.keywords_:
         motion = learner.motions_[kw]
         np.testing.assert_array_equal(motion.trajectory, letters.motions_[kw].trajectory)
-        limit = 2.0 * learner.shape_spreads_[kw]
+        spread = shape_spread(motion.trajectory, letters.occurrences_[kw], fourth)  # all of them
+        limit = 2.0 * spread
         d, a, b = motion.exemplar
         want = [
             o
             for o in letters.occurrences_[kw]
             if o.stop - o.start <= 2  # nothing to compare
             or (o.session == d and o.start <= a and b <= o.stop)  # the frames it performs
+            or np.isnan(spread)  # nothing to compare with
             or _distance_to(learner, kw, fourth[o.session][o.start : o.stop]) <= limit
         ]
         assert learner.occurrences_[kw] == want

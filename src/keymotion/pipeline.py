@@ -597,8 +597,10 @@ class KeyMotionLearner:
     shape_spreads_ : dict keyword -> float
         With ``verify_shape``: every key motion's spread (:func:`shape_spread`,
         NaN for one without an occurrence of three frames), the unit of
-        ``verify_shape``, measured on the training occurrences before they are
-        checked; empty otherwise.
+        ``verify_shape`` in :meth:`recognize`, measured on the first
+        :data:`SPREAD_OCCURRENCES` training occurrences before they are
+        checked (the training check's own unit is the spread over all of
+        them, not stored); empty otherwise.
     bout_rest_curve_ : ndarray, shape (n_candidates, 3) or None
         When ``bout_rest_`` was chosen: every candidate, the spread of the
         bouts' lengths and their number (:func:`choose_bout_rest`); None
@@ -972,7 +974,10 @@ class KeyMotionLearner:
         self.shape_spreads_: dict[Letters, float] = {}
         if self.verify_shape is not None:
             self.shape_spreads_ = {
-                kw: shape_spread(self.motions_[kw].trajectory, self.occurrences_[kw], sessions)
+                kw: shape_spread(
+                    self.motions_[kw].trajectory, self.occurrences_[kw], sessions,
+                    first=SPREAD_OCCURRENCES,
+                )  # fmt: skip
                 for kw in self.keywords_
             }
             self.occurrences_ = self._training_alike(sessions)
@@ -981,19 +986,21 @@ class KeyMotionLearner:
     def _training_alike(self, sessions: Sequence[FloatArray]) -> dict[Letters, list[Occurrence]]:
         """The training occurrences that look like their key motion (``verify_shape``).
 
-        Checked as :meth:`recognize` checks a new recording's, against the
-        spreads measured before; the occurrence that holds the frames a key
-        motion performs (its exemplar) is always kept.
+        Checked as :meth:`recognize` checks a new recording's, against every
+        key motion's spread over all its occurrences (:func:`shape_spread`,
+        as the shape merge measures it); the occurrence that holds the frames
+        a key motion performs (its exemplar) is always kept.
         """
         shapes: dict[Letters, FloatArray] = {}
         out: dict[Letters, list[Occurrence]] = {}
         for kw, occurrences in self.occurrences_.items():
-            performed = self.motions_[kw].exemplar
+            motion = self.motions_[kw]
+            spread = shape_spread(motion.trajectory, occurrences, sessions)
             out[kw] = [
                 o
                 for o in occurrences
-                if o.holds(performed)
-                or self._looks_like(kw, sessions[o.session][o.start : o.stop], shapes)
+                if o.holds(motion.exemplar)
+                or self._looks_like(kw, sessions[o.session][o.start : o.stop], shapes, spread)
             ]
         return out
 
@@ -1172,15 +1179,22 @@ class KeyMotionLearner:
         ]
 
     def _looks_like(
-        self, keyword: Letters, frames: npt.ArrayLike, shapes: dict[Letters, FloatArray]
+        self,
+        keyword: Letters,
+        frames: npt.ArrayLike,
+        shapes: dict[Letters, FloatArray],
+        spread: float | None = None,
     ) -> bool:
         """Whether ``frames`` lie within ``verify_shape`` spreads of ``keyword``'s exemplar.
 
         Both minus their mean frame; ``shapes`` caches the centred exemplars.
+        The spread is ``shape_spreads_[keyword]`` (recognition's) unless given.
         An occurrence of two frames or fewer, or of a key motion without a
         spread, has nothing to compare and is kept.
         """
-        factor, spread = self.verify_shape, self.shape_spreads_[keyword]
+        factor = self.verify_shape
+        if spread is None:
+            spread = self.shape_spreads_[keyword]
         A = np.asarray(frames, dtype=np.float64)
         if factor is None or len(A) <= 2 or math.isnan(spread):
             return True
@@ -1935,9 +1949,10 @@ def same_shapes(
     filter must keep both. Their shapes tell (``benchmarks/diagnose_same_motion.py``):
     a key motion's *spread* is the median DTW distance
     (:func:`keymotion.evaluation.dtw_distance`) from its trajectory (the
-    learner gives its exemplar's) to its first eight occurrences, each minus
-    its mean frame, and two key
-    motions of one motion are about a spread apart, two motions several.
+    learner gives its exemplar's) to its occurrences, each minus its mean
+    frame (:func:`shape_spread`, over all of them since 2026-12-24; the
+    first eight before), and two key motions of one motion are about a
+    spread apart, two motions several.
     Going from the key motion with the most occurrences to the fewest (ties:
     in ``keywords`` order), one joins the nearest key motion kept so far whose
     trajectory is within the *smaller* of their two spreads of its own (a
@@ -1990,7 +2005,8 @@ def _centred(frames: npt.ArrayLike) -> FloatArray:
     return A - A.mean(axis=0)
 
 
-#: How many of a key motion's occurrences :func:`shape_spread` measures (its first ones).
+#: How many of a key motion's first occurrences recognition's spread measures
+#: (``shape_spreads_``, :func:`shape_spread`'s ``first``).
 SPREAD_OCCURRENCES = 8
 
 
@@ -1998,15 +2014,26 @@ def shape_spread(
     trajectory: npt.ArrayLike,
     occurrences: Sequence[Occurrence],
     sessions: Sequence[FloatArray],
+    first: int | None = None,
 ) -> float:
     """How far a key motion's occurrences lie from its trajectory: its *spread*.
 
     The median DTW distance (:func:`keymotion.evaluation.dtw_distance`) from
-    ``trajectory`` to its first :data:`SPREAD_OCCURRENCES` occurrences of
-    three frames or more, each minus its mean frame (so where the person
-    stood does not count). :func:`same_shapes` merges key motions within it
-    of each other, and ``verify_shape`` recognises an occurrence within a
-    multiple of it. NaN with no such occurrence.
+    ``trajectory`` to its occurrences (or its first ``first``) of three
+    frames or more, each minus its mean frame (so where the person stood
+    does not count). :func:`same_shapes` merges key motions within it of
+    each other and ``verify_shape`` checks the training occurrences within a
+    multiple of it, measured over all occurrences; recognition's unit
+    (``shape_spreads_``) is measured over the first
+    :data:`SPREAD_OCCURRENCES`. NaN with no such occurrence.
+
+    Over all occurrences the spread does not depend on how the sessions are
+    ordered: with sessions grouped by topic, a key motion's first eight can
+    all be misreadings of another motion (the fourth vocabulary's
+    figure-eight, seed 4: its first eight are zigzags at about one spread,
+    its true figure-eights at 0.05-0.4), which made its spread too wide to
+    keep it apart from the zigzag (docs/demo.md, "The spread over all
+    occurrences").
 
     Parameters
     ----------
@@ -2016,15 +2043,22 @@ def shape_spread(
         Its training occurrences.
     sessions : sequence of ndarray, each (T_i, D)
         The training sessions.
+    first : int or None, default None
+        Measure only the first this many occurrences (before those of two
+        frames or fewer are left out); None: all.
 
     Returns
     -------
     float
     """
+    if first is not None and (isinstance(first, bool) or not isinstance(first, int) or first < 1):
+        raise InvalidInputError(
+            f"shape_spread's first must be a positive whole number or None, got {first!r}."
+        )
     shape = _centred(trajectory)
     distances = [
         dtw_distance(shape, _centred(sessions[o.session][o.start : o.stop]))
-        for o in list(occurrences)[:SPREAD_OCCURRENCES]
+        for o in list(occurrences)[:first]
         if o.stop - o.start > 2
     ]
     return float(np.median(distances)) if distances else float("nan")
