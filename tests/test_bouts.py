@@ -527,6 +527,7 @@ def test_the_shape_merge_measures_the_spread_over_all_occurrences():
     assert shape_spread(shapes[(3, 4)], spans[(3, 4)], [X]) > 0.0
     assert same_shapes(list(shapes), spans, motions, [X]) == {(1, 2): ((1, 2), (3, 4))}
 
+
 @pytest.fixture(scope="module")
 def checked_and_read(fourth):
     """The method's learner on ``fourth`` and the same with occurrences read from the letters."""
@@ -548,11 +549,12 @@ def test_shape_spread_is_the_median_distance_of_the_occurrences(fourth, checked_
     for kw in learner.keywords_:
         occurrences = letters.occurrences_[kw]
         trajectory = learner.motions_[kw].trajectory
-        distances = [_distance_to(learner, kw, fourth[o.session][o.start : o.stop])
-                     for o in occurrences]  # fmt: skip
-        longer = [o.stop - o.start > 2 for o in occurrences]
-        first = np.median([d for d, keep in zip(distances[:8], longer[:8]) if keep])
-        every = np.median([d for d, keep in zip(distances, longer) if keep])
+        distances = np.array([
+            _distance_to(learner, kw, fourth[o.session][o.start : o.stop])
+            if o.stop - o.start > 2 else np.nan  # too short to be measured
+            for o in occurrences
+        ])  # fmt: skip
+        first, every = np.nanmedian(distances[:8]), np.nanmedian(distances)
         assert learner.shape_spreads_[kw] == pytest.approx(first, rel=1e-12)
         got = shape_spread(trajectory, occurrences, fourth, first=8)
         assert got == learner.shape_spreads_[kw]

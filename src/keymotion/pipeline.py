@@ -973,10 +973,10 @@ class KeyMotionLearner:
             self._merge_shapes(sessions)
         self.shape_spreads_: dict[Letters, float] = {}
         if self.verify_shape is not None:
+            first = SPREAD_OCCURRENCES  # recognition's unit
             self.shape_spreads_ = {
                 kw: shape_spread(
-                    self.motions_[kw].trajectory, self.occurrences_[kw], sessions,
-                    first=SPREAD_OCCURRENCES,
+                    self.motions_[kw].trajectory, self.occurrences_[kw], sessions, first=first
                 )  # fmt: skip
                 for kw in self.keywords_
             }
