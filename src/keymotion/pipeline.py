@@ -977,7 +977,7 @@ class KeyMotionLearner:
             self.shape_spreads_ = {
                 kw: shape_spread(
                     self.motions_[kw].trajectory, self.occurrences_[kw], sessions, first=first
-                )  # fmt: skip
+                )
                 for kw in self.keywords_
             }
             self.occurrences_ = self._training_alike(sessions)
