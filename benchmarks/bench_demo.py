@@ -63,6 +63,7 @@ CONSTANTS = {
     "bout_rest_chosen": (pipeline, "BOUT_REST_CHOSEN"),
     "rest_within_se": (pipeline, "REST_WITHIN_SE"),
     "rest_letters_alike": (pipeline, "REST_LETTERS_ALIKE"),
+    "spread_over_all": (pipeline, "SPREAD_OVER_ALL"),
 }
 SETTINGS: dict[str, dict] = {
     "paper": dict(n_states=10, n_iter=5),
@@ -124,6 +125,10 @@ SETTINGS: dict[str, dict] = {
     "keymotion, occurrences read from the letters alone, in training and in reactions "
     "(verify_shape=None, the method before) + contingency": dict(
         **{**DEMO, "verify_shape": None}, **CONFIRMED
+    ),
+    "keymotion, the shape merge's and the training check's spread over the first eight "
+    "occurrences (SPREAD_OVER_ALL=False, the method before) + contingency": dict(
+        **DEMO, **CONFIRMED, spread_over_all=False
     ),
     "keymotion + the shortest rest within one standard error of the best (REST_WITHIN_SE, not a "
     "default) + contingency": dict(**DEMO, **CONFIRMED, rest_within_se=True),

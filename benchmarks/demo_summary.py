@@ -65,6 +65,11 @@ ROWS = {
         "keymotion, occurrences read from the letters alone, in training and in reactions "
         "(verify_shape=None, the method before) + contingency"
     ),
+    "keymotion, the merge's and the training check's spread over the first eight occurrences "
+    "(`SPREAD_OVER_ALL=False`, the method before)": (
+        "keymotion, the shape merge's and the training check's spread over the first eight "
+        "occurrences (SPREAD_OVER_ALL=False, the method before) + contingency"
+    ),
     "keymotion + the shortest rest within one standard error (`REST_WITHIN_SE`, not a default)": (
         "keymotion + the shortest rest within one standard error of the best (REST_WITHIN_SE, "
         "not a default) + contingency"

@@ -503,7 +503,8 @@ def _distance_to(learner, kw, frames):
     return dtw_distance(shape - shape.mean(axis=0), frames - frames.mean(axis=0))
 
 
-def test_the_shape_merge_measures_the_spread_over_all_occurrences():
+def test_the_shape_merge_measures_the_spread_over_all_occurrences(monkeypatch):
+    from keymotion import pipeline
     from keymotion.motion import KeyMotion
     from keymotion.pipeline import Occurrence, same_shapes, shape_spread
 
@@ -526,6 +527,9 @@ def test_the_shape_merge_measures_the_spread_over_all_occurrences():
     assert shape_spread(shapes[(3, 4)], spans[(3, 4)], [X], first=8) == 0.0
     assert shape_spread(shapes[(3, 4)], spans[(3, 4)], [X]) > 0.0
     assert same_shapes(list(shapes), spans, motions, [X]) == {(1, 2): ((1, 2), (3, 4))}
+    # the method before measured the first eight (SPREAD_OVER_ALL=False, a row of the tables)
+    monkeypatch.setattr(pipeline, "SPREAD_OVER_ALL", False)
+    assert same_shapes(list(shapes), spans, motions, [X]) == {(1, 2): ((1, 2),), (3, 4): ((3, 4),)}
 
 
 @pytest.fixture(scope="module")

@@ -465,7 +465,8 @@ class KeyMotionLearner:
         per movement").
     merge_shapes : bool, default False
         With ``bouts``: key motions whose exemplars' trajectories are within
-        their spread of each other become one (:func:`same_shapes`), after
+        their spread of each other (over all their occurrences since
+        2026-12-24, :data:`SPREAD_OVER_ALL`) become one (:func:`same_shapes`), after
         the merge of the same movements: two whole readings of one motion
         that occur in different repetitions. ``merged_`` then lists every
         keyword group a key motion stands for, and it performs what its own
@@ -500,8 +501,12 @@ class KeyMotionLearner:
         the training occurrences checked too, motif-set F1 rises in 18 of 20
         vocabulary-person cells, the paper vocabulary's two level (held-out
         0.94 -> 0.97, fourth 0.86 -> 0.88, slower person's fourth 0.74 -> 0.81;
-        "Training occurrences checked the same way"). None reads occurrences
-        from the letters alone.
+        "Training occurrences checked the same way"). The training check's
+        spread is measured over all the occurrences, recognition's over the
+        first :data:`SPREAD_OCCURRENCES` (since 2026-12-24, with the shape
+        merge's: fourth 0.88 -> 0.91, slower person's fourth 0.81 -> 0.86,
+        the filter exact in 491 of 500 runs against 492; "The spread over all
+        occurrences"). None reads occurrences from the letters alone.
     perform : {"rollout", "exemplar"}, default "rollout"
         What the robot performs for a keyword (:attr:`KeyMotion.trajectory`).
         ``"rollout"``: the noise-free AR rollout of its letters with their mean
@@ -995,7 +1000,7 @@ class KeyMotionLearner:
         out: dict[Letters, list[Occurrence]] = {}
         for kw, occurrences in self.occurrences_.items():
             motion = self.motions_[kw]
-            spread = shape_spread(motion.trajectory, occurrences, sessions)
+            spread = shape_spread(motion.trajectory, occurrences, sessions, first=_spread_first())
             out[kw] = [
                 o
                 for o in occurrences
@@ -1980,7 +1985,9 @@ def same_shapes(
     shape = {kw: _centred(motions[kw].trajectory) for kw in keywords}
     spread = {}
     for kw in keywords:
-        value = shape_spread(motions[kw].trajectory, occurrences.get(kw, ()), sessions)
+        value = shape_spread(
+            motions[kw].trajectory, occurrences.get(kw, ()), sessions, first=_spread_first()
+        )
         spread[kw] = 0.0 if math.isnan(value) else value
     members: dict[Letters, list[Letters]] = {}
     for kw in sorted(keywords, key=lambda k: (-len(occurrences.get(k, ())), rank[k])):
@@ -2008,6 +2015,16 @@ def _centred(frames: npt.ArrayLike) -> FloatArray:
 #: How many of a key motion's first occurrences recognition's spread measures
 #: (``shape_spreads_``, :func:`shape_spread`'s ``first``).
 SPREAD_OCCURRENCES = 8
+#: Whether the shape merge (:func:`same_shapes`) and the training check
+#: (``verify_shape``) measure a key motion's spread over all its occurrences
+#: (since 2026-12-24) rather than over its first :data:`SPREAD_OCCURRENCES` as
+#: recognition does (False: the method before, a row of the tables).
+SPREAD_OVER_ALL = True
+
+
+def _spread_first() -> int | None:
+    """How many occurrences the merge's and the training check's spread measure (None: all)."""
+    return None if SPREAD_OVER_ALL else SPREAD_OCCURRENCES
 
 
 def shape_spread(
