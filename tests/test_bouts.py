@@ -542,7 +542,7 @@ def checked_and_read(fourth):
 
 
 def test_shape_spread_is_the_median_distance_of_the_occurrences(fourth, checked_and_read):
-    from keymotion.errors import InvalidInputError
+    from keymotion.errors import InvalidInputError, InvalidTypeError
     from keymotion.pipeline import SPREAD_OCCURRENCES, shape_spread
 
     # recognition's spreads are measured on the first eight training occurrences before
@@ -562,12 +562,15 @@ def test_shape_spread_is_the_median_distance_of_the_occurrences(fourth, checked_
         assert learner.shape_spreads_[kw] == pytest.approx(first, rel=1e-12)
         got = shape_spread(trajectory, occurrences, fourth, first=8)
         assert got == learner.shape_spreads_[kw]
+        assert shape_spread(trajectory, occurrences, fourth, first=np.int64(8)) == got
         assert shape_spread(trajectory, occurrences, fourth) == pytest.approx(every, rel=1e-12)
         differ += len(occurrences) > 8 and not np.isclose(first, every)
     assert differ > 0, "some key motion here has more than eight occurrences"
     assert np.isnan(shape_spread(np.zeros((5, 3)), [], fourth))
-    for bad in (0, 2.5, True):
-        with pytest.raises(InvalidInputError, match=f"first must be .* got {bad!r}"):
+    with pytest.raises(InvalidInputError, match="first must be 1 or more .* got 0; pass None"):
+        shape_spread(trajectory, occurrences, fourth, first=0)
+    for bad in (2.5, True, "8"):
+        with pytest.raises(InvalidTypeError, match=f"first must be a whole number .* got {bad!r}"):
             shape_spread(trajectory, occurrences, fourth, first=bad)
 
 

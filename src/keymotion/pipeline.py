@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
+import numbers
 from collections import Counter
 from collections.abc import Hashable, Iterable, Mapping, Sequence
 from dataclasses import dataclass
@@ -2068,10 +2069,17 @@ def shape_spread(
     -------
     float
     """
-    if first is not None and (isinstance(first, bool) or not isinstance(first, int) or first < 1):
-        raise InvalidInputError(
-            f"shape_spread's first must be a positive whole number or None, got {first!r}."
-        )
+    if first is not None:
+        if not isinstance(first, numbers.Integral) or isinstance(first, bool):
+            raise InvalidTypeError(
+                f"shape_spread's first must be a whole number or None, got {first!r} "
+                f"({type(first).__name__})."
+            )
+        if first < 1:
+            raise InvalidInputError(
+                f"shape_spread's first must be 1 or more (how many occurrences to measure), "
+                f"got {first}; pass None to measure all of them."
+            )
     shape = _centred(trajectory)
     distances = [
         dtw_distance(shape, _centred(sessions[o.session][o.start : o.stop]))
