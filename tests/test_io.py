@@ -448,6 +448,7 @@ def test_method_constants_are_recorded_and_a_change_warns(folder, monkeypatch):
         "bout_rest_chosen": True,
         "rest_within_se": False,
         "rest_letters_alike": False,
+        "spread_over_all": True,
     }
     assert meta["fit"]["constants"] == pipeline.method_constants() == now
     with warnings.catch_warnings():

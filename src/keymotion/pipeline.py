@@ -128,8 +128,9 @@ def method_constants() -> dict[str, float | bool]:
     :data:`MERGE_SAME_MOVEMENTS` (keywords of the same movements as one key motion,
     with ``bouts``), :data:`CHAINED_VARIANTS` (how ``group_variants`` groups
     spellings), :data:`BOUT_REST_CHOSEN` (the bouts' own rest),
-    :data:`REST_WITHIN_SE` (how the cut's rest is read off its curve) and
-    :data:`REST_LETTERS_ALIKE` (spellings alike but for rest letters grouped). A
+    :data:`REST_WITHIN_SE` (how the cut's rest is read off its curve),
+    :data:`REST_LETTERS_ALIKE` (spellings alike but for rest letters grouped) and
+    :data:`SPREAD_OVER_ALL` (the shape merge's and the training check's spread). A
     saved model records them (``fit.constants`` of ``model.json``), and loading one learned with
     other values warns, since a benchmark that patches one of them makes a model
     that this keymotion's settings alone would not.
@@ -144,6 +145,7 @@ def method_constants() -> dict[str, float | bool]:
         "bout_rest_chosen": bool(BOUT_REST_CHOSEN),
         "rest_within_se": bool(REST_WITHIN_SE),
         "rest_letters_alike": bool(REST_LETTERS_ALIKE),
+        "spread_over_all": bool(SPREAD_OVER_ALL),
     }
 
 
@@ -2049,8 +2051,8 @@ def shape_spread(
     ordered: with sessions grouped by topic, a key motion's first eight can
     all be misreadings of another motion (the fourth vocabulary's
     figure-eight, seed 4: its first eight are zigzags at about one spread,
-    its true figure-eights at 0.05-0.4), which made its spread too wide to
-    keep it apart from the zigzag (docs/demo.md, "The spread over all
+    its true figure-eights at 0.05-0.4), so two of its spreads kept the
+    zigzags among its occurrences (docs/demo.md, "The spread over all
     occurrences").
 
     Parameters
