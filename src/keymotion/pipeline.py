@@ -981,36 +981,32 @@ class KeyMotionLearner:
             self._merge_shapes(sessions)
         self.shape_spreads_: dict[Letters, float] = {}
         if self.verify_shape is not None:
-            first = SPREAD_OCCURRENCES  # recognition's unit
-            self.shape_spreads_ = {
-                kw: shape_spread(
-                    self.motions_[kw].trajectory, self.occurrences_[kw], sessions, first=first
-                )
-                for kw in self.keywords_
-            }
-            self.occurrences_ = self._training_alike(sessions)
+            self._check_training_shapes(sessions)
         return self
 
-    def _training_alike(self, sessions: Sequence[FloatArray]) -> dict[Letters, list[Occurrence]]:
-        """The training occurrences that look like their key motion (``verify_shape``).
+    def _check_training_shapes(self, sessions: Sequence[FloatArray]) -> None:
+        """Measure the spreads and keep the training occurrences that look like their key motion.
 
-        Checked as :meth:`recognize` checks a new recording's, against every
-        key motion's spread over all its occurrences (:func:`shape_spread`,
-        as the shape merge measures it); the occurrence that holds the frames
-        a key motion performs (its exemplar) is always kept.
+        One DTW distance per occurrence (as the letters and bouts give them)
+        serves all three: ``shape_spreads_`` (recognition's unit) is the
+        median over the first :data:`SPREAD_OCCURRENCES`, the training check's
+        unit the median over all of them (:data:`SPREAD_OVER_ALL`, as the shape
+        merge measures it), and each occurrence is checked as :meth:`recognize`
+        checks a new recording's (:meth:`_alike`); the occurrence that holds
+        the frames a key motion performs (its exemplar) is always kept.
         """
-        shapes: dict[Letters, FloatArray] = {}
-        out: dict[Letters, list[Occurrence]] = {}
+        checked: dict[Letters, list[Occurrence]] = {}
         for kw, occurrences in self.occurrences_.items():
             motion = self.motions_[kw]
-            spread = shape_spread(motion.trajectory, occurrences, sessions, first=_spread_first())
-            out[kw] = [
+            distances = _shape_distances(motion.trajectory, occurrences, sessions)
+            self.shape_spreads_[kw] = _median_distance(distances[:SPREAD_OCCURRENCES])
+            spread = _median_distance(distances[: _spread_first()])
+            checked[kw] = [
                 o
-                for o in occurrences
-                if o.holds(motion.exemplar)
-                or self._looks_like(kw, sessions[o.session][o.start : o.stop], shapes, spread)
+                for o, distance in zip(occurrences, distances, strict=True)
+                if o.holds(motion.exemplar) or self._alike(float(distance), spread)
             ]
-        return out
+        self.occurrences_ = checked
 
     def _merge_shapes(self, sessions: Sequence[FloatArray]) -> None:
         """Key motions of one shape become one (``merge_shapes``, :func:`same_shapes`).
@@ -1187,28 +1183,28 @@ class KeyMotionLearner:
         ]
 
     def _looks_like(
-        self,
-        keyword: Letters,
-        frames: npt.ArrayLike,
-        shapes: dict[Letters, FloatArray],
-        spread: float | None = None,
+        self, keyword: Letters, frames: npt.ArrayLike, shapes: dict[Letters, FloatArray]
     ) -> bool:
         """Whether ``frames`` lie within ``verify_shape`` spreads of ``keyword``'s exemplar.
 
         Both minus their mean frame; ``shapes`` caches the centred exemplars.
-        The spread is ``shape_spreads_[keyword]`` (recognition's) unless given.
         An occurrence of two frames or fewer, or of a key motion without a
         spread, has nothing to compare and is kept.
         """
-        factor = self.verify_shape
-        if spread is None:
-            spread = self.shape_spreads_[keyword]
+        spread = self.shape_spreads_[keyword]
         A = np.asarray(frames, dtype=np.float64)
-        if factor is None or len(A) <= 2 or math.isnan(spread):
+        if self.verify_shape is None or len(A) <= 2 or math.isnan(spread):
             return True
         if keyword not in shapes:
             shapes[keyword] = _centred(self.motions_[keyword].trajectory)
-        return dtw_distance(shapes[keyword], _centred(A)) <= factor * spread
+        return self._alike(dtw_distance(shapes[keyword], _centred(A)), spread)
+
+    def _alike(self, distance: float, spread: float) -> bool:
+        """The ``verify_shape`` rule: ``distance`` at most that many ``spread`` (NaN: kept)."""
+        factor = self.verify_shape
+        if factor is None or math.isnan(distance) or math.isnan(spread):
+            return True
+        return distance <= factor * spread
 
     def _key_motion_of(self, keyword: Letters) -> Letters:
         """The key motion that stands for ``keyword``: itself, or the one it was merged into."""
@@ -2082,13 +2078,32 @@ def shape_spread(
                 f"shape_spread's first must be 1 or more (how many occurrences to measure), "
                 f"got {first}; pass None to measure all of them."
             )
+    return _median_distance(_shape_distances(trajectory, list(occurrences)[:first], sessions))
+
+
+def _shape_distances(
+    trajectory: npt.ArrayLike, occurrences: Sequence[Occurrence], sessions: Sequence[FloatArray]
+) -> FloatArray:
+    """Each occurrence's DTW distance to ``trajectory``, both minus their mean frame.
+
+    NaN for an occurrence of two frames or fewer, which has no shape to compare.
+    """
     shape = _centred(trajectory)
-    distances = [
-        dtw_distance(shape, _centred(sessions[o.session][o.start : o.stop]))
-        for o in list(occurrences)[:first]
-        if o.stop - o.start > 2
-    ]
-    return float(np.median(distances)) if distances else float("nan")
+    return np.array(
+        [
+            dtw_distance(shape, _centred(sessions[o.session][o.start : o.stop]))
+            if o.stop - o.start > 2
+            else math.nan
+            for o in occurrences
+        ],
+        dtype=np.float64,
+    )
+
+
+def _median_distance(distances: FloatArray) -> float:
+    """The median of ``distances`` that are not NaN; NaN when none is."""
+    measured = distances[~np.isnan(distances)]
+    return float(np.median(measured)) if measured.size else math.nan
 
 
 def merged_occurrences(
