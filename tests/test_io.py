@@ -449,6 +449,7 @@ def test_method_constants_are_recorded_and_a_change_warns(folder, monkeypatch):
         "rest_within_se": False,
         "rest_letters_alike": False,
         "spread_over_all": True,
+        "trim_rest_at_floor": True,
     }
     assert meta["fit"]["constants"] == pipeline.method_constants() == now
     with warnings.catch_warnings():

@@ -81,16 +81,39 @@ def test_trimmed_span_is_inside_and_never_empty(values, data, fraction):
     stop = data.draw(st.integers(start + 1, n))
     head = data.draw(st.integers(start, stop))
     tail = data.draw(st.integers(start, stop))
-    a, b = trim_span(v, start, stop, fraction, head=head, tail=tail)
+    floors = data.draw(st.sampled_from([(0.0, 0.0), (0.0, 30.0), (30.0, 0.0), (20.0, 50.0)]))
+    a, b = trim_span(v, start, stop, fraction, head=head, tail=tail, head_floor=floors[0],
+                     tail_floor=floors[1])  # fmt: skip
     assert start <= a < b <= stop
-    still = v < fraction * v[start:stop].max()
+    threshold = fraction * v[start:stop].max()
+    # still: below the fraction of the peak, or below the run's own floor
+    still_head, still_tail = (v < max(threshold, floor) for floor in floors)
     if (a, b) != (start, stop):
         # onset: one past the head run's last still frame; nothing still from there on
-        assert a == start or (start < a <= head and still[a - 1])
-        assert not still[a:head].any()
+        assert a == start or (start < a <= head and still_head[a - 1])
+        assert not still_head[a:head].any()
         # offset: the tail run's first still frame; nothing still before it
-        assert b == stop or (tail <= b < stop and still[b])
-        assert not still[tail:b].any()
+        assert b == stop or (tail <= b < stop and still_tail[b])
+        assert not still_tail[tail:b].any()
+    if floors == (0.0, 0.0):
+        assert (a, b) == trim_span(v, start, stop, fraction, head=head, tail=tail)
+
+
+def test_a_rest_in_the_noise_is_trimmed_at_the_floor_only_where_asked():
+    rng = np.random.default_rng(0)
+    rest = rng.normal(0.0, 4.0, (30, 3))  # 4 mm of sensor noise at rest
+    stroke = minimum_jerk([0, 0, 0], [0, 0, 150], 25)
+    X = np.vstack([rest, stroke + rng.normal(0.0, 4.0, stroke.shape), stroke[-1] + rest])
+    v = movement_speed(X)
+    noise = np.percentile(v, 10)
+    assert noise > 0.05 * v.max()  # the resting hand is faster than 5 % of the peak
+    # without a floor a rest is still only where the noise dips under 5 % of the peak
+    a0, b0 = trim_span(v, 0, 85, 0.05, head=30, tail=55)
+    dips = np.flatnonzero(v < 0.05 * v.max())
+    assert a0 == dips[dips < 30][-1] + 1 and b0 == dips[dips >= 55][0]
+    a, b = trim_span(v, 0, 85, 0.05, head=30, tail=55, head_floor=3 * noise, tail_floor=3 * noise)
+    assert 26 <= a <= 32 and 53 <= b <= 59  # cut about where the stroke starts and stops
+    assert trim_span(v, 0, 85, 0.05, head=30, tail=55, head_floor=3 * noise) == (a, b0)
 
 
 def test_bad_arguments():
@@ -138,6 +161,83 @@ def test_learner_trims_occurrences_and_nothing_else(trimmed, assert_recognizes_t
     assert n_shorter > 0, "some occurrence here begins or ends with a rest letter"
     # recognition trims the same way: a training session gives its training occurrences.
     assert_recognizes_training(cut, data.sessions)
+
+
+def test_a_noisy_sensor_trims_rest_letters_at_the_floor_and_recognition_does_too(
+    tmp_path, assert_recognizes_training
+):
+    import json
+
+    from keymotion import pipeline
+    from keymotion.io import ModelFileError
+    from keymotion.tutor import SimulatedTutor, held_out_vocabulary
+
+    # 5 mm of sensor noise: a resting hand is faster than 5 % of the beckon's peak
+    tutor = SimulatedTutor(vocabulary=held_out_vocabulary(), noise_mm=5.0)
+    sessions = [r.X for r in tutor.record_sessions(np.random.default_rng(9))]
+    speeds = [movement_speed(X) for X in sessions]
+    floor = pipeline.trim_floor(speeds, 0.05)
+    assert floor > 0
+    kwargs = dict(n_states=10, n_iter=5, random_state=0)
+    whole = KeyMotionLearner(**kwargs).fit(sessions)
+    cut = KeyMotionLearner(**kwargs, trim=0.05).fit(sessions)
+    assert cut.trim_floor_ == floor and whole.trim_floor_ == 0.0
+    rest = set(cut.rest_letters_)
+    assert rest and cut.rest_letters_ == pipeline.rest_letters(cut.documents_, speeds)
+    n_floored = 0
+    for kw in whole.keywords_:
+        for o, w in zip(cut.occurrences_[kw], whole.occurrences_[kw], strict=True):
+            doc = cut.documents_[o.session]
+            i = int(np.searchsorted(doc.starts, w.start, side="right")) - 1
+            j = int(np.searchsorted(doc.starts, w.stop - 1, side="right")) - 1
+            head_floor, tail_floor = (floor * (doc.letters[k] in rest) for k in (i, j))
+            assert (o.start, o.stop) == trim_span(
+                speeds[o.session], w.start, w.stop, 0.05,
+                head=int(_run_end(whole, o.session, w.start)),
+                tail=int(_run_start(whole, o.session, w.stop)),
+                head_floor=head_floor, tail_floor=tail_floor,
+            )  # fmt: skip
+            n_floored += head_floor > 0 or tail_floor > 0
+    assert n_floored > 0
+    assert_recognizes_training(cut, sessions)
+    # the floor comes back with the model, so recognition trims as in training
+    save_learner(cut, tmp_path / "m")
+    back = load_model(tmp_path / "m").learner
+    assert back.trim_floor_ == cut.trim_floor_ and back.rest_letters_ == cut.rest_letters_
+    assert [o.stop - o.start for o in back.recognize(sessions[3])] == [
+        o.stop - o.start for o in cut.recognize(sessions[3])
+    ]
+    # TRIM_REST_AT_FLOOR=False, the method before: the 5 % rule alone
+    with mock.patch.object(pipeline, "TRIM_REST_AT_FLOOR", False):
+        before = KeyMotionLearner(**kwargs, trim=0.05).fit(sessions)
+    assert before.trim_floor_ == 0.0 and before.rest_letters_ == ()
+    assert before.occurrences_ != cut.occurrences_
+    meta = json.loads((tmp_path / "m" / "model.json").read_text())
+    for bad in (-1.0, "4", True):
+        meta["fit"]["trim_floor"] = bad
+        (tmp_path / "m" / "model.json").write_text(json.dumps(meta))
+        with pytest.raises(ModelFileError, match="fit.trim_floor"):
+            load_model(tmp_path / "m")
+
+
+def test_the_trim_floor_is_the_rest_floor_where_most_sessions_are_noisy():
+    from keymotion.pipeline import BOUT_NOISE_FACTOR, trim_floor
+
+    rng = np.random.default_rng(1)
+    rest, move = np.zeros((60, 3)), minimum_jerk([0, 0, 0], [0, 0, 200], 25)
+    X = np.vstack([rest, move, move[-1] + rest])
+    quiet = [movement_speed(X + rng.normal(0, 0.2, X.shape)) for _ in range(3)]
+    noisy = [movement_speed(X + rng.normal(0, 5.0, X.shape)) for _ in range(3)]
+    for v in quiet:  # the 5 % rule sees these rests; not those
+        assert np.percentile(v, 10) < 0.05 * np.percentile(v, 99)
+    for v in noisy:
+        assert np.percentile(v, 10) >= 0.05 * np.percentile(v, 99)
+    assert trim_floor(quiet, 0.05) == 0.0
+    # most sessions are noisy: the median of every session's resting floor
+    floors = [BOUT_NOISE_FACTOR * np.percentile(v, 10) for v in noisy + quiet[:1]]
+    assert trim_floor(noisy + quiet[:1], 0.05) == np.median(floors) > 0
+    assert trim_floor(noisy[:1] + quiet[:1], 0.05) == 0.0  # half are not most
+    assert trim_floor([], 0.05) == 0.0
 
 
 def _run_end(learner, session, frame):
@@ -665,7 +765,8 @@ def test_learner_groups_spellings_alike_at_rest(tmp_path):
     tutor = SimulatedTutor(vocabulary=held_out_vocabulary(), noise_mm=5.0)
     sessions = [r.X for r in tutor.record_sessions(np.random.default_rng(9))]
     plain = KeyMotionLearner.from_method("keymotion-positions", random_state=9).fit(sessions)
-    assert plain.rest_letters_ == ()
+    # the trim reads the rest letters too (TRIM_REST_AT_FLOOR), the variants do not
+    assert plain.rest_letters_ != () and plain.trim_floor_ > 0
     with mock.patch.object(pipeline, "REST_LETTERS_ALIKE", True):
         assert pipeline.method_constants()["rest_letters_alike"] is True
         alike = KeyMotionLearner.from_method("keymotion-positions", random_state=9).fit(sessions)

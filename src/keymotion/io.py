@@ -38,6 +38,7 @@ from typing import Any
 import numpy as np
 
 from . import __version__
+from . import pipeline as _pipeline
 from ._types import FloatArray, IntArray, Letters
 from .chunking import ChunkerConfig, ChunkExtraction, extract_keywords_mdl
 from .documents import Document
@@ -710,6 +711,7 @@ def save_learner(
             else [[int(n), float(v)] for n, v in learner.rest_curve_],
             "bout_rest": int(learner.bout_rest_),
             "rest_letters": [int(x) for x in learner.rest_letters_],
+            "trim_floor": float(learner.trim_floor_),
             "bout_rest_curve": None
             if learner.bout_rest_curve_ is None
             else [[int(n), float(v), int(c)] for n, v, c in learner.bout_rest_curve_],
@@ -1019,6 +1021,17 @@ def _fitted_rest_letters(root: Path, fit: dict[str, Any], n_states: int) -> tupl
             f"states 0..{n_states - 1} in increasing order; the file was edited."
         )
     return tuple(letters)
+
+
+def _fitted_trim_floor(root: Path, fit: dict[str, Any]) -> float:
+    """``trim_floor_`` from the fit record (0, no floor, in a file saved before it was recorded)."""
+    floor = fit.get("trim_floor", 0.0)
+    if isinstance(floor, bool) or not isinstance(floor, int | float) or not 0.0 <= floor < math.inf:
+        raise ModelFileError(
+            f"{root}: fit.trim_floor in {MODEL_JSON} is {floor!r}; it must be a speed >= 0 (0: "
+            "rest letters are trimmed like the others); the file was edited."
+        )
+    return float(floor)
 
 
 def _fitted_curve(root: Path, fit: dict[str, Any], key: str, columns: int) -> FloatArray | None:
@@ -1452,7 +1465,9 @@ def _build(root: Path, meta: dict[str, Any]) -> SavedModel:
             keywords=tuple(extracted),
         )
     learner.rest_letters_ = _fitted_rest_letters(root, fit, params.n_states)
-    variants = keyword_variants(extraction, learner.group_variants, learner.rest_letters_)
+    learner.trim_floor_ = _fitted_trim_floor(root, fit)
+    alike = learner.rest_letters_ if _pipeline.REST_LETTERS_ALIKE else ()
+    variants = keyword_variants(extraction, learner.group_variants, alike)
     merged = _merged(npz, a, list(variants), kws)
     if merged is None or not all(k in entries for k in extracted):
         raise ModelFileError(

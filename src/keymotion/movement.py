@@ -117,6 +117,8 @@ def trim_span(
     *,
     head: int | None = None,
     tail: int | None = None,
+    head_floor: float = 0.0,
+    tail_floor: float = 0.0,
 ) -> tuple[int, int]:
     """Frames ``[onset, offset)`` of the occurrence ``[start, stop)`` that move.
 
@@ -139,6 +141,12 @@ def trim_span(
     head, tail : int, optional
         End of the first letter's run and start of the last letter's run
         (default: the middle of the span for both).
+    head_floor, tail_floor : float >= 0, default 0
+        In the first (last) letter's run, still means a speed below
+        ``max(fraction * peak, head_floor)`` (``tail_floor``): a resting
+        hand's own speed, which sensor noise sets. A rest letter's run is
+        trimmed where the speed rises out of the rest's noise
+        (:data:`keymotion.pipeline.TRIM_REST_AT_FLOOR`).
 
     Returns
     -------
@@ -161,10 +169,10 @@ def trim_span(
     mid = (start + stop) // 2
     head = mid if head is None else min(max(head, start), stop)
     tail = mid if tail is None else min(max(tail, start), stop)
-    still = speed < fraction * peak
-    before = np.flatnonzero(still[start:head])
+    threshold = fraction * peak
+    before = np.flatnonzero(speed[start:head] < max(threshold, head_floor))
     onset = start + int(before[-1]) + 1 if before.size else start
-    after = np.flatnonzero(still[tail:stop])
+    after = np.flatnonzero(speed[tail:stop] < max(threshold, tail_floor))
     offset = tail + int(after[0]) if after.size else stop
     if offset <= onset:
         return start, stop

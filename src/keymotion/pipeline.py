@@ -58,6 +58,7 @@ __all__ = [
     "one_edit_apart",
     "variant_groups",
     "rest_letters",
+    "trim_floor",
     "alike_at_rest",
     "same_movements",
     "merged_occurrences",
@@ -116,6 +117,20 @@ REST_WITHIN_SE = False
 #: default yet (2026-12-24; docs/demo.md, "Rest letters alike").
 REST_LETTERS_ALIKE = False
 
+#: With ``trim``, where the sensor is noisy (:func:`trim_floor`): a keyword's first
+#: or last letter that is a rest letter (:func:`rest_letters`) is trimmed where the
+#: speed rises out of the rest's own noise (:data:`BOUT_NOISE_FACTOR` times the
+#: sessions' 10th percentile of speed), not only above 5 % of the motion's peak.
+#: With 4-5 mm of sensor noise a resting hand is faster than 5 % of a small
+#: motion's peak, the trim kept the rests around a repetition and the join ran
+#: over several repetitions; letters of the motion itself keep the 5 % rule, so
+#: pauses inside a motion are not cut as rests. With a quieter sensor (the
+#: default person's 1 mm, 3 mm) nothing changes. False: the 5 % rule alone, the
+#: method before (2026-12-24; 5 mm held-out vocabulary F1 0.77 -> 0.91, fifth
+#: 0.88 -> 0.94, on seeds 100-119 0.78 -> 0.91 and 0.79 -> 0.90; docs/demo.md,
+#: "Rests in the noise").
+TRIM_REST_AT_FLOOR = True
+
 
 def method_constants() -> dict[str, float | bool]:
     """The module constants that shape a fit beyond the learner's settings, as they are now.
@@ -130,7 +145,8 @@ def method_constants() -> dict[str, float | bool]:
     spellings), :data:`BOUT_REST_CHOSEN` (the bouts' own rest),
     :data:`REST_WITHIN_SE` (how the cut's rest is read off its curve),
     :data:`REST_LETTERS_ALIKE` (spellings alike but for rest letters grouped) and
-    :data:`SPREAD_OVER_ALL` (the shape merge's and the training check's spread). A
+    :data:`SPREAD_OVER_ALL` (the shape merge's and the training check's spread) and
+    :data:`TRIM_REST_AT_FLOOR` (rest letters trimmed at the noise floor). A
     saved model records them (``fit.constants`` of ``model.json``), and loading one learned with
     other values warns, since a benchmark that patches one of them makes a model
     that this keymotion's settings alone would not.
@@ -146,6 +162,7 @@ def method_constants() -> dict[str, float | bool]:
         "rest_within_se": bool(REST_WITHIN_SE),
         "rest_letters_alike": bool(REST_LETTERS_ALIKE),
         "spread_over_all": bool(SPREAD_OVER_ALL),
+        "trim_rest_at_floor": bool(TRIM_REST_AT_FLOOR),
     }
 
 
@@ -359,7 +376,9 @@ class KeyMotionLearner:
         drop the leading and trailing frames whose speed is below ``trim``
         times the occurrence's peak speed (movement onset and offset,
         :func:`keymotion.movement.trim_span`). A keyword that begins or ends
-        with a rest letter otherwise covers the whole rest. ``None`` keeps
+        with a rest letter otherwise covers the whole rest. Where the sensor
+        is noisy, a rest letter at either end is still below the rest's own
+        noise floor too (``trim_floor_``, :data:`TRIM_REST_AT_FLOOR`). ``None`` keeps
         the letters' whole runs (SPEC). Letters, keywords and motions are
         unchanged.
     trim_window : int, default 5
@@ -557,9 +576,15 @@ class KeyMotionLearner:
         first (just itself without ``group_variants``); before ``bouts``
         merges them, so it may hold keywords that are not in ``keywords_``.
     rest_letters_ : tuple of int
-        With :data:`REST_LETTERS_ALIKE` (and ``group_variants``, ``trim``): the
-        letters most of whose frames are still (:func:`rest_letters`), which
-        ``variants_`` reads as one; empty otherwise.
+        With ``trim`` and :data:`TRIM_REST_AT_FLOOR` or :data:`REST_LETTERS_ALIKE`
+        (with ``group_variants``): the letters most of whose frames are still
+        (:func:`rest_letters`), which the trim cuts at ``trim_floor_`` and
+        ``variants_`` (with :data:`REST_LETTERS_ALIKE`) reads as one; empty otherwise.
+    trim_floor_ : float
+        With ``trim`` and :data:`TRIM_REST_AT_FLOOR`: the speed below which a rest
+        letter at either end of an occurrence is still, in training and in
+        recognition (:func:`trim_floor`); 0, the 5 % rule alone, where the sensor
+        is quiet enough for it.
     merged_ : dict keyword -> tuple of tuple of int
         With ``bouts``: every key motion's keyword, first, and the keyword
         groups (keys of ``variants_``) whose movements are its own
@@ -927,10 +952,16 @@ class KeyMotionLearner:
             fits = [fits[int(np.argmin(lengths))]]
         self.model_, self.documents_, self.extraction_ = fits[0]
         self.rest_letters_: tuple[int, ...] = ()
-        if REST_LETTERS_ALIKE and self.group_variants and self.trim is not None:
+        if self.trim is not None and (
+            TRIM_REST_AT_FLOOR or (REST_LETTERS_ALIKE and self.group_variants)
+        ):
             speeds = [movement_speed(X, self.trim_window) for X in sessions]
             self.rest_letters_ = rest_letters(self.documents_, speeds)
-        self.variants_ = keyword_variants(self.extraction_, self.group_variants, self.rest_letters_)
+        self.trim_floor_ = 0.0
+        if TRIM_REST_AT_FLOOR and self.trim is not None:
+            self.trim_floor_ = trim_floor(speeds, float(self.trim))
+        alike = self.rest_letters_ if REST_LETTERS_ALIKE else ()
+        self.variants_ = keyword_variants(self.extraction_, self.group_variants, alike)
         self.keywords_ = tuple(self.variants_)
         self.rest_curve_ = None
         if self._chooses_rest():
@@ -1139,9 +1170,12 @@ class KeyMotionLearner:
                 i += len(seg)
         speed = movement_speed(X, self.trim_window) if self.trim is not None else None
         group = {v: rep for rep, spellings in self.variants_.items() for v in spellings}
+        floor = self.trim_floor_
+        rest = frozenset(self.rest_letters_) if floor else frozenset()
         found = [
-            Token(Occurrence(0, *_frames(doc, a, b, speed, self.trim), keyword=group[kw]), a, b)
+            Token(Occurrence(0, *frames, keyword=group[kw]), a, b)
             for kw, a, b in spans
+            for frames in [_frames(doc, a, b, speed, self.trim, rest, floor)]
         ]
         if self.split_rest_ and speed is not None and self.trim is not None:
             found = _split_tokens(found, [doc], [speed], self.trim, self.split_rest_)
@@ -1298,18 +1332,25 @@ def _frames(
     stop: int,
     speed: FloatArray | None = None,
     trim: float | None = None,
+    rest: frozenset[int] = frozenset(),
+    floor: float = 0.0,
 ) -> tuple[int, int]:
     """Frames ``[first, last + 1)`` of the letters ``[start, stop)`` of a document.
 
     With ``speed`` and ``trim``, the first and last letters' runs are trimmed
-    to the movement (:func:`keymotion.movement.trim_span`).
+    to the movement (:func:`keymotion.movement.trim_span`); a first or last
+    letter in ``rest`` is still below ``floor`` too (:data:`TRIM_REST_AT_FLOOR`).
     """
     a, b = doc.span(start, stop - start)
     if speed is None or trim is None:
         return a, b
     head = int(doc.starts[start] + doc.durations[start])
     tail = int(doc.starts[stop - 1])
-    return trim_span(speed, a, b, trim, head=head, tail=tail)
+    head_floor = floor if int(doc.letters[start]) in rest else 0.0
+    tail_floor = floor if int(doc.letters[stop - 1]) in rest else 0.0
+    return trim_span(
+        speed, a, b, trim, head=head, tail=tail, head_floor=head_floor, tail_floor=tail_floor
+    )
 
 
 @dataclass(frozen=True)
@@ -1352,6 +1393,11 @@ def _spelling_tokens(
 ) -> dict[Letters, list[Token]]:
     """Every keyword's training occurrences, each spelling alone, trimmed with ``trim``."""
     out: dict[Letters, list[Token]] = {}
+    rest: frozenset[int] = frozenset()
+    floors = [0.0] * len(documents)
+    if TRIM_REST_AT_FLOOR and speeds is not None and trim is not None:
+        floors = [trim_floor(speeds, trim)] * len(documents)
+        rest = frozenset(rest_letters(documents, speeds)) if floors[0] else frozenset()
     for kw in extraction.keywords:
         if isinstance(extraction, ChunkExtraction):
             spans = extraction.occurrence_spans(kw)
@@ -1361,7 +1407,15 @@ def _spelling_tokens(
             Token(
                 Occurrence(
                     d,
-                    *_frames(documents[d], a, b, None if speeds is None else speeds[d], trim),
+                    *_frames(
+                        documents[d],
+                        a,
+                        b,
+                        None if speeds is None else speeds[d],
+                        trim,
+                        rest,
+                        floors[d],
+                    ),  # fmt: skip
                     keyword=kw,
                 ),
                 a,
@@ -1791,6 +1845,50 @@ def choose_bout_rest(
     if not finite.any():
         return int(shortest), curve
     return int(curve[int(np.argmin(np.where(finite, curve[:, 1], np.inf))), 0]), curve
+
+
+def trim_floor(speeds: Sequence[FloatArray], trim: float) -> float:
+    """The speed below which a rest letter is still for the trim; 0 where the sensor is quiet.
+
+    A sensor is noisy for the trim when, in most sessions, even the quietest
+    tenth of the frames (the 10th percentile of speed, the resting hand's own
+    speed) is faster than ``trim`` of the fast movements (``trim`` times the
+    99th percentile): the 5 % rule then sees no rest through the noise, and a
+    rest letter is still below the sessions' resting floor, the median over
+    them of :data:`BOUT_NOISE_FACTOR` times that percentile (as a bout's rest):
+    one floor for the sensor, so that recognition trims a recording as training
+    trimmed it. Otherwise the 5 % rule sees the rests and the floor is 0. On the
+    simulated tutor the ratio of the two percentiles is at most 0.45 with the
+    default 1 mm of noise, about 1 at 4 mm for small gestures and 3-4 at 5 mm
+    (:data:`TRIM_REST_AT_FLOOR`).
+
+    Parameters
+    ----------
+    speeds : list of ndarray, each (T_i,)
+        Every session's speed (:func:`keymotion.movement.movement_speed`).
+    trim : float in (0, 1)
+        The trim's fraction of the peak speed (``KeyMotionLearner(trim=...)``).
+
+    Returns
+    -------
+    float
+        In speed units; 0 with no session.
+
+    Examples
+    --------
+    >>> rng = np.random.default_rng(0)
+    >>> stroke = np.r_[np.zeros(40), np.linspace(0, 20, 20), np.full(40, 20.0)]
+    >>> quiet = movement_speed(np.c_[stroke + rng.normal(0, 0.05, 100)])
+    >>> noisy = movement_speed(np.c_[stroke + rng.normal(0, 2.0, 100)])
+    >>> trim_floor([quiet, quiet, noisy], 0.05)
+    0.0
+    >>> bool(trim_floor([noisy], 0.05) == BOUT_NOISE_FACTOR * np.percentile(noisy, 10))
+    True
+    """
+    noisy = [v.size > 0 and np.percentile(v, 10) >= trim * np.percentile(v, 99) for v in speeds]
+    if 2 * sum(noisy) <= len(speeds):
+        return 0.0
+    return float(np.median(_rest_floors(speeds)))
 
 
 def _rest_floors(speeds: Sequence[FloatArray]) -> list[float]:
