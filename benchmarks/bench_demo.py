@@ -64,6 +64,7 @@ CONSTANTS = {
     "rest_within_se": (pipeline, "REST_WITHIN_SE"),
     "rest_letters_alike": (pipeline, "REST_LETTERS_ALIKE"),
     "spread_over_all": (pipeline, "SPREAD_OVER_ALL"),
+    "trim_rest_at_floor": (pipeline, "TRIM_REST_AT_FLOOR"),
 }
 SETTINGS: dict[str, dict] = {
     "paper": dict(n_states=10, n_iter=5),
@@ -129,6 +130,10 @@ SETTINGS: dict[str, dict] = {
     "keymotion, the shape merge's and the training check's spread over the first eight "
     "occurrences (SPREAD_OVER_ALL=False, the method before) + contingency": dict(
         **DEMO, **CONFIRMED, spread_over_all=False
+    ),
+    "keymotion, rest letters trimmed at 5 % of the peak whatever the sensor's noise "
+    "(TRIM_REST_AT_FLOOR=False, the method before) + contingency": dict(
+        **DEMO, **CONFIRMED, trim_rest_at_floor=False
     ),
     "keymotion + the shortest rest within one standard error of the best (REST_WITHIN_SE, not a "
     "default) + contingency": dict(**DEMO, **CONFIRMED, rest_within_se=True),

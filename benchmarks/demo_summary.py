@@ -70,6 +70,11 @@ ROWS = {
         "keymotion, the shape merge's and the training check's spread over the first eight "
         "occurrences (SPREAD_OVER_ALL=False, the method before) + contingency"
     ),
+    "keymotion, rest letters trimmed at 5 % of the peak whatever the noise "
+    "(`TRIM_REST_AT_FLOOR=False`, the method before)": (
+        "keymotion, rest letters trimmed at 5 % of the peak whatever the sensor's noise "
+        "(TRIM_REST_AT_FLOOR=False, the method before) + contingency"
+    ),
     "keymotion + the shortest rest within one standard error (`REST_WITHIN_SE`, not a default)": (
         "keymotion + the shortest rest within one standard error of the best (REST_WITHIN_SE, "
         "not a default) + contingency"
