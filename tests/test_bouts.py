@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from keymotion import KeyMotionLearner
 from keymotion.errors import InvalidInputError, InvalidTypeError
@@ -365,6 +367,54 @@ def test_the_learner_chooses_the_bouts_rest_and_keeps_it(fourth, tmp_path):
     old = {k: v for k, v in meta["fit"].items() if k not in ("bout_rest", "bout_rest_curve")}
     path.write_text(json.dumps({**meta, "fit": old}))
     assert load_model(folder).learner.bout_rest_ == learner.split_rest_
+
+
+def _reference_gap(durations):
+    """Otsu's threshold on log durations by brute force: every split, its between-class variance."""
+    x = np.log(np.asarray(durations, float))
+    best, gap = -1.0, 0
+    for t in sorted(set(durations))[1:]:
+        low, high = x[np.asarray(durations) < t], x[np.asarray(durations) >= t]
+        between = low.size * high.size * (low.mean() - high.mean()) ** 2
+        if between > best + 1e-12:
+            best, gap = between, t
+    return gap
+
+
+@settings(max_examples=100, deadline=None)
+@given(st.lists(st.integers(1, 60), min_size=1, max_size=25), st.integers(1, 3))
+def test_still_gap_is_otsus_threshold_on_the_log_durations_of_the_stills(durations, n_sessions):
+    from keymotion.pipeline import still_gap
+
+    # each session: moving at speed 1, with still runs (speed 0) of the given durations
+    speeds, each = [], [durations[i::n_sessions] for i in range(n_sessions)]
+    for part in each:
+        v = [1.0] * 3
+        for n in part:
+            v += [0.0] * n + [1.0] * 3
+        speeds.append(np.array(v))
+    found = [n for part in each for n in part]
+    assert still_gap(speeds, 0.05) == (_reference_gap(found) if len(set(found)) > 1 else 0)
+    # a still at an end of a session is not between two movements: not counted
+    assert still_gap([np.r_[0.0, 0.0, s] for s in speeds], 0.05) == still_gap(speeds, 0.05)
+
+
+def test_the_bouts_rest_is_no_shorter_than_the_gap_between_pauses_and_rests(fourth):
+    from keymotion import pipeline
+    from keymotion.movement import movement_speed
+
+    learner = KeyMotionLearner.from_method("keymotion-positions", random_state=0, n_init=1)
+    learner.fit(fourth)
+    speeds = [movement_speed(X, learner.trim_window) for X in fourth]
+    gap = pipeline.still_gap(speeds, learner.trim, learner.trim_floor_)
+    assert 5 < gap < 40  # the tutor's pauses and rests, at 25 Hz
+    assert learner.bout_rest_ >= max(gap, learner.split_rest_)
+    assert learner.bout_rest_curve_[0, 0] == max(gap, learner.split_rest_)
+    with pytest.MonkeyPatch.context() as mp:
+        mp.setattr(pipeline, "REST_FROM_STILLS", False)  # the method before
+        before = KeyMotionLearner.from_method("keymotion-positions", random_state=0, n_init=1)
+        before.fit(fourth)
+    assert before.bout_rest_curve_[0, 0] == before.split_rest_
 
 
 def test_key_motions_of_one_shape_are_one():

@@ -450,6 +450,7 @@ def test_method_constants_are_recorded_and_a_change_warns(folder, monkeypatch):
         "rest_letters_alike": False,
         "spread_over_all": True,
         "trim_rest_at_floor": True,
+        "rest_from_stills": True,
     }
     assert meta["fit"]["constants"] == pipeline.method_constants() == now
     with warnings.catch_warnings():

@@ -59,6 +59,7 @@ __all__ = [
     "variant_groups",
     "rest_letters",
     "trim_floor",
+    "still_gap",
     "alike_at_rest",
     "same_movements",
     "merged_occurrences",
@@ -130,6 +131,15 @@ REST_LETTERS_ALIKE = False
 #: 0.88 -> 0.94, on seeds 100-119 0.78 -> 0.91 and 0.79 -> 0.90; docs/demo.md,
 #: "Rests in the noise").
 TRIM_REST_AT_FLOOR = True
+#: With ``bouts`` and ``split_rest="auto"``: the bouts' rest is no shorter than the
+#: gap between the person's pauses and rests (:func:`still_gap`, Otsu's threshold on
+#: the log durations of the sessions' stills). A person who pauses long inside a
+#: motion (0.2-0.8 s) has both kinds of still between 5 and 20 frames, and the bouts'
+#: criterion (their lengths most alike) is then often flat from strokes to whole
+#: motions, so a bout was a stroke or half a beckon. False: from the cut's rest up, the
+#: method before (2026-12-24; the slower person's held-out vocabulary 0.83 -> 0.95 on
+#: seeds 100-119; docs/demo.md, "Pauses and rests apart").
+REST_FROM_STILLS = True
 
 
 def method_constants() -> dict[str, float | bool]:
@@ -145,8 +155,9 @@ def method_constants() -> dict[str, float | bool]:
     spellings), :data:`BOUT_REST_CHOSEN` (the bouts' own rest),
     :data:`REST_WITHIN_SE` (how the cut's rest is read off its curve),
     :data:`REST_LETTERS_ALIKE` (spellings alike but for rest letters grouped) and
-    :data:`SPREAD_OVER_ALL` (the shape merge's and the training check's spread) and
-    :data:`TRIM_REST_AT_FLOOR` (rest letters trimmed at the noise floor). A
+    :data:`SPREAD_OVER_ALL` (the shape merge's and the training check's spread),
+    :data:`TRIM_REST_AT_FLOOR` (rest letters trimmed at the noise floor) and
+    :data:`REST_FROM_STILLS` (the bouts' rest no shorter than the pauses). A
     saved model records them (``fit.constants`` of ``model.json``), and loading one learned with
     other values warns, since a benchmark that patches one of them makes a model
     that this keymotion's settings alone would not.
@@ -163,6 +174,7 @@ def method_constants() -> dict[str, float | bool]:
         "rest_letters_alike": bool(REST_LETTERS_ALIKE),
         "spread_over_all": bool(SPREAD_OVER_ALL),
         "trim_rest_at_floor": bool(TRIM_REST_AT_FLOOR),
+        "rest_from_stills": bool(REST_FROM_STILLS),
     }
 
 
@@ -625,8 +637,9 @@ class KeyMotionLearner:
     bout_rest_ : int
         With ``bouts``: the shortest still that ends a bout, in training and
         in recognition; with ``split_rest="auto"`` chosen on the bouts
-        (:func:`choose_bout_rest`, at least ``split_rest_``), else
-        ``split_rest_``. 0 without bouts.
+        (:func:`choose_bout_rest`, at least ``split_rest_`` and, with
+        :data:`REST_FROM_STILLS`, the gap between pauses and rests,
+        :func:`still_gap`), else ``split_rest_``. 0 without bouts.
     shape_spreads_ : dict keyword -> float
         With ``verify_shape``: every key motion's spread (:func:`shape_spread`,
         NaN for one without an occurrence of three frames), the unit of
@@ -988,8 +1001,11 @@ class KeyMotionLearner:
             before = self.occurrences_
             self.bout_rest_ = self.split_rest_
             if BOUT_REST_CHOSEN and self._chooses_rest():
+                least = self.split_rest_
+                if REST_FROM_STILLS:
+                    least = max(least, still_gap(speeds, float(self.trim), self.trim_floor_))
                 self.bout_rest_, self.bout_rest_curve_ = choose_bout_rest(
-                    before, speeds, float(self.trim), self.split_rest_
+                    before, speeds, float(self.trim), least
                 )
             self.occurrences_ = bout_occurrences(before, speeds, float(self.trim), self.bout_rest_)
             if MERGE_SAME_MOVEMENTS:
@@ -1720,6 +1736,62 @@ def _require_bool(value: object, name: str) -> None:
     """Refuse an on/off setting that is not True or False (numpy's bools count)."""
     if not isinstance(value, bool | np.bool_):
         raise InvalidTypeError(f"{name} must be True or False, got {value!r}.")
+
+
+def still_gap(speeds: Sequence[FloatArray], trim: float, floor: float = 0.0) -> int:
+    """The still that separates a person's pauses from their rests, in frames.
+
+    Every still run of the sessions with moving frames on both sides
+    (:func:`keymotion.movement.still_frames` at ``trim`` times the session's
+    99th percentile of speed, at least ``floor``) is a pause inside a motion or
+    a rest between motions, and the two kinds are two modes of the runs'
+    durations. The gap is Otsu's (1979) threshold on the log durations: the
+    split that maximises the between-class variance, returned as the shortest
+    duration above it. A person who pauses long inside a motion (0.2-0.8 s on
+    the simulated tutor's slower person, rests of 1-4 s) has a gap of about
+    20-25 frames at 25 Hz; the default person's (pauses 0.1-0.4 s, rests
+    0.5-2.5 s) is about 11-13.
+
+    Parameters
+    ----------
+    speeds : list of ndarray, each (T_i,)
+        Every session's speed (:func:`keymotion.movement.movement_speed`).
+    trim : float in (0, 1)
+        Still means slower than this fraction of the session's fast movements.
+    floor : float >= 0, default 0
+        And slower than this speed (``trim_floor_`` where the sensor is noisy).
+
+    Returns
+    -------
+    int
+        Frames; 0 where the runs have fewer than two distinct durations.
+
+    Examples
+    --------
+    >>> v = np.ones(200)
+    >>> for a, n in [(10, 3), (20, 4), (30, 5), (40, 4), (60, 30), (100, 40), (150, 35)]:
+    ...     v[a : a + n] = 0.0
+    >>> still_gap([v], 0.05)
+    30
+    """
+    durations = [np.zeros(0, np.intp)]
+    for v in speeds:
+        if v.size == 0:
+            continue
+        threshold = max(trim * float(np.percentile(v, 99)), floor)
+        runs = _movement._runs(_movement.still_frames(v, threshold))
+        inner = runs[(runs[:, 0] > 0) & (runs[:, 1] < v.size)]
+        durations.append(inner[:, 1] - inner[:, 0])
+    d = np.sort(np.log(np.concatenate(durations)))
+    if np.unique(d).size < 2:
+        return 0
+    n = d.size
+    k = np.arange(1, n)  # the first k durations below the split
+    csum = np.cumsum(d)
+    below, above = csum[:-1] / k, (csum[-1] - csum[:-1]) / (n - k)
+    between = k * (n - k) * (below - above) ** 2
+    between[d[1:] == d[:-1]] = -1.0  # split only between distinct durations
+    return int(round(np.exp(d[int(np.argmax(between)) + 1])))
 
 
 def choose_bout_rest(
