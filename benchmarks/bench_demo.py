@@ -65,6 +65,7 @@ CONSTANTS = {
     "rest_letters_alike": (pipeline, "REST_LETTERS_ALIKE"),
     "spread_over_all": (pipeline, "SPREAD_OVER_ALL"),
     "trim_rest_at_floor": (pipeline, "TRIM_REST_AT_FLOOR"),
+    "rest_from_stills": (pipeline, "REST_FROM_STILLS"),
 }
 SETTINGS: dict[str, dict] = {
     "paper": dict(n_states=10, n_iter=5),
@@ -134,6 +135,10 @@ SETTINGS: dict[str, dict] = {
     "keymotion, rest letters trimmed at 5 % of the peak whatever the sensor's noise "
     "(TRIM_REST_AT_FLOOR=False, the method before) + contingency": dict(
         **DEMO, **CONFIRMED, trim_rest_at_floor=False
+    ),
+    "keymotion, bouts' rest from the cut's up, shorter than the gap between pauses and rests "
+    "(REST_FROM_STILLS=False, the method before) + contingency": dict(
+        **DEMO, **CONFIRMED, rest_from_stills=False
     ),
     "keymotion + the shortest rest within one standard error of the best (REST_WITHIN_SE, not a "
     "default) + contingency": dict(**DEMO, **CONFIRMED, rest_within_se=True),

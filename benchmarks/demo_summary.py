@@ -70,6 +70,11 @@ ROWS = {
         "keymotion, the shape merge's and the training check's spread over the first eight "
         "occurrences (SPREAD_OVER_ALL=False, the method before) + contingency"
     ),
+    "keymotion, the bouts' rest from the cut's up, not from the gap between pauses and rests "
+    "(`REST_FROM_STILLS=False`, the method before)": (
+        "keymotion, bouts' rest from the cut's up, shorter than the gap between pauses and "
+        "rests (REST_FROM_STILLS=False, the method before) + contingency"
+    ),
     "keymotion, rest letters trimmed at 5 % of the peak whatever the noise "
     "(`TRIM_REST_AT_FLOOR=False`, the method before)": (
         "keymotion, rest letters trimmed at 5 % of the peak whatever the sensor's noise "
