@@ -790,6 +790,12 @@ def test_learner_groups_spellings_alike_at_rest(tmp_path):
         back = load_model(tmp_path / "a").learner
     assert back.rest_letters_ == alike.rest_letters_ and back.variants_ == alike.variants_
     assert back.occurrences_ == alike.occurrences_
+    # a keymotion without the option loads it as it was learned (and says so)
+    from keymotion.io import ModelConstantsWarning
+
+    with pytest.warns(ModelConstantsWarning, match="rest_letters_alike=True"):
+        outside = load_model(tmp_path / "a").learner
+    assert outside.variants_ == alike.variants_ and outside.keywords_ == alike.keywords_
     meta = json.loads((tmp_path / "a" / "model.json").read_text())
     assert meta["fit"]["rest_letters"] == list(alike.rest_letters_)
     meta["fit"]["rest_letters"] = [alike.model_.n_states]  # an edited file

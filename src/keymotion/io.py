@@ -38,7 +38,6 @@ from typing import Any
 import numpy as np
 
 from . import __version__
-from . import pipeline as _pipeline
 from ._types import FloatArray, IntArray, Letters
 from .chunking import ChunkerConfig, ChunkExtraction, extract_keywords_mdl
 from .documents import Document
@@ -1023,6 +1022,16 @@ def _fitted_rest_letters(root: Path, fit: dict[str, Any], n_states: int) -> tupl
     return tuple(letters)
 
 
+def _alike_letters(fit: dict[str, Any], letters: tuple[int, ...]) -> tuple[int, ...]:
+    """The rest letters the variants were grouped by: as the model was learned, not as now.
+
+    ``fit.constants.rest_letters_alike`` says whether they were; a file saved
+    before it was recorded has rest letters only where they grouped the variants.
+    """
+    constants = fit.get("constants") or {}
+    return letters if constants.get("rest_letters_alike", bool(letters)) else ()
+
+
 def _fitted_trim_floor(root: Path, fit: dict[str, Any]) -> float:
     """``trim_floor_`` from the fit record (0, no floor, in a file saved before it was recorded)."""
     floor = fit.get("trim_floor", 0.0)
@@ -1466,8 +1475,9 @@ def _build(root: Path, meta: dict[str, Any]) -> SavedModel:
         )
     learner.rest_letters_ = _fitted_rest_letters(root, fit, params.n_states)
     learner.trim_floor_ = _fitted_trim_floor(root, fit)
-    alike = learner.rest_letters_ if _pipeline.REST_LETTERS_ALIKE else ()
-    variants = keyword_variants(extraction, learner.group_variants, alike)
+    variants = keyword_variants(
+        extraction, learner.group_variants, _alike_letters(fit, learner.rest_letters_)
+    )
     merged = _merged(npz, a, list(variants), kws)
     if merged is None or not all(k in entries for k in extracted):
         raise ModelFileError(
