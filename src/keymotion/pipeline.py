@@ -965,14 +965,14 @@ class KeyMotionLearner:
             fits = [fits[int(np.argmin(lengths))]]
         self.model_, self.documents_, self.extraction_ = fits[0]
         self.rest_letters_: tuple[int, ...] = ()
+        self.trim_floor_ = 0.0
         if self.trim is not None and (
             TRIM_REST_AT_FLOOR or (REST_LETTERS_ALIKE and self.group_variants)
         ):
             speeds = [movement_speed(X, self.trim_window) for X in sessions]
             self.rest_letters_ = rest_letters(self.documents_, speeds)
-        self.trim_floor_ = 0.0
-        if TRIM_REST_AT_FLOOR and self.trim is not None:
-            self.trim_floor_ = trim_floor(speeds, float(self.trim))
+            if TRIM_REST_AT_FLOOR:
+                self.trim_floor_ = trim_floor(speeds, float(self.trim))
         alike = self.rest_letters_ if REST_LETTERS_ALIKE else ()
         self.variants_ = keyword_variants(self.extraction_, self.group_variants, alike)
         self.keywords_ = tuple(self.variants_)
@@ -1186,13 +1186,11 @@ class KeyMotionLearner:
                 i += len(seg)
         speed = movement_speed(X, self.trim_window) if self.trim is not None else None
         group = {v: rep for rep, spellings in self.variants_.items() for v in spellings}
-        floor = self.trim_floor_
-        rest = frozenset(self.rest_letters_) if floor else frozenset()
-        found = [
-            Token(Occurrence(0, *frames, keyword=group[kw]), a, b)
-            for kw, a, b in spans
-            for frames in [_frames(doc, a, b, speed, self.trim, rest, floor)]
-        ]
+        rest = frozenset(self.rest_letters_) if self.trim_floor_ else frozenset()
+        found = []
+        for kw, a, b in spans:
+            moving = _frames(doc, a, b, speed, self.trim, rest, self.trim_floor_)
+            found.append(Token(Occurrence(0, *moving, keyword=group[kw]), a, b))
         if self.split_rest_ and speed is not None and self.trim is not None:
             found = _split_tokens(found, [doc], [speed], self.trim, self.split_rest_)
         if self.join_repeats:
@@ -1409,11 +1407,9 @@ def _spelling_tokens(
 ) -> dict[Letters, list[Token]]:
     """Every keyword's training occurrences, each spelling alone, trimmed with ``trim``."""
     out: dict[Letters, list[Token]] = {}
-    rest: frozenset[int] = frozenset()
-    floors = [0.0] * len(documents)
-    if TRIM_REST_AT_FLOOR and speeds is not None and trim is not None:
-        floors = [trim_floor(speeds, trim)] * len(documents)
-        rest = frozenset(rest_letters(documents, speeds)) if floors[0] else frozenset()
+    # the learner's trim_floor_ and rest_letters_, from the same sessions
+    floor = trim_floor(speeds, trim) if TRIM_REST_AT_FLOOR and speeds and trim else 0.0
+    rest = frozenset(rest_letters(documents, speeds)) if floor and speeds else frozenset()
     for kw in extraction.keywords:
         if isinstance(extraction, ChunkExtraction):
             spans = extraction.occurrence_spans(kw)
@@ -1424,14 +1420,8 @@ def _spelling_tokens(
                 Occurrence(
                     d,
                     *_frames(
-                        documents[d],
-                        a,
-                        b,
-                        None if speeds is None else speeds[d],
-                        trim,
-                        rest,
-                        floors[d],
-                    ),  # fmt: skip
+                        documents[d], a, b, None if speeds is None else speeds[d], trim, rest, floor
+                    ),
                     keyword=kw,
                 ),
                 a,
