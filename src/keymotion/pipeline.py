@@ -137,7 +137,7 @@ TRIM_REST_AT_FLOOR = True
 #: motion (0.2-0.8 s) has both kinds of still between 5 and 20 frames, and the bouts'
 #: criterion (their lengths most alike) is then often flat from strokes to whole
 #: motions, so a bout was a stroke or half a beckon. False: from the cut's rest up, the
-#: method before (2026-12-24; the slower person's held-out vocabulary 0.83 -> 0.95 on
+#: method before (2026-12-24; the slower person's held-out vocabulary 0.83 -> 0.96 on
 #: seeds 100-119; docs/demo.md, "Pauses and rests apart").
 REST_FROM_STILLS = True
 
