@@ -66,6 +66,8 @@ CONSTANTS = {
     "spread_over_all": (pipeline, "SPREAD_OVER_ALL"),
     "trim_rest_at_floor": (pipeline, "TRIM_REST_AT_FLOOR"),
     "rest_from_stills": (pipeline, "REST_FROM_STILLS"),
+    "cut_within_gap": (pipeline, "CUT_WITHIN_GAP"),
+    "moving_keywords": (pipeline, "MOVING_KEYWORDS"),
 }
 SETTINGS: dict[str, dict] = {
     "paper": dict(n_states=10, n_iter=5),
@@ -140,6 +142,12 @@ SETTINGS: dict[str, dict] = {
     "(REST_FROM_STILLS=False, the method before) + contingency": dict(
         **DEMO, **CONFIRMED, rest_from_stills=False
     ),
+    "keymotion, the cut's rest longer than the gap between pauses and rests if its lengths say "
+    "so (CUT_WITHIN_GAP=False, the method before) + contingency": dict(
+        **DEMO, **CONFIRMED, cut_within_gap=False
+    ),
+    "keymotion, a keyword of rest letters alone a key motion too (MOVING_KEYWORDS=False, the "
+    "method before) + contingency": dict(**DEMO, **CONFIRMED, moving_keywords=False),
     "keymotion + the shortest rest within one standard error of the best (REST_WITHIN_SE, not a "
     "default) + contingency": dict(**DEMO, **CONFIRMED, rest_within_se=True),
     "keymotion + spellings that differ only in rest letters one key motion (REST_LETTERS_ALIKE, "

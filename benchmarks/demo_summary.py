@@ -75,6 +75,16 @@ ROWS = {
         "keymotion, bouts' rest from the cut's up, shorter than the gap between pauses and "
         "rests (REST_FROM_STILLS=False, the method before) + contingency"
     ),
+    "keymotion, the cut's rest longer than the gap between pauses and rests "
+    "(`CUT_WITHIN_GAP=False`, the method before)": (
+        "keymotion, the cut's rest longer than the gap between pauses and rests if its lengths "
+        "say so (CUT_WITHIN_GAP=False, the method before) + contingency"
+    ),
+    "keymotion, a keyword of rest letters alone a key motion too (`MOVING_KEYWORDS=False`, the "
+    "method before)": (
+        "keymotion, a keyword of rest letters alone a key motion too (MOVING_KEYWORDS=False, the "
+        "method before) + contingency"
+    ),
     "keymotion, rest letters trimmed at 5 % of the peak whatever the noise "
     "(`TRIM_REST_AT_FLOOR=False`, the method before)": (
         "keymotion, rest letters trimmed at 5 % of the peak whatever the sensor's noise "

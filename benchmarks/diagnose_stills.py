@@ -3,6 +3,7 @@
     python benchmarks/diagnose_stills.py                     # all three tables, seeds 0-19
     python benchmarks/diagnose_stills.py --table gate --first-seed 100 --seeds 40
     python benchmarks/diagnose_stills.py --table histogram --vocabulary fourth --seed 11
+    python benchmarks/diagnose_stills.py --table cut-gap --seeds 10
 
 The figures of docs/demo.md's sections "Rests in the noise" and "Pauses and
 rests apart", from the simulated tutor's recordings alone (no learning):
@@ -15,7 +16,10 @@ rests apart", from the simulated tutor's recordings alone (no learning):
   is not 0 (the trim cuts rest letters at the noise floor), and the largest
   ratio, per person and vocabulary.
 - ``gap``: :func:`keymotion.pipeline.still_gap`, the still that separates
-  pauses from rests, median (range) over the seeds.
+  pauses from rests, median (range) over the seeds: the bouts' shortest rest
+  (``REST_FROM_STILLS``, over every still).
+- ``cut-gap``: the same over the stills no shorter than the speed's window
+  (``still_gap(shortest=5)``): the cut's longest rest (``CUT_WITHIN_GAP``).
 - ``histogram``: the durations of one seed's still runs (between two
   movements, still at 5 % of the session's 99th percentile), binned in frames.
 """
@@ -62,14 +66,16 @@ def still_durations(v: np.ndarray) -> np.ndarray:
 
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--table", choices=["ratio", "gate", "gap", "histogram"], action="append")
+    parser.add_argument(
+        "--table", choices=["ratio", "gate", "gap", "cut-gap", "histogram"], action="append"
+    )
     parser.add_argument("--seeds", type=int, default=20, help="seeds for gate and gap")
     parser.add_argument("--first-seed", type=int, default=0)
     parser.add_argument("--seed", type=int, default=0, help="the seed of ratio and histogram")
     parser.add_argument("--vocabulary", choices=list(VOCABULARIES), default="fourth")
     parser.add_argument("--person", choices=list(PERSONS), default="slower")
     args = parser.parse_args(argv)
-    tables = args.table or ["ratio", "gate", "gap"]
+    tables = args.table or ["ratio", "gate", "gap", "cut-gap"]
     seeds = range(args.first_seed, args.first_seed + args.seeds)
     header = "| person | " + " | ".join(VOCABULARIES) + " |\n|---|" + "---|" * len(VOCABULARIES)
     for table in tables:
@@ -96,7 +102,8 @@ def main(argv: list[str] | None = None) -> int:
                     top = max(np.median([ratio(v) for v in sp]) for sp in per_seed)
                     cells.append(f"{on}/{len(per_seed)}, ratio ≤ {top:.2f}")
                 else:
-                    gaps = [still_gap(sp, TRIM, trim_floor(sp, TRIM)) for sp in per_seed]
+                    shortest = WINDOW if table == "cut-gap" else 1
+                    gaps = [still_gap(sp, TRIM, trim_floor(sp, TRIM), shortest) for sp in per_seed]
                     cells.append(f"{int(np.median(gaps))} ({min(gaps)}–{max(gaps)})")
             print(f"| {name} | " + " | ".join(cells) + " |", flush=True)
     return 0

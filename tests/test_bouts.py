@@ -397,6 +397,19 @@ def test_still_gap_is_otsus_threshold_on_the_log_durations_of_the_stills(duratio
     assert still_gap(speeds, 0.05) == (_reference_gap(found) if len(set(found)) > 1 else 0)
     # a still at an end of a session is not between two movements: not counted
     assert still_gap([np.r_[0.0, 0.0, s] for s in speeds], 0.05) == still_gap(speeds, 0.05)
+    # with a shortest run, over the runs at least that long only
+    long = [n for n in found if n >= 5]
+    assert still_gap(speeds, 0.05, shortest=5) == (
+        _reference_gap(long) if len(set(long)) > 1 else 0
+    )
+
+
+def test_still_gap_wants_a_whole_number_of_frames():
+    from keymotion.pipeline import still_gap
+
+    for bad in (0, 2.5, True):
+        with pytest.raises(InvalidInputError, match="shortest must be an integer"):
+            still_gap([np.ones(10)], 0.05, shortest=bad)
 
 
 def test_the_bouts_rest_is_no_shorter_than_the_gap_between_pauses_and_rests(fourth):
@@ -415,6 +428,39 @@ def test_the_bouts_rest_is_no_shorter_than_the_gap_between_pauses_and_rests(four
         before = KeyMotionLearner.from_method("keymotion-positions", random_state=0, n_init=1)
         before.fit(fourth)
     assert before.bout_rest_curve_[0, 0] == before.split_rest_
+
+
+def test_a_keyword_of_rest_letters_alone_is_no_key_motion(
+    fourth, tmp_path, assert_recognizes_training
+):
+    from keymotion import pipeline
+    from keymotion.io import ModelConstantsWarning, load_model, save_learner
+
+    kwargs = dict(random_state=0, n_init=1)
+    with pytest.MonkeyPatch.context() as mp:
+        mp.setattr(pipeline, "MOVING_KEYWORDS", False)  # the method before
+        every = KeyMotionLearner.from_method("keymotion-positions", **kwargs).fit(fourth)
+        save_learner(every, tmp_path / "every")
+    moving = KeyMotionLearner.from_method("keymotion-positions", **kwargs).fit(fourth)
+    rest = set(moving.rest_letters_)
+    assert rest and moving.rest_letters_ == every.rest_letters_
+    assert moving.documents_ == every.documents_
+    resting = [kw for kw in every.variants_ if set(kw) <= rest]
+    assert resting  # the extractor finds the person at rest, (1, 0) here
+    # the same groups but those
+    assert moving.variants_ == {kw: g for kw, g in every.variants_.items() if kw not in resting}
+    assert not any(set(kw) <= rest for kw in moving.keywords_ + tuple(moving.movements_))
+    for X in fourth[:6]:
+        assert not any(set(o.keyword) <= rest for o in moving.recognize(X, members=True))
+    assert any(set(o.keyword) <= rest for X in fourth for o in every.recognize(X))
+    assert_recognizes_training(moving, fourth)
+    save_learner(moving, tmp_path / "moving")
+    back = load_model(tmp_path / "moving").learner
+    assert back.variants_ == moving.variants_ and back.occurrences_ == moving.occurrences_
+    # one learned before loads as it was learned, and says so
+    with pytest.warns(ModelConstantsWarning, match="moving_keywords=False"):
+        before = load_model(tmp_path / "every").learner
+    assert before.variants_ == every.variants_ and before.keywords_ == every.keywords_
 
 
 def test_key_motions_of_one_shape_are_one():

@@ -451,6 +451,8 @@ def test_method_constants_are_recorded_and_a_change_warns(folder, monkeypatch):
         "spread_over_all": True,
         "trim_rest_at_floor": True,
         "rest_from_stills": True,
+        "cut_within_gap": True,
+        "moving_keywords": True,
     }
     assert meta["fit"]["constants"] == pipeline.method_constants() == now
     with warnings.catch_warnings():

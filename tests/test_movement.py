@@ -207,10 +207,13 @@ def test_a_noisy_sensor_trims_rest_letters_at_the_floor_and_recognition_does_too
     assert [o.stop - o.start for o in back.recognize(sessions[3])] == [
         o.stop - o.start for o in cut.recognize(sessions[3])
     ]
-    # TRIM_REST_AT_FLOOR=False, the method before: the 5 % rule alone
+    # TRIM_REST_AT_FLOOR=False, the method before: the 5 % rule alone (and without
+    # MOVING_KEYWORDS nothing else reads the rest letters)
     with mock.patch.object(pipeline, "TRIM_REST_AT_FLOOR", False):
         before = KeyMotionLearner(**kwargs, trim=0.05).fit(sessions)
-    assert before.trim_floor_ == 0.0 and before.rest_letters_ == ()
+        assert before.trim_floor_ == 0.0 and before.rest_letters_ == cut.rest_letters_
+        with mock.patch.object(pipeline, "MOVING_KEYWORDS", False):
+            assert KeyMotionLearner(**kwargs, trim=0.05).fit(sessions).rest_letters_ == ()
     assert before.occurrences_ != cut.occurrences_
     meta = json.loads((tmp_path / "m" / "model.json").read_text())
     for bad in (-1.0, "4", True):
@@ -621,6 +624,22 @@ def test_auto_rest_picks_the_candidate_with_the_most_alike_occurrences(
     # no rest shorter than the speed's window (REST_FLOOR_AT_WINDOW)
     assert curve.shape[1] == 2 and np.all(np.diff(curve[:, 0]) > 0)
     assert curve[0, 0] == auto.trim_window == 5
+    # nor longer than the gap between pauses and rests (CUT_WITHIN_GAP): the same curve
+    from keymotion import pipeline
+
+    speeds = [movement_speed(X, auto.trim_window) for X in sessions]
+    gap = pipeline.still_gap(speeds, auto.trim, auto.trim_floor_, shortest=auto.trim_window)
+    args = (auto.extraction_, auto.documents_, sessions, auto.trim, auto.trim_window)
+    _, uncapped = pipeline.choose_rest(*args, auto.variants_, shortest=5)
+    assert curve[-1, 0] <= gap < uncapped[-1, 0]
+    np.testing.assert_array_equal(curve, uncapped[uncapped[:, 0] <= gap])
+    for bad in (4, 2.5, True):  # below shortest, not a whole number of frames
+        with pytest.raises(InvalidInputError, match="longest must be None or an integer"):
+            pipeline.choose_rest(*args, auto.variants_, shortest=5, longest=bad)
+    with mock.patch.object(pipeline, "CUT_WITHIN_GAP", False):  # the method before
+        assert pipeline.method_constants()["cut_within_gap"] is False
+        anyrest = KeyMotionLearner.from_method("keymotion-positions", **settings).fit(sessions)
+    np.testing.assert_array_equal(anyrest.rest_curve_, uncapped)
     best = int(np.nanargmin(curve[:, 1]))
     assert (auto.split_rest_, auto.join_gap_) == (int(curve[best, 0]), int(curve[best, 0]) - 1)
     assert np.all(curve[:best, 1] > curve[best, 1])  # ties go to the shortest rest
@@ -634,15 +653,12 @@ def test_auto_rest_picks_the_candidate_with_the_most_alike_occurrences(
         n = int(curve[i, 0])
         assert curve[i, 1] == pytest.approx(duration_spread(occurrences(n)))
     # within one standard error of the best (REST_WITHIN_SE): the SE from the public path
-    from keymotion import pipeline
-
     repeated = [o for o in occurrences(auto.split_rest_).values() if len(o) >= 2]
     logs = [np.log([x.n_frames for x in o]) for o in repeated]
     se = np.sqrt(sum(x.std() ** 2 / (2 * (x.size - 1)) for x in logs)) / len(logs)
     expected = int(curve[np.flatnonzero(curve[:, 1] <= curve[best, 1] + se)[0], 0])
-    args = (auto.extraction_, auto.documents_, sessions, auto.trim, auto.trim_window)
     rest_se, curve_se = pipeline.choose_rest(
-        *args, auto.variants_, shortest=auto.trim_window, within_se=True
+        *args, auto.variants_, shortest=auto.trim_window, within_se=True, longest=gap
     )
     np.testing.assert_array_equal(curve_se, curve)
     assert rest_se == expected < auto.split_rest_  # seed 2: 5 frames within the SE of 9
@@ -671,8 +687,7 @@ def test_auto_rest_picks_the_candidate_with_the_most_alike_occurrences(
     # a floor under the candidates: the same curve from the floor on, its best there
     from keymotion.pipeline import choose_rest
 
-    args = (auto.extraction_, auto.documents_, sessions, auto.trim, auto.trim_window)
-    rest, floored = choose_rest(*args, auto.variants_, shortest=9)
+    rest, floored = choose_rest(*args, auto.variants_, shortest=9, longest=gap)
     above = auto.rest_curve_[auto.rest_curve_[:, 0] >= 9]
     assert floored[0, 0] == 9 and np.all(floored[:, 0] >= 9)
     np.testing.assert_allclose(floored[1:], above[above[:, 0] > 9])
@@ -681,7 +696,7 @@ def test_auto_rest_picks_the_candidate_with_the_most_alike_occurrences(
         with pytest.raises(InvalidInputError, match="shortest must be an integer"):
             choose_rest(*args, auto.variants_, shortest=bad)
     # the method before (candidates from 2 frames): the same curve from the window on
-    rest, from_two = choose_rest(*args, auto.variants_)
+    rest, from_two = choose_rest(*args, auto.variants_, longest=gap)
     assert from_two[0, 0] == 2
     np.testing.assert_allclose(from_two[from_two[:, 0] > 5], auto.rest_curve_[1:])
     unjoined = KeyMotionLearner(split_rest="auto", trim=0.05).fit(sessions[:2])

@@ -1032,6 +1032,15 @@ def _alike_letters(fit: dict[str, Any], letters: tuple[int, ...]) -> tuple[int, 
     return letters if constants.get("rest_letters_alike", bool(letters)) else ()
 
 
+def _resting_letters(fit: dict[str, Any], letters: tuple[int, ...]) -> tuple[int, ...]:
+    """The rest letters whose keywords were left out (``fit.constants.moving_keywords``).
+
+    A file saved before it was recorded kept every keyword.
+    """
+    constants = fit.get("constants") or {}
+    return letters if constants.get("moving_keywords", False) is True else ()
+
+
 def _fitted_trim_floor(root: Path, fit: dict[str, Any]) -> float:
     """``trim_floor_`` from the fit record (0, no floor, in a file saved before it was recorded)."""
     floor = fit.get("trim_floor", 0.0)
@@ -1476,7 +1485,10 @@ def _build(root: Path, meta: dict[str, Any]) -> SavedModel:
     learner.rest_letters_ = _fitted_rest_letters(root, fit, params.n_states)
     learner.trim_floor_ = _fitted_trim_floor(root, fit)
     variants = keyword_variants(
-        extraction, learner.group_variants, _alike_letters(fit, learner.rest_letters_)
+        extraction,
+        learner.group_variants,
+        _alike_letters(fit, learner.rest_letters_),
+        _resting_letters(fit, learner.rest_letters_),
     )
     merged = _merged(npz, a, list(variants), kws)
     if merged is None or not all(k in entries for k in extracted):

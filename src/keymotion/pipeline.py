@@ -140,6 +140,23 @@ TRIM_REST_AT_FLOOR = True
 #: method before (2026-12-24; the slower person's held-out vocabulary 0.83 -> 0.96 on
 #: seeds 100-119; docs/demo.md, "Pauses and rests apart").
 REST_FROM_STILLS = True
+#: With ``split_rest="auto"`` and ``trim``: the cut's rest is at most the gap between
+#: the person's pauses and rests (:func:`still_gap`). The cut joins a keyword's
+#: occurrences across stills shorter than its rest, and a still as long as the gap is
+#: a rest between two movements, so a longer rest joins repetitions; where its
+#: criterion (occurrence lengths most alike) is flat it sometimes chose one
+#: (fourth vocabulary, seed 18: rest 30 frames, F1 0.51). The gap is taken over the
+#: stills no shorter than the cut's shortest rest (``still_gap(shortest=)``), not over
+#: the turning points. False: any rest, the method before (2026-12-24; docs/demo.md,
+#: "No cut across a rest").
+CUT_WITHIN_GAP = True
+#: With ``trim``: a keyword group whose keyword is spelled with rest letters alone
+#: (:func:`rest_letters`) is not a key motion. It reads the person at rest; with bouts
+#: its occurrences stretch over every movement that starts from rest, and as a key
+#: motion it merged real motions into itself (:func:`same_movements`) and was
+#: demonstrated for nothing. False: every keyword group a key motion, the method before
+#: (2026-12-24; docs/demo.md, "No cut across a rest").
+MOVING_KEYWORDS = True
 
 
 def method_constants() -> dict[str, float | bool]:
@@ -156,8 +173,11 @@ def method_constants() -> dict[str, float | bool]:
     :data:`REST_WITHIN_SE` (how the cut's rest is read off its curve),
     :data:`REST_LETTERS_ALIKE` (spellings alike but for rest letters grouped) and
     :data:`SPREAD_OVER_ALL` (the shape merge's and the training check's spread),
-    :data:`TRIM_REST_AT_FLOOR` (rest letters trimmed at the noise floor) and
-    :data:`REST_FROM_STILLS` (the bouts' rest no shorter than the pauses). A
+    :data:`TRIM_REST_AT_FLOOR` (rest letters trimmed at the noise floor),
+    :data:`REST_FROM_STILLS` (the bouts' rest no shorter than the pauses),
+    :data:`CUT_WITHIN_GAP` (the cut's rest no longer than the gap between
+    pauses and rests) and :data:`MOVING_KEYWORDS` (no key motion of rest
+    letters alone). A
     saved model records them (``fit.constants`` of ``model.json``), and loading one learned with
     other values warns, since a benchmark that patches one of them makes a model
     that this keymotion's settings alone would not.
@@ -175,6 +195,8 @@ def method_constants() -> dict[str, float | bool]:
         "spread_over_all": bool(SPREAD_OVER_ALL),
         "trim_rest_at_floor": bool(TRIM_REST_AT_FLOOR),
         "rest_from_stills": bool(REST_FROM_STILLS),
+        "cut_within_gap": bool(CUT_WITHIN_GAP),
+        "moving_keywords": bool(MOVING_KEYWORDS),
     }
 
 
@@ -429,7 +451,8 @@ class KeyMotionLearner:
         ``"auto"`` (``"keymotion-positions"``; ``join_gap`` left at 0) chooses
         ``N`` from the data, the one that makes each keyword's occurrences most
         alike in length (:func:`choose_rest`), no shorter than ``trim_window``
-        (:data:`REST_FLOOR_AT_WINDOW`), and sets ``join_gap = N - 1``;
+        (:data:`REST_FLOOR_AT_WINDOW`) and no longer than the gap between the
+        person's pauses and rests (:data:`CUT_WITHIN_GAP`), and sets ``join_gap = N - 1``;
         ``rest_curve_`` holds what it chose from (docs/demo.md, "Cut at
         rests"). Without ``trim`` or ``join_repeats``, ``"auto"`` cuts nothing.
     group_variants : bool, default False
@@ -587,11 +610,15 @@ class KeyMotionLearner:
         Every extracted keyword group and its spellings, its representative
         first (just itself without ``group_variants``); before ``bouts``
         merges them, so it may hold keywords that are not in ``keywords_``.
+        With ``trim`` and :data:`MOVING_KEYWORDS`, not the groups whose
+        keyword is spelled with ``rest_letters_`` alone: the extraction's
+        keywords (``extraction_.keywords``) may hold more.
     rest_letters_ : tuple of int
-        With ``trim`` and :data:`TRIM_REST_AT_FLOOR` or :data:`REST_LETTERS_ALIKE`
-        (with ``group_variants``): the letters most of whose frames are still
-        (:func:`rest_letters`), which the trim cuts at ``trim_floor_`` and
-        ``variants_`` (with :data:`REST_LETTERS_ALIKE`) reads as one; empty otherwise.
+        With ``trim`` and :data:`TRIM_REST_AT_FLOOR`, :data:`MOVING_KEYWORDS` or
+        :data:`REST_LETTERS_ALIKE` (with ``group_variants``): the letters most of
+        whose frames are still (:func:`rest_letters`), which the trim cuts at
+        ``trim_floor_``, no key motion is spelled with alone and ``variants_``
+        (with :data:`REST_LETTERS_ALIKE`) reads as one; empty otherwise.
     trim_floor_ : float
         With ``trim`` and :data:`TRIM_REST_AT_FLOOR`: the speed below which a rest
         letter at either end of an occurrence is still, in training and in
@@ -966,22 +993,31 @@ class KeyMotionLearner:
         self.model_, self.documents_, self.extraction_ = fits[0]
         self.rest_letters_: tuple[int, ...] = ()
         self.trim_floor_ = 0.0
-        if self.trim is not None and (
-            TRIM_REST_AT_FLOOR or (REST_LETTERS_ALIKE and self.group_variants)
+        speeds = (
+            [movement_speed(X, self.trim_window) for X in sessions] if self.trim is not None else []
+        )
+        if speeds and (
+            TRIM_REST_AT_FLOOR or MOVING_KEYWORDS or (REST_LETTERS_ALIKE and self.group_variants)
         ):
-            speeds = [movement_speed(X, self.trim_window) for X in sessions]
             self.rest_letters_ = rest_letters(self.documents_, speeds)
             if TRIM_REST_AT_FLOOR:
-                self.trim_floor_ = trim_floor(speeds, float(self.trim))
+                self.trim_floor_ = trim_floor(speeds, float(self.trim))  # type: ignore[arg-type]
         alike = self.rest_letters_ if REST_LETTERS_ALIKE else ()
-        self.variants_ = keyword_variants(self.extraction_, self.group_variants, alike)
+        resting = self.rest_letters_ if MOVING_KEYWORDS else ()
+        self.variants_ = keyword_variants(self.extraction_, self.group_variants, alike, resting)
         self.keywords_ = tuple(self.variants_)
         self.rest_curve_ = None
         if self._chooses_rest():
             shortest = max(2, self.trim_window) if REST_FLOOR_AT_WINDOW else 2
+            longest = None
+            if CUT_WITHIN_GAP:  # among the stills no shorter than the cut's shortest rest
+                trim = float(self.trim)  # type: ignore[arg-type]
+                gap = still_gap(speeds, trim, self.trim_floor_, shortest)
+                longest = gap if gap >= shortest else None
             rest, self.rest_curve_ = choose_rest(
                 self.extraction_, self.documents_, sessions, float(self.trim),  # type: ignore[arg-type]
                 self.trim_window, self.variants_, shortest=shortest, within_se=REST_WITHIN_SE,
+                longest=longest,
             )  # fmt: skip
             self.split_rest_, self.join_gap_ = rest, max(rest - 1, 0)
         else:
@@ -997,7 +1033,6 @@ class KeyMotionLearner:
         self.merged_: dict[Letters, tuple[Letters, ...]] = {kw: (kw,) for kw in self.keywords_}
         self.bout_rest_, self.bout_rest_curve_ = 0, None
         if self.bouts and self.split_rest_ and self.trim is not None:
-            speeds = [movement_speed(X, self.trim_window) for X in sessions]
             before = self.occurrences_
             self.bout_rest_ = self.split_rest_
             if BOUT_REST_CHOSEN and self._chooses_rest():
@@ -1189,6 +1224,8 @@ class KeyMotionLearner:
         rest = frozenset(self.rest_letters_) if self.trim_floor_ else frozenset()
         found = []
         for kw, a, b in spans:
+            if kw not in group:  # a keyword of rest letters alone (MOVING_KEYWORDS)
+                continue
             moving = _frames(doc, a, b, speed, self.trim, rest, self.trim_floor_)
             found.append(Token(Occurrence(0, *moving, keyword=group[kw]), a, b))
         if self.split_rest_ and speed is not None and self.trim is not None:
@@ -1522,6 +1559,7 @@ def choose_rest(
     *,
     shortest: int = 2,
     within_se: bool = False,
+    longest: int | None = None,
 ) -> tuple[int, FloatArray]:
     """The shortest rest, in frames, that makes each keyword's occurrences most alike in length.
 
@@ -1561,6 +1599,10 @@ def choose_rest(
         spread's standard error (:func:`_log_spread_se`, the keywords' sds taken as
         independent), so that a minimum no deeper than the curve's noise does not
         move the rest (:data:`REST_WITHIN_SE`).
+    longest : int >= shortest, optional
+        The longest candidate. The learner passes the gap between the person's
+        pauses and rests (:func:`still_gap`, :data:`CUT_WITHIN_GAP`): a still
+        that long is a rest, and a longer rest would join repetitions across it.
 
     Returns
     -------
@@ -1592,13 +1634,21 @@ def choose_rest(
         raise InvalidInputError(
             f"shortest must be an integer number of frames >= 2, got {shortest!r}."
         )
+    if longest is not None and (
+        isinstance(longest, bool) or not isinstance(longest, int | np.integer) or longest < shortest
+    ):
+        raise InvalidInputError(
+            f"longest must be None or an integer number of frames >= shortest ({shortest}), "
+            f"got {longest!r}."
+        )
+    top = math.inf if longest is None else int(longest)
     candidates = {int(shortest)}
     candidates |= {q - p + 1 for items in base for *_, runs in items for p, q in runs}
     for items in base:
         for (d, _, stop, _), (e, start, _, _) in zip(items, items[1:], strict=False):
             if d == e:
                 candidates.add(start - stop + 1)
-    grid = sorted(c for c in candidates if c >= shortest)
+    grid = sorted(c for c in candidates if shortest <= c <= top)
 
     def joined_lengths(
         items: list[tuple[int, int, int, list[tuple[int, int]]]], n: int
@@ -1728,7 +1778,9 @@ def _require_bool(value: object, name: str) -> None:
         raise InvalidTypeError(f"{name} must be True or False, got {value!r}.")
 
 
-def still_gap(speeds: Sequence[FloatArray], trim: float, floor: float = 0.0) -> int:
+def still_gap(
+    speeds: Sequence[FloatArray], trim: float, floor: float = 0.0, shortest: int = 1
+) -> int:
     """The still that separates a person's pauses from their rests, in frames.
 
     Every still run of the sessions with moving frames on both sides
@@ -1750,6 +1802,14 @@ def still_gap(speeds: Sequence[FloatArray], trim: float, floor: float = 0.0) -> 
         Still means slower than this fraction of the session's fast movements.
     floor : float >= 0, default 0
         And slower than this speed (``trim_floor_`` where the sensor is noisy).
+    shortest : int >= 1, default 1
+        Runs shorter than this are left out. Stills of a few frames are also
+        where a motion turns (a third kind, shorter than pauses, common in
+        up-down and wave motions), and where they outnumber the pauses the split
+        falls between them and everything else (5-8 frames on the slower person's
+        paper and alternative vocabularies). :data:`CUT_WITHIN_GAP` passes the
+        cut's shortest rest, the speed's window, below which a still is a
+        turning point smoothed by the window (:data:`REST_FLOOR_AT_WINDOW`).
 
     Returns
     -------
@@ -1763,7 +1823,23 @@ def still_gap(speeds: Sequence[FloatArray], trim: float, floor: float = 0.0) -> 
     ...     v[a : a + n] = 0.0
     >>> still_gap([v], 0.05)
     30
+
+    Six one-frame turning points, three pauses, three rests: over all the runs
+    the split falls between the turning points and the rest; without them,
+    between the pauses and the rests.
+
+    >>> v = np.ones(400)
+    >>> for a in range(10, 70, 10):
+    ...     v[a] = 0.0
+    >>> for a, n in [(70, 5), (90, 6), (110, 5), (130, 30), (200, 40), (300, 35)]:
+    ...     v[a : a + n] = 0.0
+    >>> still_gap([v], 0.05), still_gap([v], 0.05, shortest=3)
+    (5, 30)
     """
+    if isinstance(shortest, bool) or not isinstance(shortest, int | np.integer) or shortest < 1:
+        raise InvalidInputError(
+            f"shortest must be an integer number of frames >= 1, got {shortest!r}."
+        )
     durations = [np.zeros(0, np.intp)]
     for v in speeds:
         if v.size == 0:
@@ -1771,7 +1847,8 @@ def still_gap(speeds: Sequence[FloatArray], trim: float, floor: float = 0.0) -> 
         threshold = max(trim * float(np.percentile(v, 99)), floor)
         runs = _movement._runs(_movement.still_frames(v, threshold))
         inner = runs[(runs[:, 0] > 0) & (runs[:, 1] < v.size)]
-        durations.append(inner[:, 1] - inner[:, 0])
+        lengths = inner[:, 1] - inner[:, 0]
+        durations.append(lengths[lengths >= shortest])
     d = np.sort(np.log(np.concatenate(durations)))
     if np.unique(d).size < 2:
         return 0
@@ -2455,7 +2532,10 @@ def variant_groups(
 
 
 def keyword_variants(
-    extraction: Extraction | ChunkExtraction, group: bool, rest: Iterable[int] = ()
+    extraction: Extraction | ChunkExtraction,
+    group: bool,
+    rest: Iterable[int] = (),
+    resting: Iterable[int] = (),
 ) -> dict[Letters, tuple[Letters, ...]]:
     """The learner's keywords and the spellings each stands for (``variants_``).
 
@@ -2463,17 +2543,25 @@ def keyword_variants(
     counted by their training occurrences (with the MDL chunker including
     those read with one edit), and with ``rest`` letters (``rest_letters_``)
     the groups :func:`alike_at_rest` then joins; otherwise every keyword alone.
+    With ``resting`` letters (``rest_letters_``, :data:`MOVING_KEYWORDS`), the
+    groups whose keyword is spelled with them alone are left out: the person
+    at rest is not a key motion.
     """
     keywords = tuple(extraction.keywords)
+    groups: dict[Letters, tuple[Letters, ...]]
     if not group:
-        return {kw: (kw,) for kw in keywords}
-    if isinstance(extraction, ChunkExtraction):
-        counts = [len(extraction.occurrence_spans(kw)) for kw in keywords]
+        groups = {kw: (kw,) for kw in keywords}
     else:
-        counts = [len(extraction.occurrences(kw)) for kw in keywords]
-    groups = variant_groups(keywords, counts)
-    rest = frozenset(int(x) for x in rest)
-    return alike_at_rest(groups, dict(zip(keywords, counts, strict=True)), rest) if rest else groups
+        if isinstance(extraction, ChunkExtraction):
+            counts = [len(extraction.occurrence_spans(kw)) for kw in keywords]
+        else:
+            counts = [len(extraction.occurrences(kw)) for kw in keywords]
+        groups = variant_groups(keywords, counts)
+        rest = frozenset(int(x) for x in rest)
+        if rest:
+            groups = alike_at_rest(groups, dict(zip(keywords, counts, strict=True)), rest)
+    still = frozenset(int(x) for x in resting)
+    return {kw: g for kw, g in groups.items() if not (still and set(kw) <= still)}
 
 
 def rest_letters(documents: Sequence[Document], speeds: Sequence[FloatArray]) -> tuple[int, ...]:
