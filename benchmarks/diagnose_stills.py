@@ -4,6 +4,7 @@
     python benchmarks/diagnose_stills.py --table gate --first-seed 100 --seeds 40
     python benchmarks/diagnose_stills.py --table histogram --vocabulary fourth --seed 11
     python benchmarks/diagnose_stills.py --table cut-gap --seeds 10
+    python benchmarks/diagnose_stills.py --table histogram --figure docs/figures/still_gaps.png
 
 The figures of docs/demo.md's sections "Rests in the noise" and "Pauses and
 rests apart", from the simulated tutor's recordings alone (no learning):
@@ -22,11 +23,16 @@ rests apart", from the simulated tutor's recordings alone (no learning):
   (``still_gap(shortest=5)``): the cut's longest rest (``CUT_WITHIN_GAP``).
 - ``histogram``: the durations of one seed's still runs (between two
   movements, still at 5 % of the session's 99th percentile), binned in frames.
+
+With ``--figure PATH`` it also draws those durations for ``--seed``, the
+default and the slower person, the paper and the fourth vocabulary, with both
+gaps marked (docs/demo.md, "No cut across a rest").
 """
 
 from __future__ import annotations
 
 import argparse
+from pathlib import Path
 
 import numpy as np
 
@@ -64,6 +70,39 @@ def still_durations(v: np.ndarray) -> np.ndarray:
     return inner[:, 1] - inner[:, 0]
 
 
+def draw(path: Path, seed: int) -> None:
+    """Still durations of one seed per person and vocabulary, both gaps marked."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    persons, vocabularies = ("default", "slower"), ("paper", "fourth")
+    fig, axes = plt.subplots(2, 2, figsize=(9, 5.5), sharex=True, constrained_layout=True)
+    edges = np.geomspace(1, 200, 31)
+    for row, name in zip(axes, persons, strict=True):
+        for ax, vocabulary in zip(row, vocabularies, strict=True):
+            speeds = session_speeds(vocabulary, PERSONS[name], seed)
+            durations = np.concatenate([still_durations(v) for v in speeds])
+            ax.hist(durations, bins=edges, color="0.6")
+            floor = trim_floor(speeds, TRIM)
+            every, windowed = still_gap(speeds, TRIM, floor), still_gap(speeds, TRIM, floor, WINDOW)
+            ax.axvline(every, color="tab:orange", ls="--", label=f"over every still: {every}")
+            label = f"over stills >= {WINDOW} frames: {windowed}"
+            ax.axvline(windowed, color="tab:blue", label=label)
+            ax.set_xscale("log")
+            ax.set_title(f"{name} person, {vocabulary} vocabulary", fontsize=10)
+            ax.legend(fontsize=8, title="gap (frames)", title_fontsize=8)
+    for ax in axes[1]:
+        ax.set_xlabel("still run between two movements (frames at 25 Hz)")
+    for ax in axes[:, 0]:
+        ax.set_ylabel("runs")
+    fig.suptitle(f"Turning points, pauses and rests (seed {seed}, 21 sessions each)", fontsize=11)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument(
@@ -74,7 +113,10 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--seed", type=int, default=0, help="the seed of ratio and histogram")
     parser.add_argument("--vocabulary", choices=list(VOCABULARIES), default="fourth")
     parser.add_argument("--person", choices=list(PERSONS), default="slower")
+    parser.add_argument("--figure", type=Path, help="also draw the still durations here")
     args = parser.parse_args(argv)
+    if args.figure is not None:
+        draw(args.figure, args.seed)
     tables = args.table or ["ratio", "gate", "gap", "cut-gap"]
     seeds = range(args.first_seed, args.first_seed + args.seeds)
     header = "| person | " + " | ".join(VOCABULARIES) + " |\n|---|" + "---|" * len(VOCABULARIES)
