@@ -1022,23 +1022,18 @@ def _fitted_rest_letters(root: Path, fit: dict[str, Any], n_states: int) -> tupl
     return tuple(letters)
 
 
-def _alike_letters(fit: dict[str, Any], letters: tuple[int, ...]) -> tuple[int, ...]:
-    """The rest letters the variants were grouped by: as the model was learned, not as now.
+def _letters_if(
+    fit: dict[str, Any], constant: str, letters: tuple[int, ...], before: bool
+) -> tuple[int, ...]:
+    """``letters`` where ``fit.constants[constant]`` says the model was learned with them.
 
-    ``fit.constants.rest_letters_alike`` says whether they were; a file saved
-    before it was recorded has rest letters only where they grouped the variants.
+    The variants are rebuilt as the model was learned, not as keymotion is now:
+    ``rest_letters_alike`` (rest letters grouped the variants) and
+    ``moving_keywords`` (keywords of rest letters alone left out). ``before``
+    is what a file saved before the constant was recorded did.
     """
     constants = fit.get("constants") or {}
-    return letters if constants.get("rest_letters_alike", bool(letters)) else ()
-
-
-def _resting_letters(fit: dict[str, Any], letters: tuple[int, ...]) -> tuple[int, ...]:
-    """The rest letters whose keywords were left out (``fit.constants.moving_keywords``).
-
-    A file saved before it was recorded kept every keyword.
-    """
-    constants = fit.get("constants") or {}
-    return letters if constants.get("moving_keywords", False) is True else ()
+    return letters if constants.get(constant, before) else ()
 
 
 def _fitted_trim_floor(root: Path, fit: dict[str, Any]) -> float:
@@ -1487,8 +1482,10 @@ def _build(root: Path, meta: dict[str, Any]) -> SavedModel:
     variants = keyword_variants(
         extraction,
         learner.group_variants,
-        _alike_letters(fit, learner.rest_letters_),
-        _resting_letters(fit, learner.rest_letters_),
+        # before rest_letters_alike was recorded, rest letters were stored only where
+        # they grouped the variants; before moving_keywords, every keyword was kept
+        _letters_if(fit, "rest_letters_alike", learner.rest_letters_, bool(learner.rest_letters_)),
+        _letters_if(fit, "moving_keywords", learner.rest_letters_, False),
     )
     merged = _merged(npz, a, list(variants), kws)
     if merged is None or not all(k in entries for k in extracted):
