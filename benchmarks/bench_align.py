@@ -11,8 +11,8 @@ For every vocabulary and seed: record the simulated tutor's 21 sessions, fit
 keyword occurrences as motif sets (:func:`keymotion.evaluation.motif_set_score`,
 the motif F1 of bench_demo.py, without the interaction) twice: as the letters
 give them, and aligned to every key motion's template exactly as
-``align=True`` does in ``fit`` (:func:`keymotion.pipeline.key_motion_templates`,
-then :func:`keymotion.pipeline.aligned_occurrences`). Prints motif-set F1,
+``align=True`` does in ``fit`` (:func:`keymotion.occurrences.key_motion_templates`,
+then :func:`keymotion.occurrences.aligned_occurrences`). Prints motif-set F1,
 precision and recall (mean ± sd over seeds) per vocabulary, and the seconds the
 alignment took against the fit's. ``--figure`` draws one circle session of the
 held-out vocabulary, the one (of the seeds run) where the aligned occurrences
@@ -35,12 +35,8 @@ from bench_demo import (  # sibling scripts: Python puts this folder on sys.path
 )
 from keymotion.evaluation import motif_set_score
 from keymotion.experiment import true_spans
-from keymotion.pipeline import (
-    KeyMotionLearner,
-    aligned_occurrences,
-    key_motion_templates,
-    method_settings,
-)
+from keymotion.occurrences import aligned_occurrences, key_motion_templates
+from keymotion.pipeline import KeyMotionLearner, method_settings
 from keymotion.tutor import SimulatedTutor
 
 

@@ -6,7 +6,7 @@
 For every seed: record the simulated tutor's 21 sessions, fit
 ``METHODS["keymotion-positions"]`` (no bouts) and score three sets of
 occurrences by motif-set F1: the learner's; each extended to its movement bout
-(:func:`keymotion.pipeline.bout_occurrences`, as ``bouts=True`` does) with no
+(:func:`keymotion.occurrences.bout_occurrences`, as ``bouts=True`` does) with no
 noise floor (``BOUT_NOISE_FACTOR`` patched to 0: still below ``trim`` times the
 occurrence's peak speed); and the same with the still threshold at least
 ``--factor`` times the session's 10th percentile of speed (the resting hand's
@@ -24,7 +24,7 @@ from unittest import mock
 import numpy as np
 
 from bench_demo import VOCABULARIES  # sibling script, on sys.path
-from keymotion import pipeline
+from keymotion import occurrences, pipeline
 from keymotion.evaluation import motif_set_score
 from keymotion.experiment import true_spans
 from keymotion.movement import movement_speed
@@ -58,8 +58,8 @@ def main(argv: list[str] | None = None) -> int:
         speeds = [movement_speed(x, learner.trim_window) for x in X]
         sets = [spans(learner.occurrences_)]
         for factor in (0.0, args.factor):  # no noise floor, then the floor
-            with mock.patch.object(pipeline, "BOUT_NOISE_FACTOR", factor):
-                bouts = pipeline.bout_occurrences(
+            with mock.patch.object(occurrences, "BOUT_NOISE_FACTOR", factor):
+                bouts = occurrences.bout_occurrences(
                     learner.occurrences_, speeds, float(learner.trim), learner.split_rest_
                 )
             sets.append(spans(bouts))

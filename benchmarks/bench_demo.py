@@ -34,7 +34,7 @@ from unittest import mock
 import numpy as np
 
 import keymotion.motion
-from keymotion import movement, pipeline
+from keymotion import merging, movement, occurrences, pipeline, variants
 from keymotion.experiment import run_experiment
 from keymotion.pipeline import method_settings
 from keymotion.reactions import ContingencyRule
@@ -59,12 +59,12 @@ CONSTANTS = {
     "centred_exemplar": (keymotion.motion, "CENTRED_EXEMPLAR"),
     "rest_floor_at_window": (pipeline, "REST_FLOOR_AT_WINDOW"),
     "merge_same_movements": (pipeline, "MERGE_SAME_MOVEMENTS"),
-    "chained_variants": (pipeline, "CHAINED_VARIANTS"),
+    "chained_variants": (variants, "CHAINED_VARIANTS"),
     "bout_rest_chosen": (pipeline, "BOUT_REST_CHOSEN"),
     "rest_within_se": (pipeline, "REST_WITHIN_SE"),
     "rest_letters_alike": (pipeline, "REST_LETTERS_ALIKE"),
-    "spread_over_all": (pipeline, "SPREAD_OVER_ALL"),
-    "trim_rest_at_floor": (pipeline, "TRIM_REST_AT_FLOOR"),
+    "spread_over_all": (merging, "SPREAD_OVER_ALL"),
+    "trim_rest_at_floor": (occurrences, "TRIM_REST_AT_FLOOR"),
     "rest_from_stills": (pipeline, "REST_FROM_STILLS"),
     "cut_within_gap": (pipeline, "CUT_WITHIN_GAP"),
     "moving_keywords": (pipeline, "MOVING_KEYWORDS"),

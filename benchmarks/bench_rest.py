@@ -8,12 +8,12 @@
 For every size (sessions per topic of the simulated tutor, held-out vocabulary,
 seed 0; three topics, so 3 x N sessions of 20 s at 25 Hz): fit
 ``METHODS["keymotion-positions"]`` once without the choice, then time
-:func:`keymotion.pipeline.choose_rest` on its keywords (best of 3), and print
+:func:`keymotion.rests.choose_rest` on its keywords (best of 3), and print
 the number of occurrences, the number of candidate rests and the seconds.
 The choice recomputes every keyword's occurrences once per candidate, so it
 grows with occurrences times candidates; the candidates are bounded by the
 distinct still-run lengths and gaps, so by the sessions' length. It also
-times :func:`keymotion.pipeline.choose_bout_rest` (the bouts' own rest) on the
+times :func:`keymotion.rests.choose_bout_rest` (the bouts' own rest) on the
 same occurrences from the speed's window up (best of 3).
 
 ``--bout-figure PATH`` draws both curves for a person who pauses long inside
@@ -41,7 +41,8 @@ import numpy as np
 
 from keymotion import movement
 from keymotion.movement import POSITION_TRIM, inner_stills, movement_speed
-from keymotion.pipeline import KeyMotionLearner, choose_bout_rest, choose_rest
+from keymotion.pipeline import KeyMotionLearner
+from keymotion.rests import choose_bout_rest, choose_rest
 from keymotion.tutor import SimulatedTutor, held_out_vocabulary
 
 

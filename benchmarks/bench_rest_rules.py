@@ -52,7 +52,7 @@ from unittest import mock
 import numpy as np
 
 from bench_demo import DEMO, VOCABULARIES, _single_threaded
-from keymotion import pipeline
+from keymotion import pipeline, rests
 from keymotion.evaluation import motif_set_score
 from keymotion.experiment import true_spans
 from keymotion.pipeline import KeyMotionLearner
@@ -64,9 +64,9 @@ PERSONS: dict[str, dict] = {
     "quicker": dict(dwell_s=(0.05, 0.2), rest_s=(0.3, 1.5)),
     "noisy": dict(noise_mm=5.0),
 }
-_CHOOSE_BOUT_REST = pipeline.choose_bout_rest
-_LOG_SPREAD_SE = pipeline._log_spread_se
-_LOG_SPREAD = pipeline._log_spread
+_CHOOSE_BOUT_REST = rests.choose_bout_rest
+_LOG_SPREAD_SE = rests._log_spread_se
+_LOG_SPREAD = rests._log_spread
 
 
 def longest_within(curve: np.ndarray, se: float) -> int:
@@ -96,7 +96,7 @@ def _bouts_longest_within(occurrences, speeds, trim, shortest):
     if not curve.size or not np.isfinite(curve[:, 1]).any():
         return rest, curve
     best = int(curve[int(np.nanargmin(curve[:, 1])), 0])
-    bouts = pipeline.bout_occurrences(occurrences, speeds, trim, best)
+    bouts = occurrences.bout_occurrences(occurrences, speeds, trim, best)
     _, se = _LOG_SPREAD_SE([o.n_frames for o in occ] for occ in bouts.values())
     return longest_within(curve, se), curve
 

@@ -13,7 +13,7 @@ group's occurrences are those of all its keywords, joined where they touch
 planted motion. Rules:
 
 - ``none``: every keyword alone (``group_variants=False``);
-- ``one edit or inside``: :func:`keymotion.pipeline.variant_groups` (through
+- ``one edit or inside``: :func:`keymotion.variants.variant_groups` (through
   ``keyword_variants``), what ``group_variants=True`` does: chains of pairs
   among keywords of three or more letters that are one edit apart, or of which
   the shorter, of four or more letters, lies inside the longer;
@@ -44,15 +44,10 @@ from bench_demo import VOCABULARIES  # sibling scripts: Python puts this folder 
 from diagnose_letters import levenshtein
 from keymotion.evaluation import Span, motif_set_score
 from keymotion.experiment import true_spans
-from keymotion.pipeline import (
-    KeyMotionLearner,
-    Occurrence,
-    inside,
-    keyword_variants,
-    method_settings,
-    training_occurrences,
-)
+from keymotion.occurrences import Occurrence, training_occurrences
+from keymotion.pipeline import KeyMotionLearner, inside, method_settings
 from keymotion.tutor import SimulatedTutor
+from keymotion.variants import keyword_variants
 
 Keyword = tuple[int, ...]
 Groups = list[list[Keyword]]

@@ -4,7 +4,7 @@
     python benchmarks/diagnose_same_motion.py --vocabulary held-out --seeds 10
 
 With bouts, keywords whose bouts are the same movements are one key motion
-(:func:`keymotion.pipeline.same_movements`), but two whole readings of one
+(:func:`keymotion.merging.same_movements`), but two whole readings of one
 motion that occur in different repetitions have different bouts and stay two
 (docs/demo.md, "One key motion per movement"). This asks whether their shapes
 would tell: for every seed, fit ``METHODS["keymotion-positions"]`` on the

@@ -13,10 +13,10 @@ rests apart", from the simulated tutor's recordings alone (no learning):
   over 5 % of its fast movements (its 99th percentile), median over the
   sessions of one seed, per person and vocabulary. Above 1 the 5 % rule of the
   trim sees no rest through the noise.
-- ``gate``: over the seeds, in how many :func:`keymotion.pipeline.trim_floor`
+- ``gate``: over the seeds, in how many :func:`keymotion.occurrences.trim_floor`
   is not 0 (the trim cuts rest letters at the noise floor), and the largest
   ratio, per person and vocabulary.
-- ``gap``: :func:`keymotion.pipeline.still_gap`, the still that separates
+- ``gap``: :func:`keymotion.rests.still_gap`, the still that separates
   pauses from rests, median (range) over the seeds: the bouts' shortest rest
   (``REST_FROM_STILLS``, over every still).
 - ``cut-gap``: the same over the stills no shorter than the speed's window
@@ -37,7 +37,8 @@ from pathlib import Path
 import numpy as np
 
 from keymotion.movement import _runs, movement_speed, still_frames
-from keymotion.pipeline import still_gap, trim_floor
+from keymotion.occurrences import trim_floor
+from keymotion.rests import still_gap
 from keymotion.tutor import VOCABULARIES, SimulatedTutor
 
 PERSONS = {

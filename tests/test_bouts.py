@@ -11,7 +11,7 @@ from keymotion import KeyMotionLearner
 from keymotion.errors import InvalidInputError, InvalidTypeError
 from keymotion.evaluation import dtw_distance
 from keymotion.movement import movement_bout, still_frames
-from keymotion.pipeline import bout_occurrences
+from keymotion.occurrences import bout_occurrences
 
 
 def _runs(still):
@@ -79,7 +79,7 @@ def test_movement_bout_matches_a_plain_reference_on_random_speeds():
 
 
 def test_bouts_of_one_movement_merge():
-    from keymotion.pipeline import Occurrence
+    from keymotion.occurrences import Occurrence
 
     v = np.array([0, 0, 0, 4, 3, 0, 5, 4, 0, 0, 0, 3, 3, 0, 0, 0], dtype=float)
     occ = {(1, 2): [Occurrence(0, 3, 5, (1, 2)), Occurrence(0, 6, 8, (1, 2))]}
@@ -144,7 +144,8 @@ def test_the_learner_extends_its_occurrences_to_whole_movements(
 
 
 def test_a_keyword_joins_the_key_motion_whose_movements_hold_half_of_its_own():
-    from keymotion.pipeline import Occurrence, merged_occurrences, same_movements
+    from keymotion.merging import same_movements
+    from keymotion.occurrences import Occurrence, merged_occurrences
 
     def occ(kw, *spans):
         return [Occurrence(d, a, b, kw) for d, a, b in spans]
@@ -197,7 +198,8 @@ def test_a_keyword_joins_the_key_motion_whose_movements_hold_half_of_its_own():
 
 def test_merging_never_chains_one_movement_into_another():
     """A keyword is compared with a key motion's own keyword, not with all merged into it."""
-    from keymotion.pipeline import Occurrence, same_movements
+    from keymotion.merging import same_movements
+    from keymotion.occurrences import Occurrence
 
     rng = np.random.default_rng(3)
     for _ in range(200):
@@ -257,7 +259,8 @@ def test_a_saved_merge_that_does_not_fit_is_refused(fourth, tmp_path, forge_mode
 
 
 def test_same_movements_wants_one_read_per_bout():
-    from keymotion.pipeline import Occurrence, same_movements
+    from keymotion.merging import same_movements
+    from keymotion.occurrences import Occurrence
 
     bouts = {(1, 2): [Occurrence(0, 0, 10, (1, 2)), Occurrence(0, 20, 30, (1, 2))]}
     with pytest.raises(InvalidInputError, match=r"got 1 reads for the 2 bouts of \[1, 2\]"):
@@ -271,7 +274,7 @@ def _strokes_and_rests(first_strokes=(8, 12, 16, 10, 14), pause=6, rests=(15, 20
     stroke that makes up the 40; movements are ``rests`` apart (and 30 still
     frames at each end). The keyword reads each movement's first stroke.
     """
-    from keymotion.pipeline import Occurrence
+    from keymotion.occurrences import Occurrence
 
     speed, occ, t = [np.zeros(30)], [], 30
     for i, s1 in enumerate(first_strokes):
@@ -286,7 +289,7 @@ def _strokes_and_rests(first_strokes=(8, 12, 16, 10, 14), pause=6, rests=(15, 20
 
 
 def test_the_bouts_rest_is_the_one_of_whole_movements():
-    from keymotion.pipeline import choose_bout_rest
+    from keymotion.rests import choose_bout_rest
 
     v, occ = _strokes_and_rests()
     rest, curve = choose_bout_rest(occ, [v], 0.1, 2)
@@ -308,7 +311,8 @@ def test_the_bouts_rest_is_the_one_of_whole_movements():
 
 
 def test_the_bouts_rest_curve_is_what_bout_occurrences_gives():
-    from keymotion.pipeline import Occurrence, _log_spread, choose_bout_rest
+    from keymotion.occurrences import Occurrence
+    from keymotion.rests import _log_spread, choose_bout_rest
 
     rng = np.random.default_rng(3)
     speeds = [np.where(rng.random(400) < 0.45, 0.0, rng.uniform(1, 4, 400)) for _ in range(2)]
@@ -384,7 +388,7 @@ def _reference_gap(durations):
 @settings(max_examples=100, deadline=None)
 @given(st.lists(st.integers(1, 60), min_size=1, max_size=25), st.integers(1, 3))
 def test_still_gap_is_otsus_threshold_on_the_log_durations_of_the_stills(durations, n_sessions):
-    from keymotion.pipeline import still_gap
+    from keymotion.rests import still_gap
 
     # each session: moving at speed 1, with still runs (speed 0) of the given durations
     speeds, each = [], [durations[i::n_sessions] for i in range(n_sessions)]
@@ -405,7 +409,7 @@ def test_still_gap_is_otsus_threshold_on_the_log_durations_of_the_stills(duratio
 
 
 def test_still_gap_wants_a_whole_number_of_frames():
-    from keymotion.pipeline import still_gap
+    from keymotion.rests import still_gap
 
     for bad in (0, 2.5, True):
         with pytest.raises(InvalidInputError, match="shortest must be an integer"):
@@ -413,13 +417,13 @@ def test_still_gap_wants_a_whole_number_of_frames():
 
 
 def test_the_bouts_rest_is_no_shorter_than_the_gap_between_pauses_and_rests(fourth):
-    from keymotion import pipeline
+    from keymotion import pipeline, rests
     from keymotion.movement import movement_speed
 
     learner = KeyMotionLearner.from_method("keymotion-positions", random_state=0, n_init=1)
     learner.fit(fourth)
     speeds = [movement_speed(X, learner.trim_window) for X in fourth]
-    gap = pipeline.still_gap(speeds, learner.trim, learner.trim_floor_)
+    gap = rests.still_gap(speeds, learner.trim, learner.trim_floor_)
     assert 5 < gap < 40  # the tutor's pauses and rests, at 25 Hz
     assert learner.bout_rest_ >= max(gap, learner.split_rest_)
     assert learner.bout_rest_curve_[0, 0] == max(gap, learner.split_rest_)
@@ -464,8 +468,9 @@ def test_a_keyword_of_rest_letters_alone_is_no_key_motion(
 
 
 def test_key_motions_of_one_shape_are_one():
+    from keymotion.merging import same_shapes
     from keymotion.motion import KeyMotion
-    from keymotion.pipeline import Occurrence, same_shapes
+    from keymotion.occurrences import Occurrence
 
     t = np.linspace(0, 2 * np.pi, 40)
     circle = np.c_[np.cos(t), np.sin(t)] * 50
@@ -600,9 +605,10 @@ def _distance_to(learner, kw, frames):
 
 
 def test_the_shape_merge_measures_the_spread_over_all_occurrences(monkeypatch):
-    from keymotion import pipeline
+    from keymotion import merging
+    from keymotion.merging import same_shapes, shape_spread
     from keymotion.motion import KeyMotion
-    from keymotion.pipeline import Occurrence, same_shapes, shape_spread
+    from keymotion.occurrences import Occurrence
 
     # one line performed 10 % shorter, whose first eight occurrences happen to be its own
     # shape exactly (as sessions grouped by topic can make them): over those its spread is
@@ -624,7 +630,7 @@ def test_the_shape_merge_measures_the_spread_over_all_occurrences(monkeypatch):
     assert shape_spread(shapes[(3, 4)], spans[(3, 4)], [X]) > 0.0
     assert same_shapes(list(shapes), spans, motions, [X]) == {(1, 2): ((1, 2), (3, 4))}
     # the method before measured the first eight (SPREAD_OVER_ALL=False, a row of the tables)
-    monkeypatch.setattr(pipeline, "SPREAD_OVER_ALL", False)
+    monkeypatch.setattr(merging, "SPREAD_OVER_ALL", False)
     assert same_shapes(list(shapes), spans, motions, [X]) == {(1, 2): ((1, 2),), (3, 4): ((3, 4),)}
 
 
@@ -639,7 +645,7 @@ def checked_and_read(fourth):
 
 def test_shape_spread_is_the_median_distance_of_the_occurrences(fourth, checked_and_read):
     from keymotion.errors import InvalidInputError, InvalidTypeError
-    from keymotion.pipeline import SPREAD_OCCURRENCES, shape_spread
+    from keymotion.merging import SPREAD_OCCURRENCES, shape_spread
 
     # recognition's spreads are measured on the first eight training occurrences before
     # they are checked; the merge's and the training check's on all of them
@@ -671,7 +677,7 @@ def test_shape_spread_is_the_median_distance_of_the_occurrences(fourth, checked_
 
 
 def test_an_occurrence_holds_the_frames_inside_it():
-    from keymotion.pipeline import Occurrence
+    from keymotion.occurrences import Occurrence
 
     o = Occurrence(2, 10, 20, keyword=(1, 2))
     assert o.holds((2, 10, 20)) and o.holds((2, 12, 15))
@@ -680,7 +686,7 @@ def test_an_occurrence_holds_the_frames_inside_it():
 
 
 def test_training_occurrences_are_those_that_look_like_their_key_motion(fourth, checked_and_read):
-    from keymotion.pipeline import shape_spread
+    from keymotion.merging import shape_spread
 
     learner, letters = checked_and_read
     assert learner.verify_shape == 2.0 and letters.verify_shape is None

@@ -250,7 +250,7 @@ class SpellingLearner:
         return KeyMotion(tuple(keyword), np.array([4]), np.zeros((1, 3)), np.zeros((5, 3)), 1)
 
     def recognize(self, X):
-        from keymotion.pipeline import Occurrence
+        from keymotion.occurrences import Occurrence
 
         read = {1: self.whole, 2: self.half}.get(int(X[0, 0]))
         return [] if read is None else [Occurrence(0, 0, len(X), keyword=read)]

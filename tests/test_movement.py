@@ -168,7 +168,7 @@ def test_a_noisy_sensor_trims_rest_letters_at_the_floor_and_recognition_does_too
 ):
     import json
 
-    from keymotion import pipeline
+    from keymotion import occurrences, pipeline
     from keymotion.io import ModelFileError
     from keymotion.tutor import SimulatedTutor, held_out_vocabulary
 
@@ -176,14 +176,14 @@ def test_a_noisy_sensor_trims_rest_letters_at_the_floor_and_recognition_does_too
     tutor = SimulatedTutor(vocabulary=held_out_vocabulary(), noise_mm=5.0)
     sessions = [r.X for r in tutor.record_sessions(np.random.default_rng(9))]
     speeds = [movement_speed(X) for X in sessions]
-    floor = pipeline.trim_floor(speeds, 0.05)
+    floor = occurrences.trim_floor(speeds, 0.05)
     assert floor > 0
     kwargs = dict(n_states=10, n_iter=5, random_state=0)
     whole = KeyMotionLearner(**kwargs).fit(sessions)
     cut = KeyMotionLearner(**kwargs, trim=0.05).fit(sessions)
     assert cut.trim_floor_ == floor and whole.trim_floor_ == 0.0
     rest = set(cut.rest_letters_)
-    assert rest and cut.rest_letters_ == pipeline.rest_letters(cut.documents_, speeds)
+    assert rest and cut.rest_letters_ == occurrences.rest_letters(cut.documents_, speeds)
     n_floored = 0
     for kw in whole.keywords_:
         for o, w in zip(cut.occurrences_[kw], whole.occurrences_[kw], strict=True):
@@ -209,7 +209,7 @@ def test_a_noisy_sensor_trims_rest_letters_at_the_floor_and_recognition_does_too
     ]
     # TRIM_REST_AT_FLOOR=False, the method before: the 5 % rule alone (and without
     # MOVING_KEYWORDS nothing else reads the rest letters)
-    with mock.patch.object(pipeline, "TRIM_REST_AT_FLOOR", False):
+    with mock.patch.object(occurrences, "TRIM_REST_AT_FLOOR", False):
         before = KeyMotionLearner(**kwargs, trim=0.05).fit(sessions)
         assert before.trim_floor_ == 0.0 and before.rest_letters_ == cut.rest_letters_
         with mock.patch.object(pipeline, "MOVING_KEYWORDS", False):
@@ -224,7 +224,7 @@ def test_a_noisy_sensor_trims_rest_letters_at_the_floor_and_recognition_does_too
 
 
 def test_the_trim_floor_is_the_rest_floor_where_most_sessions_are_noisy():
-    from keymotion.pipeline import BOUT_NOISE_FACTOR, trim_floor
+    from keymotion.occurrences import BOUT_NOISE_FACTOR, trim_floor
 
     rng = np.random.default_rng(1)
     rest, move = np.zeros((60, 3)), minimum_jerk([0, 0, 0], [0, 0, 200], 25)
@@ -273,14 +273,14 @@ def test_trimmed_model_round_trips_and_forged_spans_are_refused(tmp_path, trimme
 
 
 def _joined(tokens, gap=0):
-    from keymotion.pipeline import _join_tokens
+    from keymotion.occurrences import _join_tokens
 
     return [(t.occurrence.session, t.occurrence.start, t.occurrence.stop, t.first, t.stop)
             for t in _join_tokens(tokens, gap)]  # fmt: skip
 
 
 def test_join_repeats_joins_touching_occurrences_of_one_keyword_only():
-    from keymotion.pipeline import Occurrence, Token
+    from keymotion.occurrences import Occurrence, Token
 
     a, b = (1, 2), (3, 4)
     tokens = [  # (occurrence frames, its letters)
@@ -302,7 +302,7 @@ def test_join_repeats_joins_touching_occurrences_of_one_keyword_only():
 
 
 def test_join_gap_joins_occurrences_a_brief_pause_apart():
-    from keymotion.pipeline import Occurrence, Token, _join_tokens
+    from keymotion.occurrences import Occurrence, Token, _join_tokens
 
     a, b = (1, 2), (3, 4)
     tokens = [
@@ -427,7 +427,7 @@ def test_a_rest_is_not_broken_by_noise_below_twice_the_threshold():
 
 def test_split_tokens_cut_at_rests_and_cover_the_letters_under_each_piece():
     from keymotion.documents import Document
-    from keymotion.pipeline import Occurrence, Token, _split_tokens
+    from keymotion.occurrences import Occurrence, Token, _split_tokens
 
     # letters 0..4 with runs [0, 5), [5, 10), [10, 22), [22, 26), [26, 30)
     doc = Document(letters=(1, 2, 0, 3, 4), durations=np.array([5, 5, 12, 4, 4]),
@@ -446,7 +446,7 @@ def test_split_tokens_cut_at_rests_and_cover_the_letters_under_each_piece():
 def test_learner_cut_at_rests_finds_each_repetition_recognizes_and_round_trips(
     tmp_path, assert_recognizes_training
 ):
-    from keymotion.pipeline import training_tokens
+    from keymotion.occurrences import training_tokens
     from keymotion.tutor import SimulatedTutor, held_out_vocabulary
 
     # beckons: strokes through the rest posture, so a word can run over a rest
@@ -538,7 +538,7 @@ def test_joined_occurrences_are_runs_of_trimmed_ones_and_round_trip(
 
 def test_stored_pieces_must_lie_in_the_letters_spans_and_cover_each():
     from keymotion.io import _pieces_fit
-    from keymotion.pipeline import Occurrence
+    from keymotion.occurrences import Occurrence
 
     kw = (1, 2)
     whole = [Occurrence(0, 0, 30, kw), Occurrence(0, 40, 60, kw), Occurrence(1, 0, 9, kw)]
@@ -552,7 +552,8 @@ def test_stored_pieces_must_lie_in_the_letters_spans_and_cover_each():
 
 
 def test_duration_spread_is_the_mean_sd_of_log_lengths_over_repeated_keywords():
-    from keymotion.pipeline import Occurrence, duration_spread
+    from keymotion.occurrences import Occurrence
+    from keymotion.rests import duration_spread
 
     occ = {
         (1, 2): [Occurrence(0, 0, 10, (1, 2)), Occurrence(0, 20, 40, (1, 2))],
@@ -571,7 +572,7 @@ def test_duration_spread_is_the_mean_sd_of_log_lengths_over_repeated_keywords():
 def test_shortest_within_is_the_first_candidate_no_worse_than_the_best_plus_tolerance(
     values, tolerance
 ):
-    from keymotion.pipeline import _shortest_within
+    from keymotion.rests import _shortest_within
 
     curve = np.column_stack([np.arange(len(values)) * 3 + 5, values])
     finite = [v for v in values if v == v]
@@ -585,7 +586,7 @@ def test_shortest_within_is_the_first_candidate_no_worse_than_the_best_plus_tole
 
 
 def test_spread_standard_error_is_the_sample_sds_averaged():
-    from keymotion.pipeline import _log_spread_se
+    from keymotion.rests import _log_spread_se
 
     lists = [[10, 20], [5, 5, 5], [8, 12, 9, 30], [7]]
     sds = [np.std(np.log(x)) for x in lists[:3]]
@@ -606,7 +607,8 @@ def test_auto_rest_picks_the_candidate_with_the_most_alike_occurrences(
     import json
 
     from keymotion.io import ModelFileError
-    from keymotion.pipeline import duration_spread, training_occurrences
+    from keymotion.occurrences import training_occurrences
+    from keymotion.rests import duration_spread
     from keymotion.tutor import SimulatedTutor, held_out_vocabulary
 
     tutor = SimulatedTutor(vocabulary=held_out_vocabulary())
@@ -625,17 +627,17 @@ def test_auto_rest_picks_the_candidate_with_the_most_alike_occurrences(
     assert curve.shape[1] == 2 and np.all(np.diff(curve[:, 0]) > 0)
     assert curve[0, 0] == auto.trim_window == 5
     # nor longer than the gap between pauses and rests (CUT_WITHIN_GAP): the same curve
-    from keymotion import pipeline
+    from keymotion import pipeline, rests
 
     speeds = [movement_speed(X, auto.trim_window) for X in sessions]
-    gap = pipeline.still_gap(speeds, auto.trim, auto.trim_floor_, shortest=auto.trim_window)
+    gap = rests.still_gap(speeds, auto.trim, auto.trim_floor_, shortest=auto.trim_window)
     args = (auto.extraction_, auto.documents_, sessions, auto.trim, auto.trim_window)
-    _, uncapped = pipeline.choose_rest(*args, auto.variants_, shortest=5)
+    _, uncapped = rests.choose_rest(*args, auto.variants_, shortest=5)
     assert curve[-1, 0] <= gap < uncapped[-1, 0]
     np.testing.assert_array_equal(curve, uncapped[uncapped[:, 0] <= gap])
     for bad in (4, 2.5, True):  # below shortest, not a whole number of frames
         with pytest.raises(InvalidInputError, match="longest must be None or an integer"):
-            pipeline.choose_rest(*args, auto.variants_, shortest=5, longest=bad)
+            rests.choose_rest(*args, auto.variants_, shortest=5, longest=bad)
     with mock.patch.object(pipeline, "CUT_WITHIN_GAP", False):  # the method before
         assert pipeline.method_constants()["cut_within_gap"] is False
         anyrest = KeyMotionLearner.from_method("keymotion-positions", **settings).fit(sessions)
@@ -657,7 +659,7 @@ def test_auto_rest_picks_the_candidate_with_the_most_alike_occurrences(
     logs = [np.log([x.n_frames for x in o]) for o in repeated]
     se = np.sqrt(sum(x.std() ** 2 / (2 * (x.size - 1)) for x in logs)) / len(logs)
     expected = int(curve[np.flatnonzero(curve[:, 1] <= curve[best, 1] + se)[0], 0])
-    rest_se, curve_se = pipeline.choose_rest(
+    rest_se, curve_se = rests.choose_rest(
         *args, auto.variants_, shortest=auto.trim_window, within_se=True, longest=gap
     )
     np.testing.assert_array_equal(curve_se, curve)
@@ -685,7 +687,7 @@ def test_auto_rest_picks_the_candidate_with_the_most_alike_occurrences(
         with pytest.raises(ModelFileError, match="fit.rest_curve"):
             load_model(tmp_path / "a")
     # a floor under the candidates: the same curve from the floor on, its best there
-    from keymotion.pipeline import choose_rest
+    from keymotion.rests import choose_rest
 
     rest, floored = choose_rest(*args, auto.variants_, shortest=9, longest=gap)
     above = auto.rest_curve_[auto.rest_curve_[:, 0] >= 9]
@@ -709,7 +711,7 @@ def test_auto_rest_picks_the_candidate_with_the_most_alike_occurrences(
 
 def test_rest_letters_are_the_states_mostly_still():
     from keymotion.documents import Document
-    from keymotion.pipeline import BOUT_NOISE_FACTOR, rest_letters
+    from keymotion.occurrences import BOUT_NOISE_FACTOR, rest_letters
 
     rng = np.random.default_rng(3)
     scale = np.array([0.05, 0.1, 5.0, 8.0, 0.6])  # 0, 1 slow; 2, 3 fast; 4 in between
@@ -740,7 +742,7 @@ def test_rest_letters_are_the_states_mostly_still():
 
 
 def test_alike_at_rest_joins_groups_that_differ_only_in_rest_letters():
-    from keymotion.pipeline import alike_at_rest
+    from keymotion.variants import alike_at_rest
 
     groups = {
         (5, 0, 5, 0): ((5, 0, 5, 0), (5, 0, 5)),
@@ -772,7 +774,7 @@ def test_alike_at_rest_joins_groups_that_differ_only_in_rest_letters():
 def test_learner_groups_spellings_alike_at_rest(tmp_path):
     import json
 
-    from keymotion import pipeline
+    from keymotion import occurrences, pipeline
     from keymotion.io import ModelFileError
     from keymotion.tutor import SimulatedTutor, held_out_vocabulary
 
@@ -786,7 +788,7 @@ def test_learner_groups_spellings_alike_at_rest(tmp_path):
         assert pipeline.method_constants()["rest_letters_alike"] is True
         alike = KeyMotionLearner.from_method("keymotion-positions", random_state=9).fit(sessions)
         speeds = [movement_speed(X, alike.trim_window) for X in sessions]
-        assert alike.rest_letters_ == pipeline.rest_letters(alike.documents_, speeds) != ()
+        assert alike.rest_letters_ == occurrences.rest_letters(alike.documents_, speeds) != ()
         rest = set(alike.rest_letters_)
 
         def skeleton(kw):

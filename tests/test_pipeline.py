@@ -333,7 +333,7 @@ def levenshtein(a, b):
 def test_one_edit_apart_is_levenshtein_distance_one():
     import itertools
 
-    from keymotion.pipeline import one_edit_apart
+    from keymotion.variants import one_edit_apart
 
     words = [w for n in range(5) for w in itertools.product(range(3), repeat=n)]
     for a in words:
@@ -344,8 +344,8 @@ def test_one_edit_apart_is_levenshtein_distance_one():
 def test_variant_groups_link_spellings_to_the_most_frequent_one():
     from unittest import mock
 
-    from keymotion import pipeline
-    from keymotion.pipeline import variant_groups
+    from keymotion import variants
+    from keymotion.variants import variant_groups
 
     a, b, c = (1, 2, 3), (1, 2, 4, 3), (1, 5, 4, 3)  # a-b and b-c one edit; a-c two
     d, e = (7, 8, 0), (7, 9, 0)
@@ -354,7 +354,7 @@ def test_variant_groups_link_spellings_to_the_most_frequent_one():
     # c is one edit from b only: with a the most frequent spelling it is not a's
     groups = variant_groups([a, b, c], [9, 5, 1])
     assert groups == {a: (a, b), c: (c,)}
-    with mock.patch.object(pipeline, "CHAINED_VARIANTS", True):  # the method before: chains
+    with mock.patch.object(variants, "CHAINED_VARIANTS", True):  # the method before: chains
         assert variant_groups([a, b, c], [9, 5, 1]) == {a: (a, b, c)}
     # Two-letter keywords stay alone, even one edit from a longer one or each other.
     pairs = [(4, 5), (4, 1, 5), (4, 6)]
@@ -377,7 +377,7 @@ def test_inside_is_a_contiguous_proper_part():
 
 
 def test_variant_groups_join_a_keyword_of_four_letters_or_more_to_one_holding_it():
-    from keymotion.pipeline import MIN_INSIDE, variant_groups
+    from keymotion.variants import MIN_INSIDE, variant_groups
 
     assert MIN_INSIDE == 4
     whole, part = (5, 7, 8, 6, 7, 0), (7, 8, 6, 7)  # two letters short at each end
@@ -404,7 +404,7 @@ def grouped_mdl(fitted_mdl):
 
 
 def test_grouped_keywords_stand_for_all_their_spellings(grouped_mdl):
-    from keymotion.pipeline import variant_groups
+    from keymotion.variants import variant_groups
 
     data, plain, grouped = grouped_mdl
     ex = grouped.extraction_
@@ -434,7 +434,7 @@ def test_grouped_keywords_stand_for_all_their_spellings(grouped_mdl):
 def test_grouped_spellings_are_joined_across_spellings():
     from keymotion.documents import compress
     from keymotion.keywords import Extraction, ExtractorConfig, WordEntry, WordList
-    from keymotion.pipeline import training_occurrences
+    from keymotion.occurrences import training_occurrences
 
     # One run of two frames per letter; the tokens 1 2 3 | 1 2 4 3 touch, the last stands alone.
     tokens = [(1, 2, 3), (1, 2, 4, 3), (5,), (1, 2, 3)]
@@ -476,7 +476,7 @@ def test_trimmed_grouped_occurrences_are_the_spellings_merged(fitted_mdl):
 
 def test_typical_reading_takes_the_median_number_of_parts():
     from keymotion.documents import compress
-    from keymotion.pipeline import Occurrence, Token, typical_reading
+    from keymotion.occurrences import Occurrence, Token, typical_reading
 
     # letters: 0 | 1 2 1 2 | 0 | 1 2 1 2 | 0 | 1 2 | 0 | 1 2 1 2 1 2
     doc = compress(np.array([0, 1, 2, 1, 2, 0, 1, 2, 1, 2, 0, 1, 2, 0, 1, 2, 1, 2, 1, 2]))
@@ -497,7 +497,7 @@ def test_typical_reading_takes_the_median_number_of_parts():
 def test_joined_tokens_cover_the_letters_and_count_the_parts():
     from keymotion.documents import compress
     from keymotion.keywords import Extraction, ExtractorConfig, WordEntry, WordList
-    from keymotion.pipeline import training_tokens
+    from keymotion.occurrences import training_tokens
 
     tokens = [(1, 2, 3), (1, 2, 4, 3), (5,), (1, 2, 3)]  # the first two touch
     doc = compress(np.repeat([x for t in tokens for x in t], 2))

@@ -22,7 +22,8 @@ _os.environ.setdefault("OMP_WAIT_POLICY", "PASSIVE")
 from .documents import Document, compress
 from .keywords import Extraction, ExtractorConfig, WordList, extract_keywords, segment
 from .motion import KeyMotion, keyword_motion, rollout
-from .pipeline import KeyMotionLearner, Occurrence
+from .occurrences import Occurrence
+from .pipeline import KeyMotionLearner
 from .sarm import SARM, SarmParams
 
 __all__ = [

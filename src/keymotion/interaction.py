@@ -43,7 +43,8 @@ from scipy import ndimage
 from ._types import FloatArray, Letters
 from .errors import InvalidInputError, InvalidTypeError
 from .motion import KeyMotion
-from .pipeline import KeyMotionLearner, Occurrence
+from .occurrences import Occurrence
+from .pipeline import KeyMotionLearner
 from .reactions import (
     Baseline,
     ContingencyRule,

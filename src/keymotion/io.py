@@ -45,16 +45,11 @@ from .errors import InvalidInputError
 from .interaction import RoleReversalResult
 from .keywords import Extraction, ExtractorConfig, WordEntry, WordList
 from .motion import KeyMotion
-from .pipeline import (
-    PERFORM,
-    KeyMotionLearner,
-    Occurrence,
-    keyword_variants,
-    method_constants,
-    training_occurrences,
-)
+from .occurrences import Occurrence, training_occurrences
+from .pipeline import PERFORM, KeyMotionLearner, method_constants
 from .reactions import Evidence
 from .sarm import SARM, SarmParams
+from .variants import keyword_variants
 
 __all__ = [
     "MODEL_FORMAT",

@@ -51,7 +51,7 @@ class KeyMotion:
     letters : tuple of int
         The letters performed: the keyword, or with
         ``KeyMotionLearner(joined_motions=True)`` possibly its typical joined
-        reading (:func:`keymotion.pipeline.typical_reading`).
+        reading (:func:`keymotion.occurrences.typical_reading`).
     durations : ndarray of int, shape (n,)
         Frames each letter's regime runs: ``d_k``, the mean run length of
         position ``k`` over the keyword's occurrences, rounded half up, at least 1.

@@ -146,7 +146,7 @@ def trim_span(
         ``max(fraction * peak, head_floor)`` (``tail_floor``): a resting
         hand's own speed, which sensor noise sets. A rest letter's run is
         trimmed where the speed rises out of the rest's noise
-        (:data:`keymotion.pipeline.TRIM_REST_AT_FLOOR`).
+        (:data:`keymotion.occurrences.TRIM_REST_AT_FLOOR`).
 
     Returns
     -------
@@ -318,8 +318,8 @@ def movement_bout(
         The shortest still run that is a rest, in frames.
     floor : float >= 0, default 0
         The still threshold is at least this speed: a resting hand's own speed,
-        which sensor noise sets (:func:`keymotion.pipeline.bout_occurrences`
-        passes :data:`keymotion.pipeline.BOUT_NOISE_FACTOR` times the session's
+        which sensor noise sets (:func:`keymotion.occurrences.bout_occurrences`
+        passes :data:`keymotion.occurrences.BOUT_NOISE_FACTOR` times the session's
         10th percentile of speed). Below it a rest in the noise is no rest, and
         the bout would run over several repetitions.
 

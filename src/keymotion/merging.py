@@ -1,0 +1,296 @@
+"""Keywords of one motion as one key motion (``bouts``, ``merge_shapes``).
+
+Two keywords may read one motion: a loop of a figure-eight and the whole of
+it, or two spellings too far apart to be variants. :func:`same_movements`
+merges keywords whose whole movements are the same, :func:`same_shapes` key
+motions whose movements look alike (DTW of their shapes against the spread of
+each key motion's own occurrences, :func:`shape_spread`).
+"""
+
+from __future__ import annotations
+
+import math
+import numbers
+from collections.abc import Mapping, Sequence
+
+import numpy as np
+import numpy.typing as npt
+
+from ._types import FloatArray, Letters
+from .errors import InvalidInputError, InvalidTypeError
+from .evaluation import dtw_distance
+from .motion import KeyMotion
+from .occurrences import Occurrence
+
+__all__ = ["SPREAD_OCCURRENCES", "SPREAD_OVER_ALL", "same_movements", "same_shapes", "shape_spread"]
+
+
+def _read_better(
+    bouts: Sequence[Occurrence],
+    reads: Sequence[int],
+    others: Sequence[Occurrence],
+    other_reads: Sequence[int],
+) -> int:
+    """How many of ``bouts`` are one of ``others`` that its keyword reads at least as much of.
+
+    The same bout: same session, overlapping by at least half the longer.
+    """
+    by_session: dict[int, list[tuple[Occurrence, int]]] = {}
+    for o, r in zip(others, other_reads, strict=True):
+        by_session.setdefault(o.session, []).append((o, r))
+    return sum(
+        any(
+            r >= own
+            and min(b.stop, o.stop) - max(b.start, o.start) >= 0.5 * max(b.n_frames, o.n_frames)
+            for o, r in by_session.get(b.session, ())
+        )
+        for b, own in zip(bouts, reads, strict=True)
+    )
+
+
+def same_movements(
+    bouts: Mapping[Letters, Sequence[Occurrence]],
+    keywords: Sequence[Letters],
+    reads: Mapping[Letters, Sequence[int]],
+) -> dict[Letters, tuple[Letters, ...]]:
+    """Keywords whose bouts are the same movements, as one key motion (``bouts=True``).
+
+    With bouts, a keyword read over part of a motion (one loop of a
+    figure-eight, a circle's first strokes) has the whole motion as its
+    occurrences, the same movements as the keyword of the whole: performed, it
+    is the same motion. A keyword joins the key motion of another when at
+    least half of its bouts are bouts of that keyword (same session,
+    overlapping by at least half the longer of the two) which that keyword
+    reads at least as much of (``reads``, :func:`keymotion.occurrences.bout_reads`): on those
+    movements the other is the better reading. Going through the keywords from
+    the one that reads the most movement to the least (ties: the earlier in
+    ``keywords``), each joins the key motion so far that holds the most of its
+    bouts so, if one holds half, else it is a key motion of its own. A keyword
+    of the rest and a movement's first stroke has every movement that starts
+    from rest as its bouts but reads little of them, so it gathers no motions;
+    one that reads a piece across two repetitions of another motion, whose
+    bouts hold that motion too, is not its better reading there; and only a key
+    motion's own keyword is compared, not everything merged into it, so no
+    chain of half-overlaps carries one motion into another.
+
+    Parameters
+    ----------
+    bouts : mapping keyword -> list of Occurrence
+        Every keyword's bouts (:func:`keymotion.occurrences.bout_occurrences`).
+    keywords : sequence of tuple of int
+        The keywords, in the order the key motions come in.
+    reads : mapping keyword -> sequence of int
+        How much of each of its bouts every keyword reads itself
+        (:func:`keymotion.occurrences.bout_reads`), one per bout.
+
+    Returns
+    -------
+    dict keyword -> tuple of keywords
+        Every key motion's own keyword, first, then those merged into it (in
+        ``keywords`` order); in the order of the key motions' own keywords in
+        ``keywords``.
+
+    Examples
+    --------
+    >>> whole = [Occurrence(0, 10, 50, (1, 2, 3)), Occurrence(0, 80, 120, (1, 2, 3))]
+    >>> loop = [Occurrence(0, 12, 50, (2, 3))]
+    >>> other = [Occurrence(0, 200, 240, (4, 5))]
+    >>> same_movements(
+    ...     {(1, 2, 3): whole, (2, 3): loop, (4, 5): other},
+    ...     [(1, 2, 3), (2, 3), (4, 5)],
+    ...     {(1, 2, 3): [40, 38], (2, 3): [20], (4, 5): [35]},
+    ... )
+    {(1, 2, 3): ((1, 2, 3), (2, 3)), (4, 5): ((4, 5),)}
+    """
+    keywords = [tuple(k) for k in keywords]
+    rank = {kw: i for i, kw in enumerate(keywords)}
+    own = {kw: list(bouts.get(kw, ())) for kw in keywords}
+    read = {kw: list(reads.get(kw, [0] * len(own[kw]))) for kw in keywords}
+    for kw in keywords:
+        if len(read[kw]) != len(own[kw]):
+            raise InvalidInputError(
+                f"same_movements got {len(read[kw])} reads for the {len(own[kw])} bouts of "
+                f"{list(kw)}; give one per bout (keymotion.occurrences.bout_reads)."
+            )
+    heads: list[Letters] = []
+    members: dict[Letters, list[Letters]] = {}
+    for kw in sorted(keywords, key=lambda k: (-sum(read[k]), rank[k])):
+        held = [(_read_better(own[kw], read[kw], own[h], read[h]), -i) for i, h in enumerate(heads)]
+        best = max(held, default=(0, 0))
+        if own[kw] and 2 * best[0] >= len(own[kw]):
+            members[heads[-best[1]]].append(kw)
+        else:
+            heads.append(kw)
+            members[kw] = [kw]
+    return {
+        h: (h, *sorted(members[h][1:], key=rank.__getitem__))
+        for h in sorted(heads, key=rank.__getitem__)
+    }
+
+
+def same_shapes(
+    keywords: Sequence[Letters],
+    occurrences: Mapping[Letters, Sequence[Occurrence]],
+    motions: Mapping[Letters, KeyMotion],
+    sessions: Sequence[FloatArray],
+) -> dict[Letters, tuple[Letters, ...]]:
+    """Key motions of one shape, as one: every key motion kept and those it stands for.
+
+    Two whole readings of one motion that occur in different repetitions have
+    different bouts, so :func:`same_movements` keeps them apart, and the
+    filter must keep both. Their shapes tell (``benchmarks/diagnose_same_motion.py``):
+    a key motion's *spread* is the median DTW distance
+    (:func:`keymotion.evaluation.dtw_distance`) from its trajectory (the
+    learner gives its exemplar's) to its occurrences, each minus its mean
+    frame (:func:`shape_spread`, over all of them since 2026-12-24; the
+    first eight before), and two key motions of one motion are about a
+    spread apart, two motions several.
+    Going from the key motion with the most occurrences to the fewest (ties:
+    in ``keywords`` order), one joins the nearest key motion kept so far whose
+    trajectory is within the *smaller* of their two spreads of its own (a
+    key motion of wide spread does not gather others), else it is kept.
+
+    Parameters
+    ----------
+    keywords : sequence of keywords
+        The key motions (``keywords_``), in their order.
+    occurrences : dict keyword -> list of Occurrence
+        Their occurrences (bouts).
+    motions : dict keyword -> KeyMotion
+        The shape of each: the learner passes its exemplar (the most typical
+        occurrence, :func:`keymotion.motion.exemplar_motion`), whatever it performs.
+    sessions : list of ndarray, each (T_i, D)
+        The training sessions.
+
+    Returns
+    -------
+    dict keyword -> tuple of keywords
+        Every kept key motion, in ``keywords`` order, and the key motions it
+        stands for, itself first, then in ``keywords`` order.
+    """
+    rank = {kw: i for i, kw in enumerate(keywords)}
+    shape = {kw: _centred(motions[kw].trajectory) for kw in keywords}
+    spread = {}
+    for kw in keywords:
+        value = shape_spread(
+            motions[kw].trajectory, occurrences.get(kw, ()), sessions, first=_spread_first()
+        )
+        spread[kw] = 0.0 if math.isnan(value) else value
+    members: dict[Letters, list[Letters]] = {}
+    for kw in sorted(keywords, key=lambda k: (-len(occurrences.get(k, ())), rank[k])):
+        near = [
+            (d, head)
+            for head in members
+            if (d := dtw_distance(shape[kw], shape[head])) <= min(spread[kw], spread[head])
+        ]
+        if near:
+            members[min(near, key=lambda x: (x[0], rank[x[1]]))[1]].append(kw)
+        else:
+            members[kw] = [kw]
+    return {
+        head: (head, *sorted((m for m in members[head] if m != head), key=rank.__getitem__))
+        for head in sorted(members, key=rank.__getitem__)
+    }
+
+
+def _centred(frames: npt.ArrayLike) -> FloatArray:
+    """``frames`` minus their mean frame: a shape, wherever it was performed."""
+    A = np.asarray(frames, dtype=np.float64)
+    return A - A.mean(axis=0)
+
+
+#: How many of a key motion's first occurrences recognition's spread measures
+#: (``shape_spreads_``, :func:`shape_spread`'s ``first``).
+SPREAD_OCCURRENCES = 8
+
+
+#: Whether the shape merge (:func:`same_shapes`) and the training check
+#: (``verify_shape``) measure a key motion's spread over all its occurrences
+#: (since 2026-12-24) rather than over its first :data:`SPREAD_OCCURRENCES` as
+#: recognition does (False: the method before, a row of the tables).
+SPREAD_OVER_ALL = True
+
+
+def _spread_first() -> int | None:
+    """How many occurrences the merge's and the training check's spread measure (None: all)."""
+    return None if SPREAD_OVER_ALL else SPREAD_OCCURRENCES
+
+
+def shape_spread(
+    trajectory: npt.ArrayLike,
+    occurrences: Sequence[Occurrence],
+    sessions: Sequence[FloatArray],
+    first: int | None = None,
+) -> float:
+    """How far a key motion's occurrences lie from its trajectory: its *spread*.
+
+    The median DTW distance (:func:`keymotion.evaluation.dtw_distance`) from
+    ``trajectory`` to its occurrences (or its first ``first``) of three
+    frames or more, each minus its mean frame (so where the person stood
+    does not count). :func:`same_shapes` merges key motions within it of
+    each other and ``verify_shape`` checks the training occurrences within a
+    multiple of it, measured over all occurrences; recognition's unit
+    (``shape_spreads_``) is measured over the first
+    :data:`SPREAD_OCCURRENCES`. NaN with no such occurrence.
+
+    Over all occurrences the spread does not depend on how the sessions are
+    ordered: with sessions grouped by topic, a key motion's first eight can
+    all be misreadings of another motion (the fourth vocabulary's
+    figure-eight, seed 4: its first eight are zigzags at about one spread,
+    its true figure-eights at 0.05-0.4), so two of its spreads kept the
+    zigzags among its occurrences (docs/demo.md, "The spread over all
+    occurrences").
+
+    Parameters
+    ----------
+    trajectory : array_like, shape (L, D)
+        The key motion's shape (the learner passes its exemplar).
+    occurrences : sequence of Occurrence
+        Its training occurrences.
+    sessions : sequence of ndarray, each (T_i, D)
+        The training sessions.
+    first : int or None, default None
+        Measure only the first this many occurrences (before those of two
+        frames or fewer are left out); None: all.
+
+    Returns
+    -------
+    float
+    """
+    if first is not None:
+        if not isinstance(first, numbers.Integral) or isinstance(first, bool):
+            raise InvalidTypeError(
+                f"shape_spread's first must be a whole number or None, got {first!r} "
+                f"({type(first).__name__})."
+            )
+        if first < 1:
+            raise InvalidInputError(
+                f"shape_spread's first must be 1 or more (how many occurrences to measure), "
+                f"got {first}; pass None to measure all of them."
+            )
+    return _median_distance(_shape_distances(trajectory, list(occurrences)[:first], sessions))
+
+
+def _shape_distances(
+    trajectory: npt.ArrayLike, occurrences: Sequence[Occurrence], sessions: Sequence[FloatArray]
+) -> FloatArray:
+    """Each occurrence's DTW distance to ``trajectory``, both minus their mean frame.
+
+    NaN for an occurrence of two frames or fewer, which has no shape to compare.
+    """
+    shape = _centred(trajectory)
+    return np.array(
+        [
+            dtw_distance(shape, _centred(sessions[o.session][o.start : o.stop]))
+            if o.stop - o.start > 2
+            else math.nan
+            for o in occurrences
+        ],
+        dtype=np.float64,
+    )
+
+
+def _median_distance(distances: FloatArray) -> float:
+    """The median of ``distances`` that are not NaN; NaN when none is."""
+    measured = distances[~np.isnan(distances)]
+    return float(np.median(measured)) if measured.size else math.nan
