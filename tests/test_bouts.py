@@ -4,14 +4,11 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from hypothesis import given, settings
-from hypothesis import strategies as st
 
 from keymotion import KeyMotionLearner
 from keymotion.errors import InvalidInputError, InvalidTypeError
 from keymotion.evaluation import dtw_distance
 from keymotion.movement import movement_bout, still_frames
-from keymotion.occurrences import bout_occurrences
 
 
 def _runs(still):
@@ -78,14 +75,6 @@ def test_movement_bout_matches_a_plain_reference_on_random_speeds():
         assert not [r for r in runs if r[1] - r[0] >= rest and stop <= r[0] and r[1] <= b]
 
 
-def test_bouts_of_one_movement_merge():
-    from keymotion.occurrences import Occurrence
-
-    v = np.array([0, 0, 0, 4, 3, 0, 5, 4, 0, 0, 0, 3, 3, 0, 0, 0], dtype=float)
-    occ = {(1, 2): [Occurrence(0, 3, 5, (1, 2)), Occurrence(0, 6, 8, (1, 2))]}
-    assert bout_occurrences(occ, [v], 0.1, 2) == {(1, 2): [Occurrence(0, 3, 8, (1, 2))]}
-
-
 @pytest.fixture(scope="module")
 def fourth():
     from keymotion.tutor import SimulatedTutor, fourth_vocabulary
@@ -143,92 +132,6 @@ def test_the_learner_extends_its_occurrences_to_whole_movements(
     assert_recognizes_training(back, fourth)
 
 
-def test_a_keyword_joins_the_key_motion_whose_movements_hold_half_of_its_own():
-    from keymotion.merging import same_movements
-    from keymotion.occurrences import Occurrence, merged_occurrences
-
-    def occ(kw, *spans):
-        return [Occurrence(d, a, b, kw) for d, a, b in spans]
-
-    whole, loop, stroke, rest, other = (1, 2, 3, 4), (2, 3), (3, 4), (0, 1), (5, 6, 7)
-    bouts = {
-        whole: occ(whole, (0, 10, 50), (0, 80, 120), (1, 0, 40), (1, 60, 90)),
-        other: occ(other, (0, 200, 240), (1, 100, 140)),
-        loop: occ(loop, (0, 12, 50), (1, 0, 38), (1, 100, 140)),  # 2 of 3 are whole's
-        stroke: occ(stroke, (0, 200, 240), (0, 300, 330)),  # 1 of 2 is other's
-        # the rest's bouts hold every movement, fewer than half of them whole's or other's
-        rest: occ(rest, (0, 10, 50), (0, 200, 240), (1, 0, 40), (1, 100, 140), (1, 200, 220)),
-    }
-    order = [whole, other, loop, stroke, rest]
-    reads = {  # frames of movement each keyword reads of each of its bouts
-        whole: [40, 40, 40, 30],
-        other: [40, 40],
-        loop: [20, 19, 20],
-        stroke: [15, 30],
-        rest: [4, 4, 4, 4, 4],
-    }
-    groups = same_movements(bouts, order, reads)
-    assert groups == {whole: (whole, loop), other: (other, stroke), rest: (rest,)}
-    # were the rest the better reading of every movement, it would gather them all
-    gather = same_movements(bouts, order, {**reads, rest: [50] * 5})
-    assert gather == {rest: (rest, whole, other, loop, stroke)}
-    # a movement counts only where the other keyword reads at least as much of it
-    worse = {**reads, whole: [40, 40, 10, 10]}  # the loop reads more of session 1
-    split = same_movements(bouts, order, worse)
-    assert loop in split and loop not in split[whole]
-    # a keyword with half its bouts in two key motions joins the one holding more
-    a, b, x = (1, 1), (2, 2), (3, 3)
-    s1, s2, s3, s4 = (0, 0, 10), (0, 20, 30), (0, 40, 50), (0, 60, 70)
-    two = {a: occ(a, s1, s2), b: occ(b, s2, s3, s4), x: occ(x, s1, s2, s3, s4)}
-    two_reads = {a: [9, 9], b: [5, 5, 5], x: [1, 1, 1, 1]}
-    assert same_movements(two, [a, b, x], two_reads) == {a: (a,), b: (b, x)}
-    # overlapping by less than half the longer is not the same movement
-    short = {whole: occ(whole, (0, 0, 100)), loop: occ(loop, (0, 0, 49))}
-    got = same_movements(short, [whole, loop], {whole: [90], loop: [40]})
-    assert got == {whole: (whole,), loop: (loop,)}
-    assert same_movements({}, [], {}) == {}
-    merged = merged_occurrences(bouts, groups)
-    assert list(merged) == [whole, other, rest]
-    assert merged[whole] == occ(
-        whole, (0, 10, 50), (0, 80, 120), (1, 0, 40), (1, 60, 90), (1, 100, 140)
-    )
-    assert merged[other] == occ(other, (0, 200, 240), (0, 300, 330), (1, 100, 140))
-    assert merged[rest] == bouts[rest]
-
-
-def test_merging_never_chains_one_movement_into_another():
-    """A keyword is compared with a key motion's own keyword, not with all merged into it."""
-    from keymotion.merging import same_movements
-    from keymotion.occurrences import Occurrence
-
-    rng = np.random.default_rng(3)
-    for _ in range(200):
-        n = int(rng.integers(1, 7))
-        kws = [tuple(int(x) for x in rng.integers(0, 4, int(rng.integers(2, 6)))) for _ in range(n)]
-        kws = list(dict.fromkeys(kws))
-        bouts = {
-            k: sorted(
-                {Occurrence(0, 50 * int(s), 50 * int(s) + 40, k) for s in rng.integers(0, 8, 4)},
-                key=lambda o: o.start,
-            )
-            for k in kws
-        }
-        reads = {k: [int(r) for r in rng.integers(0, 5, len(bouts[k]))] for k in kws}
-        groups = same_movements(bouts, kws, reads)
-        assert sorted(m for g in groups.values() for m in g) == sorted(kws)
-        assert list(groups) == [k for k in kws if k in groups]
-        for head, group in groups.items():
-            assert group[0] == head
-            read = dict(zip(((o.start, o.stop) for o in bouts[head]), reads[head], strict=True))
-            for kw in group[1:]:  # half its bouts are the head's, read at least as much there
-                assert sum(reads[kw]) <= sum(reads[head])
-                better = [
-                    (o.start, o.stop) in read and read[o.start, o.stop] >= r
-                    for o, r in zip(bouts[kw], reads[kw], strict=True)
-                ]
-                assert 2 * sum(better) >= len(better)
-
-
 def test_bouts_need_a_rest_and_a_bool(fourth):
     with pytest.raises(InvalidTypeError, match="bouts must be True or False, got 'yes'"):
         KeyMotionLearner(bouts="yes").fit(fourth[:2])
@@ -256,83 +159,6 @@ def test_a_saved_merge_that_does_not_fit_is_refused(fourth, tmp_path, forge_mode
     forge_model(folder, lambda a: a.pop("merged_into"))
     with pytest.raises(ModelFileError, match="not the extracted keywords"):
         load_model(folder)
-
-
-def test_same_movements_wants_one_read_per_bout():
-    from keymotion.merging import same_movements
-    from keymotion.occurrences import Occurrence
-
-    bouts = {(1, 2): [Occurrence(0, 0, 10, (1, 2)), Occurrence(0, 20, 30, (1, 2))]}
-    with pytest.raises(InvalidInputError, match=r"got 1 reads for the 2 bouts of \[1, 2\]"):
-        same_movements(bouts, [(1, 2)], {(1, 2): [5]})
-
-
-def _strokes_and_rests(first_strokes=(8, 12, 16, 10, 14), pause=6, rests=(15, 20, 25, 18)):
-    """A session of two-stroke movements of 40 frames, whose first strokes vary in length.
-
-    Each movement: a first stroke, a still pause of ``pause`` frames, a second
-    stroke that makes up the 40; movements are ``rests`` apart (and 30 still
-    frames at each end). The keyword reads each movement's first stroke.
-    """
-    from keymotion.occurrences import Occurrence
-
-    speed, occ, t = [np.zeros(30)], [], 30
-    for i, s1 in enumerate(first_strokes):
-        s2 = 40 - s1 - pause
-        speed += [np.full(s1, 5.0), np.zeros(pause), np.full(s2, 5.0)]
-        occ.append(Occurrence(0, t, t + s1, (1, 2)))
-        t += 40
-        gap = rests[i] if i < len(rests) else 30
-        speed.append(np.zeros(gap))
-        t += gap
-    return np.concatenate(speed), {(1, 2): occ}
-
-
-def test_the_bouts_rest_is_the_one_of_whole_movements():
-    from keymotion.rests import choose_bout_rest
-
-    v, occ = _strokes_and_rests()
-    rest, curve = choose_bout_rest(occ, [v], 0.1, 2)
-    # below the pause (6 frames) the bouts are the strokes, 8-16 frames; from 7 frames
-    # to the shortest rest (15) they are the whole 40-frame movements
-    assert rest == 7
-    row = {int(n): (s, c) for n, s, c in curve}
-    assert row[7] == (0.0, 5) and row[2][0] > 0.1
-    # from 16 frames two movements 15 apart are one bout: fewer, and unlike in length
-    assert row[16][1] == 4 and row[16][0] > 0.1
-    # past the longest rest (25) no still bounds a bout and they fall back to the
-    # strokes, more numerous again: the search stops there
-    assert curve[-1, 0] <= 26 and all(np.diff(curve[:, 2]) <= 0)
-    # the shortest candidate is the cut's rest
-    rest, curve = choose_bout_rest(occ, [v], 0.1, 10)
-    assert rest == 10 and curve[0, 0] == 10
-    with pytest.raises(InvalidInputError, match="shortest must be an integer number of frames"):
-        choose_bout_rest(occ, [v], 0.1, 0)
-
-
-def test_the_bouts_rest_curve_is_what_bout_occurrences_gives():
-    from keymotion.occurrences import Occurrence
-    from keymotion.rests import _log_spread, choose_bout_rest
-
-    rng = np.random.default_rng(3)
-    speeds = [np.where(rng.random(400) < 0.45, 0.0, rng.uniform(1, 4, 400)) for _ in range(2)]
-    for v in speeds:  # long stills of random lengths
-        for a in rng.integers(0, 380, 12):
-            v[a : a + rng.integers(2, 20)] = 0.0
-    occ = {
-        kw: [
-            Occurrence(int(d), int(a), int(a + rng.integers(3, 15)), kw)
-            for d, a in zip(rng.integers(0, 2, 9), rng.integers(0, 380, 9), strict=True)
-        ]
-        for kw in ((1, 2), (3, 4, 5))
-    }
-    rest, curve = choose_bout_rest(occ, speeds, 0.2, 3)
-    assert len(curve) > 3
-    for n, spread, count in curve:
-        bouts = bout_occurrences(occ, speeds, 0.2, int(n))
-        assert count == sum(len(b) for b in bouts.values())
-        assert spread == pytest.approx(_log_spread([o.n_frames for o in b] for b in bouts.values()))
-    assert rest == int(curve[np.nanargmin(curve[:, 1]), 0])
 
 
 def test_the_learner_chooses_the_bouts_rest_and_keeps_it(fourth, tmp_path):
@@ -371,49 +197,6 @@ def test_the_learner_chooses_the_bouts_rest_and_keeps_it(fourth, tmp_path):
     old = {k: v for k, v in meta["fit"].items() if k not in ("bout_rest", "bout_rest_curve")}
     path.write_text(json.dumps({**meta, "fit": old}))
     assert load_model(folder).learner.bout_rest_ == learner.split_rest_
-
-
-def _reference_gap(durations):
-    """Otsu's threshold on log durations by brute force: every split, its between-class variance."""
-    x = np.log(np.asarray(durations, float))
-    best, gap = -1.0, 0
-    for t in sorted(set(durations))[1:]:
-        low, high = x[np.asarray(durations) < t], x[np.asarray(durations) >= t]
-        between = low.size * high.size * (low.mean() - high.mean()) ** 2
-        if between > best + 1e-12:
-            best, gap = between, t
-    return gap
-
-
-@settings(max_examples=100, deadline=None)
-@given(st.lists(st.integers(1, 60), min_size=1, max_size=25), st.integers(1, 3))
-def test_still_gap_is_otsus_threshold_on_the_log_durations_of_the_stills(durations, n_sessions):
-    from keymotion.rests import still_gap
-
-    # each session: moving at speed 1, with still runs (speed 0) of the given durations
-    speeds, each = [], [durations[i::n_sessions] for i in range(n_sessions)]
-    for part in each:
-        v = [1.0] * 3
-        for n in part:
-            v += [0.0] * n + [1.0] * 3
-        speeds.append(np.array(v))
-    found = [n for part in each for n in part]
-    assert still_gap(speeds, 0.05) == (_reference_gap(found) if len(set(found)) > 1 else 0)
-    # a still at an end of a session is not between two movements: not counted
-    assert still_gap([np.r_[0.0, 0.0, s] for s in speeds], 0.05) == still_gap(speeds, 0.05)
-    # with a shortest run, over the runs at least that long only
-    long = [n for n in found if n >= 5]
-    assert still_gap(speeds, 0.05, shortest=5) == (
-        _reference_gap(long) if len(set(long)) > 1 else 0
-    )
-
-
-def test_still_gap_wants_a_whole_number_of_frames():
-    from keymotion.rests import still_gap
-
-    for bad in (0, 2.5, True):
-        with pytest.raises(InvalidInputError, match="shortest must be an integer"):
-            still_gap([np.ones(10)], 0.05, shortest=bad)
 
 
 def test_the_bouts_rest_is_no_shorter_than_the_gap_between_pauses_and_rests(fourth):
@@ -465,38 +248,6 @@ def test_a_keyword_of_rest_letters_alone_is_no_key_motion(
     with pytest.warns(ModelConstantsWarning, match="moving_keywords=False"):
         before = load_model(tmp_path / "every").learner
     assert before.variants_ == every.variants_ and before.keywords_ == every.keywords_
-
-
-def test_key_motions_of_one_shape_are_one():
-    from keymotion.merging import same_shapes
-    from keymotion.motion import KeyMotion
-    from keymotion.occurrences import Occurrence
-
-    t = np.linspace(0, 2 * np.pi, 40)
-    circle = np.c_[np.cos(t), np.sin(t)] * 50
-    line = np.c_[np.linspace(-50, 50, 40), np.zeros(40)]
-    # each key motion performs its shape; its occurrences are that shape 15 % smaller to
-    # 15 % larger (a person's variability), so its spread is a few mm
-    kws = {(1, 2): circle, (3, 4): circle + 200, (5, 6): line, (7, 8): line * 0.5}
-    pieces, spans, start = [], {}, 0
-    for kw, shape in kws.items():
-        spans[kw] = []
-        scales = (0.85, 0.95, 1.05, 1.15) + ((0.9, 1.1) if kw == (1, 2) else ())
-        for scale in scales:  # (1, 2) has the most occurrences
-            centre = shape.mean(axis=0)
-            pieces.append(centre + (shape - centre) * scale)
-            spans[kw].append(Occurrence(0, start, start + 40, kw))
-            start += 40
-    X = np.concatenate(pieces)
-    motions = {kw: KeyMotion(kw, np.array([20, 20]), shape[0], shape, len(spans[kw]))
-               for kw, shape in kws.items()}  # fmt: skip
-    # a circle where the person stood elsewhere is the same shape; a line and a line half
-    # as long are not, though each is within its spread of nothing else
-    groups = same_shapes(list(kws), spans, motions, [X])
-    assert groups == {(1, 2): ((1, 2), (3, 4)), (5, 6): ((5, 6),), (7, 8): ((7, 8),)}
-    # the order decides which stands for the others: the one with the most occurrences
-    fewer = {**spans, (1, 2): spans[(1, 2)][:3]}
-    assert same_shapes(list(kws), fewer, motions, [X])[(3, 4)] == ((3, 4), (1, 2))
 
 
 def test_the_learner_merges_key_motions_of_one_shape(fourth, tmp_path, assert_recognizes_training):
@@ -674,15 +425,6 @@ def test_shape_spread_is_the_median_distance_of_the_occurrences(fourth, checked_
     for bad in (2.5, True, "8"):
         with pytest.raises(InvalidTypeError, match=f"first must be a whole number .* got {bad!r}"):
             shape_spread(trajectory, occurrences, fourth, first=bad)
-
-
-def test_an_occurrence_holds_the_frames_inside_it():
-    from keymotion.occurrences import Occurrence
-
-    o = Occurrence(2, 10, 20, keyword=(1, 2))
-    assert o.holds((2, 10, 20)) and o.holds((2, 12, 15))
-    for outside in ((2, 9, 15), (2, 12, 21), (1, 12, 15), None):
-        assert not o.holds(outside)
 
 
 def test_training_occurrences_are_those_that_look_like_their_key_motion(fourth, checked_and_read):

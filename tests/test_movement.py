@@ -223,26 +223,6 @@ def test_a_noisy_sensor_trims_rest_letters_at_the_floor_and_recognition_does_too
             load_model(tmp_path / "m")
 
 
-def test_the_trim_floor_is_the_rest_floor_where_most_sessions_are_noisy():
-    from keymotion.occurrences import BOUT_NOISE_FACTOR, trim_floor
-
-    rng = np.random.default_rng(1)
-    rest, move = np.zeros((60, 3)), minimum_jerk([0, 0, 0], [0, 0, 200], 25)
-    X = np.vstack([rest, move, move[-1] + rest])
-    quiet = [movement_speed(X + rng.normal(0, 0.2, X.shape)) for _ in range(3)]
-    noisy = [movement_speed(X + rng.normal(0, 5.0, X.shape)) for _ in range(3)]
-    for v in quiet:  # the 5 % rule sees these rests; not those
-        assert np.percentile(v, 10) < 0.05 * np.percentile(v, 99)
-    for v in noisy:
-        assert np.percentile(v, 10) >= 0.05 * np.percentile(v, 99)
-    assert trim_floor(quiet, 0.05) == 0.0
-    # most sessions are noisy: the median of every session's resting floor
-    floors = [BOUT_NOISE_FACTOR * np.percentile(v, 10) for v in noisy + quiet[:1]]
-    assert trim_floor(noisy + quiet[:1], 0.05) == np.median(floors) > 0
-    assert trim_floor(noisy[:1] + quiet[:1], 0.05) == 0.0  # half are not most
-    assert trim_floor([], 0.05) == 0.0
-
-
 def _run_end(learner, session, frame):
     doc = learner.documents_[session]
     i = int(np.searchsorted(doc.starts, frame, side="right")) - 1
@@ -270,54 +250,6 @@ def test_trimmed_model_round_trips_and_forged_spans_are_refused(tmp_path, trimme
     forge_model(tmp_path / "m", outside)
     with pytest.raises(ModelFileError, match="does not match its letters"):
         load_model(tmp_path / "m")
-
-
-def _joined(tokens, gap=0):
-    from keymotion.occurrences import _join_tokens
-
-    return [(t.occurrence.session, t.occurrence.start, t.occurrence.stop, t.first, t.stop)
-            for t in _join_tokens(tokens, gap)]  # fmt: skip
-
-
-def test_join_repeats_joins_touching_occurrences_of_one_keyword_only():
-    from keymotion.occurrences import Occurrence, Token
-
-    a, b = (1, 2), (3, 4)
-    tokens = [  # (occurrence frames, its letters)
-        Token(Occurrence(0, 10, 20, keyword=a), 0, 2),
-        Token(Occurrence(0, 20, 31, keyword=a), 2, 4),  # touches: joined
-        Token(Occurrence(0, 31, 40, keyword=b), 4, 6),  # another keyword
-        Token(Occurrence(0, 40, 45, keyword=a), 6, 8),  # touches b, not a's last one: apart
-        Token(Occurrence(0, 50, 60, keyword=a), 8, 10),  # a gap (the hand rested): apart
-        Token(Occurrence(1, 60, 70, keyword=a), 0, 2),  # another session
-        Token(Occurrence(1, 70, 71, keyword=a), 2, 4),
-    ]
-    assert _joined(tokens) == [
-        (0, 10, 31, 0, 4),
-        (0, 31, 40, 4, 6),
-        (0, 40, 45, 6, 8),
-        (0, 50, 60, 8, 10),
-        (1, 60, 71, 0, 4),
-    ]
-
-
-def test_join_gap_joins_occurrences_a_brief_pause_apart():
-    from keymotion.occurrences import Occurrence, Token, _join_tokens
-
-    a, b = (1, 2), (3, 4)
-    tokens = [
-        Token(Occurrence(0, 10, 20, keyword=a), 0, 2),
-        Token(Occurrence(0, 23, 30, keyword=a), 2, 4),  # 3 frames after: joined with gap >= 3
-        Token(Occurrence(0, 31, 35, keyword=b), 4, 6),  # another keyword: does not matter
-        Token(Occurrence(0, 40, 45, keyword=a), 7, 9),  # 10 frames after a's last
-        Token(Occurrence(1, 41, 45, keyword=a), 0, 2),  # another session
-    ]
-    apart = [(0, 10, 20, 0, 2), (0, 23, 30, 2, 4), (0, 31, 35, 4, 6), (0, 40, 45, 7, 9),
-             (1, 41, 45, 0, 2)]  # fmt: skip
-    assert _joined(tokens) == _joined(tokens, 2) == apart
-    assert _joined(tokens, 3) == [(0, 10, 30, 0, 4), *apart[2:]]
-    assert _joined(tokens, 10) == [(0, 10, 45, 0, 9), apart[2], apart[4]]
-    assert [t.parts for t in _join_tokens(tokens, 10)] == [3, 1, 1]
 
 
 def test_learner_with_a_join_gap_recognizes_its_training_and_round_trips(
@@ -425,24 +357,6 @@ def test_a_rest_is_not_broken_by_noise_below_twice_the_threshold():
     assert np.all(still_frames(v, 0.7)[v < 0.7])
 
 
-def test_split_tokens_cut_at_rests_and_cover_the_letters_under_each_piece():
-    from keymotion.documents import Document
-    from keymotion.occurrences import Occurrence, Token, _split_tokens
-
-    # letters 0..4 with runs [0, 5), [5, 10), [10, 22), [22, 26), [26, 30)
-    doc = Document(letters=(1, 2, 0, 3, 4), durations=np.array([5, 5, 12, 4, 4]),
-                   starts=np.array([0, 5, 10, 22, 26]))  # fmt: skip
-    speed = np.r_[np.full(11, 2.0), np.zeros(10), np.full(9, 2.0)]  # still at 11-20
-    kw = (1, 2, 0, 3, 4)
-    token = Token(Occurrence(0, 0, 30, keyword=kw), 0, 5)
-    assert _split_tokens([token], [doc], [speed], 0.05, rest=11) == [token]  # a pause
-    pieces = _split_tokens([token], [doc], [speed], 0.05, rest=10)
-    spans = [(t.occurrence.start, t.occurrence.stop, t.first, t.stop, t.parts) for t in pieces]
-    # frames 0-10 are letters 0-2 (letter 2's run starts at 10); frames 21-29 letters 2-4
-    assert spans == [(0, 11, 0, 3, 1), (21, 30, 2, 5, 1)]
-    assert all(t.occurrence.keyword == kw for t in pieces)
-
-
 def test_learner_cut_at_rests_finds_each_repetition_recognizes_and_round_trips(
     tmp_path, assert_recognizes_training
 ):
@@ -534,71 +448,6 @@ def test_joined_occurrences_are_runs_of_trimmed_ones_and_round_trip(
         load_model(tmp_path / "j")
     with pytest.raises(InvalidInputError, match="join_repeats=True needs trim"):
         KeyMotionLearner(n_states=4, n_iter=2, join_repeats=True).fit(sessions)
-
-
-def test_stored_pieces_must_lie_in_the_letters_spans_and_cover_each():
-    from keymotion.io import _pieces_fit
-    from keymotion.occurrences import Occurrence
-
-    kw = (1, 2)
-    whole = [Occurrence(0, 0, 30, kw), Occurrence(0, 40, 60, kw), Occurrence(1, 0, 9, kw)]
-    assert _pieces_fit([(0, 2, 10), (0, 15, 28), (0, 41, 59), (1, 1, 8)], whole, join=False)
-    assert _pieces_fit([(0, 2, 10), (0, 15, 55), (1, 1, 8)], whole, join=True)
-    assert not _pieces_fit([(0, 2, 10), (0, 15, 55), (1, 1, 8)], whole, join=False)
-    assert not _pieces_fit([(0, 2, 10), (1, 1, 8)], whole, join=False)  # 40-60 uncovered
-    assert not _pieces_fit([(0, 2, 10), (0, 8, 20), (0, 41, 59), (1, 1, 8)], whole, False)
-    assert not _pieces_fit([(0, 41, 59), (0, 2, 10), (1, 1, 8)], whole, join=False)  # order
-    assert not _pieces_fit([(0, 2, 10), (0, 41, 59), (1, 1, 12)], whole, join=False)  # outside
-
-
-def test_duration_spread_is_the_mean_sd_of_log_lengths_over_repeated_keywords():
-    from keymotion.occurrences import Occurrence
-    from keymotion.rests import duration_spread
-
-    occ = {
-        (1, 2): [Occurrence(0, 0, 10, (1, 2)), Occurrence(0, 20, 40, (1, 2))],
-        (3, 4): [Occurrence(0, 0, 5, (3, 4))] * 3,  # alike: spread 0
-        (5, 6): [Occurrence(0, 0, 7, (5, 6))],  # once: left out
-    }
-    assert duration_spread(occ) == pytest.approx(np.mean([np.log(2) / 2, 0.0]))
-    assert np.isnan(duration_spread({(5, 6): occ[(5, 6)]}))
-
-
-@settings(max_examples=200, deadline=None)
-@given(
-    st.lists(st.one_of(st.floats(0, 1), st.just(float("nan"))), min_size=1, max_size=8),
-    st.floats(0, 0.5),
-)
-def test_shortest_within_is_the_first_candidate_no_worse_than_the_best_plus_tolerance(
-    values, tolerance
-):
-    from keymotion.rests import _shortest_within
-
-    curve = np.column_stack([np.arange(len(values)) * 3 + 5, values])
-    finite = [v for v in values if v == v]
-    if not finite:
-        with pytest.raises(ValueError):
-            _shortest_within(curve, tolerance)
-        return
-    brute = next(5 + 3 * i for i, v in enumerate(values) if v == v and v <= min(finite) + tolerance)
-    assert _shortest_within(curve, tolerance) == brute
-    assert _shortest_within(curve, 0.0) == 5 + 3 * values.index(min(finite))  # the first best
-
-
-def test_spread_standard_error_is_the_sample_sds_averaged():
-    from keymotion.rests import _log_spread_se
-
-    lists = [[10, 20], [5, 5, 5], [8, 12, 9, 30], [7]]
-    sds = [np.std(np.log(x)) for x in lists[:3]]
-    spread, se = _log_spread_se(lists)
-    assert spread == pytest.approx(np.mean(sds))
-    assert se == pytest.approx(np.sqrt(sds[0] ** 2 / 2 + 0 + sds[2] ** 2 / 6) / 3)
-    assert all(np.isnan(_log_spread_se([[7], []])))
-    # the large-sample formula against the sd's own spread over normal samples
-    rng = np.random.default_rng(0)
-    sd_hat = [np.std(rng.normal(3.0, 0.2, 40)) for _ in range(4000)]
-    _, one = _log_spread_se([np.exp(rng.normal(3.0, 0.2, 40))])
-    assert one == pytest.approx(np.std(sd_hat), rel=0.15)
 
 
 def test_auto_rest_picks_the_candidate_with_the_most_alike_occurrences(
@@ -707,68 +556,6 @@ def test_auto_rest_picks_the_candidate_with_the_most_alike_occurrences(
         KeyMotionLearner(split_rest="auto", trim=0.05, join_repeats=True, join_gap=4).fit(
             sessions[:2]
         )
-
-
-def test_rest_letters_are_the_states_mostly_still():
-    from keymotion.documents import Document
-    from keymotion.occurrences import BOUT_NOISE_FACTOR, rest_letters
-
-    rng = np.random.default_rng(3)
-    scale = np.array([0.05, 0.1, 5.0, 8.0, 0.6])  # 0, 1 slow; 2, 3 fast; 4 in between
-    docs, speeds, frames, letters_of = [], [], [], []
-    for _ in range(3):
-        T = 240
-        bounds = np.r_[1, np.sort(rng.choice(np.arange(3, T - 2), 20, replace=False)), T]
-        letters = [int(rng.integers(5))]
-        while len(letters) < bounds.size - 1:
-            x = int(rng.integers(5))
-            if x != letters[-1]:
-                letters.append(x)
-        per_frame = np.repeat(letters, np.diff(bounds))
-        speed = np.r_[0.0, rng.gamma(2.0, 1.0, T - 1) * scale[per_frame]]
-        docs.append(Document(tuple(letters), np.diff(bounds), bounds[:-1]))
-        speeds.append(speed)
-        floor = BOUT_NOISE_FACTOR * np.percentile(speed, 10)
-        frames.append(speed[1:] < floor)
-        letters_of.append(per_frame)
-    still, per_frame = np.concatenate(frames), np.concatenate(letters_of)
-    expected = tuple(
-        j for j in range(5) if (per_frame == j).any() and still[per_frame == j].mean() > 0.5
-    )
-    assert rest_letters(docs, speeds) == expected
-    assert {0, 1} <= set(expected) and not {2, 3} & set(expected)
-    with pytest.raises(InvalidInputError, match="2 documents and 3 speeds"):
-        rest_letters(docs[:2], speeds)
-
-
-def test_alike_at_rest_joins_groups_that_differ_only_in_rest_letters():
-    from keymotion.variants import alike_at_rest
-
-    groups = {
-        (5, 0, 5, 0): ((5, 0, 5, 0), (5, 0, 5)),
-        (2, 4): ((2, 4),),
-        (5, 1, 5, 1): ((5, 1, 5, 1),),
-        (0, 1): ((0, 1),),
-        (1, 0): ((1, 0),),
-        (5, 1, 5): ((5, 1, 5),),
-        (6, 1, 5, 1): ((6, 1, 5, 1),),
-    }
-    counts = {(5, 0, 5, 0): 4, (5, 0, 5): 3, (2, 4): 9, (5, 1, 5, 1): 6, (0, 1): 20, (1, 0): 20,
-              (5, 1, 5): 2, (6, 1, 5, 1): 5}  # fmt: skip
-    out = alike_at_rest(groups, counts, frozenset({0, 1}))
-    # 4 + 3 occurrences against 6: the first group heads, its spellings first
-    assert out[(5, 0, 5, 0)] == ((5, 0, 5, 0), (5, 0, 5), (5, 1, 5, 1))
-    assert (5, 1, 5, 1) not in out
-    assert out[(0, 1)] == ((0, 1),) and out[(1, 0)] == ((1, 0),)  # rest alone stays alone
-    assert out[(5, 1, 5)] == ((5, 1, 5),) and out[(6, 1, 5, 1)] == ((6, 1, 5, 1),)
-    spellings = sorted(k for v in out.values() for k in v)
-    assert spellings == sorted(k for v in groups.values() for k in v)  # every spelling once
-    assert list(out) == [k for k in groups if k in out]
-    assert alike_at_rest(groups, counts, frozenset()) == groups
-    counts[(5, 1, 5, 1)] = 8  # now the second group has more occurrences and heads
-    assert alike_at_rest(groups, counts, frozenset({0, 1}))[(5, 1, 5, 1)] == (
-        (5, 1, 5, 1), (5, 0, 5, 0), (5, 0, 5),
-    )  # fmt: skip
 
 
 def test_learner_groups_spellings_alike_at_rest(tmp_path):

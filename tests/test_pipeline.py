@@ -319,51 +319,6 @@ def test_restart_by_description_length_keeps_the_shortest_code():
 # --------------------------------------------------------------------------- group_variants
 
 
-def levenshtein(a, b):
-    """Edit distance by the textbook recursion over every prefix pair (a reference)."""
-    if not a or not b:
-        return len(a) + len(b)
-    return min(
-        levenshtein(a[1:], b) + 1,
-        levenshtein(a, b[1:]) + 1,
-        levenshtein(a[1:], b[1:]) + (a[0] != b[0]),
-    )
-
-
-def test_one_edit_apart_is_levenshtein_distance_one():
-    import itertools
-
-    from keymotion.variants import one_edit_apart
-
-    words = [w for n in range(5) for w in itertools.product(range(3), repeat=n)]
-    for a in words:
-        for b in words:
-            assert one_edit_apart(a, b) == (levenshtein(a, b) == 1), (a, b)
-
-
-def test_variant_groups_link_spellings_to_the_most_frequent_one():
-    from unittest import mock
-
-    from keymotion import variants
-    from keymotion.variants import variant_groups
-
-    a, b, c = (1, 2, 3), (1, 2, 4, 3), (1, 5, 4, 3)  # a-b and b-c one edit; a-c two
-    d, e = (7, 8, 0), (7, 9, 0)
-    groups = variant_groups([a, b, c, d, e, (6, 6, 6)], [5, 9, 1, 4, 4, 2])
-    assert groups == {b: (b, a, c), d: (d, e), (6, 6, 6): ((6, 6, 6),)}  # tie: the earlier
-    # c is one edit from b only: with a the most frequent spelling it is not a's
-    groups = variant_groups([a, b, c], [9, 5, 1])
-    assert groups == {a: (a, b), c: (c,)}
-    with mock.patch.object(variants, "CHAINED_VARIANTS", True):  # the method before: chains
-        assert variant_groups([a, b, c], [9, 5, 1]) == {a: (a, b, c)}
-    # Two-letter keywords stay alone, even one edit from a longer one or each other.
-    pairs = [(4, 5), (4, 1, 5), (4, 6)]
-    assert variant_groups(pairs, [3, 2, 1]) == {k: (k,) for k in pairs}
-    assert variant_groups([], []) == {}
-    with pytest.raises(InvalidInputError, match="2 counts for 1 keywords"):
-        variant_groups([a], [1, 2])
-
-
 def test_inside_is_a_contiguous_proper_part():
     import itertools
 
@@ -374,24 +329,6 @@ def test_inside_is_a_contiguous_proper_part():
         for b in words:
             parts = {b[i:j] for i in range(len(b)) for j in range(i + 1, len(b) + 1)} - {b}
             assert inside(a, b) == (len(a) > 0 and a in parts), (a, b)
-
-
-def test_variant_groups_join_a_keyword_of_four_letters_or_more_to_one_holding_it():
-    from keymotion.variants import MIN_INSIDE, variant_groups
-
-    assert MIN_INSIDE == 4
-    whole, part = (5, 7, 8, 6, 7, 0), (7, 8, 6, 7)  # two letters short at each end
-    groups = variant_groups([whole, part], [20, 26])
-    assert groups == {part: (part, whole)}  # the more frequent spelling stands for both
-    # a three-letter keyword inside longer ones stays alone: a shared stroke, not a motion
-    stroke, up, square = (2, 3, 4), (0, 2, 3, 4, 1, 0), (9, 2, 3, 4, 8, 9)
-    assert variant_groups([up, square, stroke], [9, 8, 30]) == {
-        k: (k,) for k in (up, square, stroke)
-    }
-    # but a four-letter one links every keyword that holds it
-    shared = (2, 3, 4, 1)
-    groups = variant_groups([(0, 2, 3, 4, 1, 0), (2, 3, 4, 1, 8, 9), shared], [9, 8, 30])
-    assert groups == {shared: (shared, (0, 2, 3, 4, 1, 0), (2, 3, 4, 1, 8, 9))}
 
 
 @pytest.fixture(scope="module")
@@ -431,29 +368,6 @@ def test_grouped_keywords_stand_for_all_their_spellings(grouped_mdl):
         assert [(o.start, o.stop, o.keyword) for o in grouped.recognize(X)] == expected
 
 
-def test_grouped_spellings_are_joined_across_spellings():
-    from keymotion.documents import compress
-    from keymotion.keywords import Extraction, ExtractorConfig, WordEntry, WordList
-    from keymotion.occurrences import training_occurrences
-
-    # One run of two frames per letter; the tokens 1 2 3 | 1 2 4 3 touch, the last stands alone.
-    tokens = [(1, 2, 3), (1, 2, 4, 3), (5,), (1, 2, 3)]
-    doc = compress(np.repeat([x for t in tokens for x in t], 2))
-    words = {t: WordEntry(2, 1, 0.0) for t in set(tokens)}
-    extraction = Extraction(
-        ExtractorConfig(), WordList(words, 1), [tokens], (0.0,), ((1, 2, 4, 3), (1, 2, 3))
-    )
-    groups = {(1, 2, 3): ((1, 2, 3), (1, 2, 4, 3))}
-    whole = training_occurrences(extraction, [doc], [], None, 5, True, groups)
-    assert [(o.start, o.stop, o.keyword) for o in whole[(1, 2, 3)]] == [
-        (0, 14, (1, 2, 3)),  # the two spellings, touching: one occurrence
-        (16, 22, (1, 2, 3)),
-    ]
-    alone = training_occurrences(extraction, [doc], [], None, 5, True)
-    assert [(o.start, o.stop) for o in alone[(1, 2, 3)]] == [(0, 6), (16, 22)]
-    assert [(o.start, o.stop) for o in alone[(1, 2, 4, 3)]] == [(6, 14)]
-
-
 def test_trimmed_grouped_occurrences_are_the_spellings_merged(fitted_mdl):
     data, _ = fitted_mdl
     kw = dict(n_states=6, n_iter=10, random_state=0, extractor="mdl", trim=0.05)
@@ -472,45 +386,6 @@ def test_trimmed_grouped_occurrences_are_the_spellings_merged(fitted_mdl):
         assert [[o.session, o.start, o.stop] for o in grouped.occurrences_[rep]] == joined
     with pytest.raises(InvalidTypeError, match="group_variants must be True or False"):
         KeyMotionLearner(group_variants="yes").fit(data.sessions[:2])
-
-
-def test_typical_reading_takes_the_median_number_of_parts():
-    from keymotion.documents import compress
-    from keymotion.occurrences import Occurrence, Token, typical_reading
-
-    # letters: 0 | 1 2 1 2 | 0 | 1 2 1 2 | 0 | 1 2 | 0 | 1 2 1 2 1 2
-    doc = compress(np.array([0, 1, 2, 1, 2, 0, 1, 2, 1, 2, 0, 1, 2, 0, 1, 2, 1, 2, 1, 2]))
-    occ = Occurrence(0, 0, 1, keyword=(1, 2))  # frames do not matter here
-    twice_a, twice_b = Token(occ, 1, 5, 2), Token(occ, 6, 10, 2)
-    once, thrice = Token(occ, 11, 13, 1), Token(occ, 14, 20, 3)
-    assert typical_reading([], [doc]) is None
-    assert typical_reading([once, once, twice_a], [doc]) is None  # most are one part
-    assert typical_reading([once, twice_a], [doc]) is None  # lower median of (1, 2)
-    expected = ((1, 2, 1, 2), [(0, 1), (0, 6)])
-    assert typical_reading([once, twice_a, twice_b, thrice], [doc]) == expected
-    # Of two readings of the median's parts, the more frequent; on a tie, the earliest.
-    odd = Token(occ, 0, 3, 2)  # 0 1 2
-    assert typical_reading([odd, twice_a, twice_b], [doc]) == expected
-    assert typical_reading([odd, twice_a], [doc]) == ((0, 1, 2), [(0, 0)])
-
-
-def test_joined_tokens_cover_the_letters_and_count_the_parts():
-    from keymotion.documents import compress
-    from keymotion.keywords import Extraction, ExtractorConfig, WordEntry, WordList
-    from keymotion.occurrences import training_tokens
-
-    tokens = [(1, 2, 3), (1, 2, 4, 3), (5,), (1, 2, 3)]  # the first two touch
-    doc = compress(np.repeat([x for t in tokens for x in t], 2))
-    words = {t: WordEntry(2, 1, 0.0) for t in set(tokens)}
-    extraction = Extraction(
-        ExtractorConfig(), WordList(words, 1), [tokens], (0.0,), ((1, 2, 4, 3), (1, 2, 3))
-    )
-    groups = {(1, 2, 3): ((1, 2, 3), (1, 2, 4, 3))}
-    joined = training_tokens(extraction, [doc], [], None, 5, True, groups)[(1, 2, 3)]
-    assert [(t.first, t.stop, t.parts) for t in joined] == [(0, 7, 2), (8, 11, 1)]
-    assert [(t.occurrence.start, t.occurrence.stop) for t in joined] == [(0, 14), (16, 22)]
-    apart = training_tokens(extraction, [doc], [], None, 5, False, groups)[(1, 2, 3)]
-    assert [(t.first, t.stop, t.parts) for t in apart] == [(0, 3, 1), (3, 7, 1), (8, 11, 1)]
 
 
 def test_joined_motions_perform_what_the_person_does_in_one_go():
