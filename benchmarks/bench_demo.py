@@ -40,8 +40,9 @@ from keymotion.pipeline import method_settings
 from keymotion.reactions import ContingencyRule
 from keymotion.tutor import VOCABULARIES, SimulatedTutor
 
-# "held-out", "fourth" and "fifth" were each written after a change to the method (joining
-# and trimming, aligned occurrences, exemplars) and evaluated once as they were.
+# "held-out", "fourth", "fifth" and "sixth" were each written after a change to the method
+# (joining and trimming, aligned occurrences, exemplars, the cut's rest bounded) and
+# evaluated once as they were.
 
 CONTINGENCY = dict(rule=ContingencyRule(), n_baseline=20)
 # keymotion's filter: the contingency rule against 20 idle windows per round, and the

@@ -130,7 +130,7 @@ def test_demo_command_writes_the_result_files(tmp_path, capsys):
 def test_demo_runs_every_named_vocabulary_and_names_the_choices_when_wrong(tmp_path, capsys):
     from keymotion.tutor import VOCABULARIES, fifth_vocabulary
 
-    assert set(VOCABULARIES) == {"paper", "alternative", "held-out", "fourth", "fifth"}
+    assert set(VOCABULARIES) == {"paper", "alternative", "held-out", "fourth", "fifth", "sixth"}
     out = tmp_path / "fifth"
     argv = ["demo", "--out", str(out), "--vocabulary", "fifth", "--quiet", "--no-report"]
     assert main(argv) == 0
@@ -140,7 +140,8 @@ def test_demo_runs_every_named_vocabulary_and_names_the_choices_when_wrong(tmp_p
     capsys.readouterr()
     assert main(["demo", "--out", str(tmp_path / "x"), "--vocabulary", "eights"]) == 2
     err = capsys.readouterr().err
-    assert "'alternative', 'fifth', 'fourth', 'held-out', 'paper'" in err and "'eights'" in err
+    names = "'alternative', 'fifth', 'fourth', 'held-out', 'paper', 'sixth'"
+    assert names in err and "'eights'" in err
 
 
 def test_demo_idle_sets_the_filters_baseline_windows_per_round(tmp_path, capsys):

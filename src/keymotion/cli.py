@@ -1668,8 +1668,8 @@ def demo(
     vocabulary: str = typer.Option(
         "paper",
         help="Simulated person's motions: 'paper' (up-down, square), 'alternative' (wave, "
-        "triangle), 'held-out' (beckon, circle), 'fourth' (zigzag, figure-eight) or 'fifth' "
-        "(chop, stir).",
+        "triangle), 'held-out' (beckon, circle), 'fourth' (zigzag, figure-eight), 'fifth' "
+        "(chop, stir) or 'sixth' (ell, rock).",
     ),
     report: bool = typer.Option(
         True, "--report/--no-report", help="Write report.html (needs matplotlib)."

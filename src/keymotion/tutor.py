@@ -45,6 +45,7 @@ __all__ = [
     "Vocabulary",
     "alternative_vocabulary",
     "fifth_vocabulary",
+    "sixth_vocabulary",
     "fourth_vocabulary",
     "held_out_vocabulary",
     "minimum_jerk",
@@ -583,6 +584,37 @@ def fifth_vocabulary() -> Vocabulary:
     )
 
 
+def sixth_vocabulary() -> Vocabulary:
+    """A sixth repertoire, written after the cut's rest was bounded and rest-only keywords dropped.
+
+    Written after ``CUT_WITHIN_GAP`` (the cut's rest no longer than the gap
+    between pauses and rests) and ``MOVING_KEYWORDS``: a check of everything
+    before it, evaluated once as it is (docs/demo.md, "A sixth vocabulary").
+    It poses what the others do not together: a meaningful motion whose first
+    stroke is a whole meaningless one, and a small quick one. Meaningful:
+    ``"ell"`` (an L drawn in the x-z plane: 150 mm up, 150 mm right, then
+    straight back to the start) and ``"rock"`` (three quick 40 mm rocks to the
+    right and left, 0.2 s a stroke). Meaningless: ``"reach-up"`` (150 mm up and
+    back: the ell's first stroke), ``"drift"`` (a slow 50 mm move to the left
+    and back, 1 s each way) and ``"flick"`` (a quick 50 mm flick forward and
+    up, and back). The person answers with ``"ell"``.
+
+    Returns
+    -------
+    Vocabulary
+    """
+    rock = [[40, 0, 0], [-40, 0, 0]] * 3 + [[0, 0, 0]]
+    return Vocabulary(
+        (
+            Gesture("ell", [[0, 0, 150], [150, 0, 150], [0, 0, 0]], [0.5, 0.5, 0.7], True),
+            Gesture("rock", rock, 0.2, meaningful=True),
+            Gesture("reach-up", [[0, 0, 150], [0, 0, 0]], 0.5),
+            Gesture("drift", [[-50, 0, 0], [0, 0, 0]], 1.0),
+            Gesture("flick", [[0, 40, 30], [0, 0, 0]], 0.15),
+        )
+    )
+
+
 #: Every repertoire by the name ``keymotion demo --vocabulary`` and the benchmarks use.
 VOCABULARIES: Mapping[str, Callable[[], Vocabulary]] = {
     "paper": paper_vocabulary,
@@ -590,6 +622,7 @@ VOCABULARIES: Mapping[str, Callable[[], Vocabulary]] = {
     "held-out": held_out_vocabulary,
     "fourth": fourth_vocabulary,
     "fifth": fifth_vocabulary,
+    "sixth": sixth_vocabulary,
 }
 
 
