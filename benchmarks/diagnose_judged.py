@@ -46,8 +46,10 @@ def diagnose(vocabulary: str, seed: int) -> list[tuple[str, str, float, bool, fl
             rows.append((name, "-", f1, False, 0.0))
             continue
         occ = res.learner.occurrences_[kw]
+        # an occurrence of one frame (a trimmed stroke) is no motion the robot can perform
         own = [
-            tutor.judge(robot.execute(res.recordings[o.session].X[o.start : o.stop])) == name
+            o.n_frames >= 2
+            and tutor.judge(robot.execute(res.recordings[o.session].X[o.start : o.stop])) == name
             for o in occ
         ]
         rows.append((name, " ".join(map(str, kw)), f1, res.judged[kw] == name, float(np.mean(own))))

@@ -5,6 +5,15 @@ the sessions (§2.2), write each session as a document (§3), extract keywords
 without a dictionary (§2.3; Umemura's extractor, or the MDL chunker of
 :mod:`keymotion.chunking`), and turn every keyword back into a motion
 (footnote 6). It also recognises keywords in new motion (Fig. 4, SPEC R1).
+
+The learner wires the pieces; each lives in the module of its concept:
+:mod:`keymotion.occurrences` (keyword occurrences in frames: trimmed, cut at
+rests, joined, aligned, extended to whole movements), :mod:`keymotion.rests`
+(the rest chosen from the data), :mod:`keymotion.variants` (spellings of one
+key motion) and :mod:`keymotion.merging` (keywords of one motion as one key
+motion). The module constants below, and those of the steps in the modules
+above, are switches kept so that a benchmark row can run the method as it was
+before each change; :func:`method_constants` lists them all.
 """
 
 from __future__ import annotations
