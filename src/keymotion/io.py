@@ -518,6 +518,7 @@ def _learner_settings(learner: KeyMotionLearner) -> dict[str, Any]:
         "bouts": bool(learner.bouts),
         "merge_shapes": bool(learner.merge_shapes),
         "verify_shape": None if learner.verify_shape is None else float(learner.verify_shape),
+        "split_shapes": None if learner.split_shapes is None else float(learner.split_shapes),
         "perform": str(learner.perform),
         "restart_criterion": learner.restart_criterion,
         "random_state": int(rs) if isinstance(rs, int | np.integer) else None,
@@ -662,6 +663,16 @@ def save_learner(
         The folder.
     """
     learner._check_fitted()
+    if getattr(learner, "split_from_", None):
+        split = ", ".join(
+            f"{letters_key(c)} from {letters_key(p)}" for c, p in learner.split_from_.items()
+        )
+        raise InvalidInputError(
+            f"This learner split key motions by their shapes (split_shapes="
+            f"{learner.split_shapes!r}: {split}); model format {MODEL_VERSION} cannot hold a "
+            "split yet, and loading it would give different key motions. Fit with "
+            "split_shapes=None to save, or keep the learner in memory."
+        )
     out = Path(directory)
     if out.exists() and not out.is_dir():
         raise InvalidInputError(f"{out} exists and is not a folder; choose another --out.")

@@ -4,7 +4,10 @@ Two keywords may read one motion: a loop of a figure-eight and the whole of
 it, or two spellings too far apart to be variants. :func:`same_movements`
 merges keywords whose whole movements are the same, :func:`same_shapes` key
 motions whose movements look alike (DTW of their shapes against the spread of
-each key motion's own occurrences, :func:`shape_spread`).
+each key motion's own occurrences, :func:`shape_spread`). The other way round,
+one key motion may hold two motions (two that share a stroke, read with the
+same letters): :func:`shape_split` tells them apart by the shapes of its
+occurrences (``split_shapes``).
 """
 
 from __future__ import annotations
@@ -15,14 +18,24 @@ from collections.abc import Mapping, Sequence
 
 import numpy as np
 import numpy.typing as npt
+from sklearn.metrics import silhouette_score
 
-from ._types import FloatArray, Letters
+from ._types import FloatArray, IntArray, Letters
 from .errors import InvalidInputError, InvalidTypeError
 from .evaluation import dtw_distance
 from .motion import KeyMotion
 from .occurrences import Occurrence
 
-__all__ = ["SPREAD_OCCURRENCES", "SPREAD_OVER_ALL", "same_movements", "same_shapes", "shape_spread"]
+__all__ = [
+    "MIN_SPLIT_SIDE",
+    "SPREAD_OCCURRENCES",
+    "SPREAD_OVER_ALL",
+    "same_movements",
+    "same_shapes",
+    "shape_split",
+    "shape_spread",
+    "two_medoids",
+]
 
 
 def _read_better(
@@ -294,3 +307,124 @@ def _median_distance(distances: FloatArray) -> float:
     """The median of ``distances`` that are not NaN; NaN when none is."""
     measured = distances[~np.isnan(distances)]
     return float(np.median(measured)) if measured.size else math.nan
+
+
+#: A side of a :func:`shape_split` holds at least this many occurrences: a key
+#: motion is a motion the person repeats, so one or two odd movements are not one.
+MIN_SPLIT_SIDE = 3
+
+
+def two_medoids(D: npt.ArrayLike) -> tuple[int, int, IntArray]:
+    """The best split of ``n`` items in two around two medoids, by exhaustive search.
+
+    The pair of items ``(i, j)``, ``i < j``, that minimises the summed distance
+    of every item to the nearer of the two (2-medoids, Kaufman & Rousseeuw
+    1990, found exactly: ``n (n - 1) / 2`` pairs), and every item's side: 1
+    where it is nearer ``j`` than ``i`` (ties: ``i``'s side, 0). Ties between
+    pairs go to the first in ``(i, j)`` order.
+
+    Parameters
+    ----------
+    D : array_like, shape (n, n)
+        Symmetric distances, zero on the diagonal; ``n >= 2``.
+
+    Returns
+    -------
+    i, j : int
+        The medoids.
+    labels : ndarray of int, shape (n,)
+
+    Examples
+    --------
+    >>> D = [[0, 1, 9, 9], [1, 0, 9, 9], [9, 9, 0, 2], [9, 9, 2, 0]]
+    >>> i, j, labels = two_medoids(D)
+    >>> (i, j), labels.tolist()
+    ((0, 2), [0, 0, 1, 1])
+    """
+    A = np.asarray(D, dtype=np.float64)
+    if A.ndim != 2 or A.shape[0] != A.shape[1] or A.shape[0] < 2:
+        raise InvalidInputError(
+            f"two_medoids needs a square matrix of distances of 2 items or more, got shape "
+            f"{A.shape}."
+        )
+    n = len(A)
+    i, j = np.triu_indices(n, k=1)
+    costs = np.minimum(A[:, i], A[:, j]).sum(axis=0)
+    best = int(np.argmin(costs))
+    a, b = int(i[best]), int(j[best])
+    return a, b, (A[:, b] < A[:, a]).astype(np.int64)
+
+
+def shape_split(
+    occurrences: Sequence[Occurrence],
+    sessions: Sequence[FloatArray],
+    silhouette: float = 0.5,
+) -> tuple[tuple[int, int], IntArray, float] | None:
+    """Whether one key motion's occurrences are two shapes, and which is which.
+
+    Two motions that share a stroke can be read with the same letters (the
+    sixth vocabulary's rock is the ell's middle stroke three times over; a
+    loop of the fourth's figure-eight is its zigzag), so one key motion's
+    occurrences are both. Their shapes tell (``benchmarks/diagnose_mixed.py``):
+    at most :data:`keymotion.alignment.MAX_TEMPLATE` of the occurrences of
+    three frames or more, evenly spaced in time, each minus its mean frame,
+    are split in two around two medoids (:func:`two_medoids`) by their DTW
+    distances (:func:`keymotion.evaluation.dtw_distance`), and the split
+    stands where its mean silhouette (Rousseeuw 1987) reaches ``silhouette``
+    and either side holds at least :data:`MIN_SPLIT_SIDE` of them. 0.5 is
+    where Kaufman & Rousseeuw's reading of the silhouette turns from "weak,
+    could be artificial" to "a reasonable structure". Every occurrence then
+    goes to the side of the nearer medoid (one of two frames or fewer, which
+    has no shape, to the side of the more occurrences).
+
+    Parameters
+    ----------
+    occurrences : sequence of Occurrence
+        One key motion's training occurrences.
+    sessions : sequence of ndarray, each (T_i, D)
+        The training sessions.
+    silhouette : float, default 0.5
+        The mean silhouette a split needs, in (0, 1).
+
+    Returns
+    -------
+    None where the occurrences are one shape (or fewer than
+    ``2 * MIN_SPLIT_SIDE`` have one), else ``(medoids, labels, value)``:
+    the two medoid occurrences (indices into ``occurrences``), every
+    occurrence's side (0: the first medoid's) and the split's silhouette.
+    """
+    from .alignment import MAX_TEMPLATE
+
+    shaped = [k for k, o in enumerate(occurrences) if o.n_frames > 2]
+    if len(shaped) < 2 * MIN_SPLIT_SIDE:
+        return None
+    picks = np.unique(np.linspace(0, len(shaped) - 1, min(MAX_TEMPLATE, len(shaped))).round())
+    chosen = [shaped[int(p)] for p in picks]
+
+    def shape(k: int) -> FloatArray:
+        o = occurrences[k]
+        return _centred(sessions[o.session][o.start : o.stop])
+
+    shapes = {k: shape(k) for k in shaped}
+    n = len(chosen)
+    D = np.zeros((n, n))
+    for a in range(n):
+        for b in range(a + 1, n):
+            D[a, b] = D[b, a] = dtw_distance(shapes[chosen[a]], shapes[chosen[b]])
+    a, b, labels = two_medoids(D)
+    sides = np.bincount(labels, minlength=2)
+    if sides.min() < MIN_SPLIT_SIDE:
+        return None
+    value = float(silhouette_score(D, labels, metric="precomputed"))
+    if value < silhouette:
+        return None
+    medoids = (chosen[a], chosen[b])
+    out = np.zeros(len(occurrences), dtype=np.int64)
+    larger = int(np.argmax(sides))
+    for k in range(len(occurrences)):
+        if k not in shapes:
+            out[k] = larger
+            continue
+        near = [dtw_distance(shapes[k], shapes[m]) for m in medoids]
+        out[k] = int(near[1] < near[0])
+    return medoids, out, value

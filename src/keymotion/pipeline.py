@@ -44,6 +44,7 @@ from .merging import (
     _spread_first,
     same_movements,
     same_shapes,
+    shape_split,
 )
 from .motion import KeyMotion, exemplar_motion, keyword_motion
 from .movement import POSITION_TRIM, check_fraction, check_rest, check_window, movement_speed
@@ -524,6 +525,20 @@ class KeyMotionLearner:
         merge's: fourth 0.88 -> 0.91, slower person's fourth 0.81 -> 0.86,
         the filter exact in 491 of 500 runs against 492; "The spread over all
         occurrences"). None reads occurrences from the letters alone.
+    split_shapes : float or None, default None
+        With ``perform="exemplar"``: a key motion whose occurrences split in
+        two shapes with at least this mean silhouette (:func:`shape_split`; 0.5
+        is Kaufman & Rousseeuw's "reasonable structure") becomes two, each
+        performing its own exemplar (``split_from_``), and :meth:`recognize`
+        gives a new occurrence to the side its shape is nearer. Two motions
+        that share a stroke can be read with the same letters, and their
+        bouts are then one key motion of two shapes (the slower person's
+        zigzag and figure-eight, the sixth vocabulary's rock and ell). Run
+        after the motif F1 of a split made after the fact rose from 0.897 to
+        0.945 on the slower person's fourth vocabulary (never lower over 11
+        vocabulary-person cells of 20 seeds; docs/demo.md, "Key motions of two
+        shapes, split"); not yet a method's default, and a learner with a
+        split cannot be saved yet. None: no split.
     perform : {"rollout", "exemplar"}, default "rollout"
         What the robot performs for a keyword (:attr:`KeyMotion.trajectory`).
         ``"rollout"``: the noise-free AR rollout of its letters with their mean
@@ -627,6 +642,10 @@ class KeyMotionLearner:
         (:func:`choose_bout_rest`, at least ``split_rest_`` and, with
         :data:`REST_FROM_STILLS`, the gap between pauses and rests,
         :func:`still_gap`), else ``split_rest_``. 0 without bouts.
+    split_from_ : dict keyword -> keyword
+        With ``split_shapes``: every key motion split off another by its
+        shapes and the keyword it was split from (whose spellings it shares,
+        :meth:`spellings`); empty otherwise.
     shape_spreads_ : dict keyword -> float
         With ``verify_shape``: every key motion's spread (:func:`shape_spread`,
         NaN for one without an occurrence of three frames), the unit of
@@ -688,6 +707,7 @@ class KeyMotionLearner:
         bouts: bool = False,
         merge_shapes: bool = False,
         verify_shape: float | None = None,
+        split_shapes: float | None = None,
         perform: Literal["rollout", "exemplar"] = "rollout",
         restart_criterion: Literal["likelihood", "description_length"] = "likelihood",
         random_state: int | np.random.Generator | None = None,
@@ -730,6 +750,7 @@ class KeyMotionLearner:
         self.bouts = bouts
         self.merge_shapes = merge_shapes
         self.verify_shape = verify_shape
+        self.split_shapes = split_shapes
         self.perform = perform
         self.restart_criterion = restart_criterion
         self.random_state = random_state
@@ -929,6 +950,18 @@ class KeyMotionLearner:
                     "its key motion's exemplar and needs perform='exemplar'; pass "
                     "verify_shape=None with perform='rollout'."
                 )
+        if self.split_shapes is not None:
+            if not _is_number(self.split_shapes) or not 0.0 < self.split_shapes < 1.0:
+                raise InvalidInputError(
+                    "split_shapes must be None or the silhouette a key motion's split in two "
+                    f"shapes needs, in (0, 1) (e.g. 0.5), got {self.split_shapes!r}."
+                )
+            if self.perform != "exemplar":
+                raise InvalidInputError(
+                    f"split_shapes={self.split_shapes!r} performs each side of a split as its "
+                    "own recorded exemplar and needs perform='exemplar'; pass "
+                    "split_shapes=None with perform='rollout'."
+                )
         check_window(self.trim_window)
         if self.restart_criterion not in RESTART_CRITERIA:
             raise InvalidInputError(
@@ -1023,6 +1056,9 @@ class KeyMotionLearner:
         self.movements_ = dict(self.merged_)
         if self.merge_shapes and self.bout_rest_:
             self._merge_shapes(sessions)
+        self.split_from_: dict[Letters, Letters] = {}
+        if self.split_shapes is not None:
+            self._split_shapes(sessions)
         self.shape_spreads_: dict[Letters, float] = {}
         if self.verify_shape is not None:
             self._check_training_shapes(sessions)
@@ -1081,6 +1117,75 @@ class KeyMotionLearner:
         self.keywords_ = tuple(self.merged_)
         self.motions_ = {h: self.motions_[h] for h in heads}
 
+    def _split_shapes(self, sessions: Sequence[FloatArray]) -> None:
+        """Key motions of two shapes become two (``split_shapes``, :func:`shape_split`).
+
+        Where a key motion's occurrences split cleanly in two shapes, the side
+        that holds its exemplar keeps its keyword and the other becomes a key
+        motion of its own, just after it in ``keywords_``, named by its
+        occurrences' most common reading that names nothing else (no split
+        where every reading does) and recorded in ``split_from_``. Each side
+        performs its own exemplar, and every occurrence of three frames or
+        more goes to the side whose exemplar its shape is nearer, as
+        :meth:`recognize` assigns a new recording's.
+        """
+        taken = set(self.keywords_) | {
+            v for groups in self.merged_.values() for g in groups for v in self.variants_[g]
+        }
+        keywords: list[Letters] = []
+        occurrences: dict[Letters, list[Occurrence]] = {}
+        motions: dict[Letters, KeyMotion] = {}
+        for kw in self.keywords_:
+            keywords.append(kw)
+            own, motion = self.occurrences_[kw], self.motions_[kw]
+            occurrences[kw], motions[kw] = own, motion
+            split = shape_split(own, sessions, float(self.split_shapes))  # type: ignore[arg-type]
+            if split is None:
+                continue
+            _, labels, _ = split
+            holder = [int(s) for o, s in zip(own, labels, strict=True) if o.holds(motion.exemplar)]
+            kept = holder[0] if holder else int(np.argmax(np.bincount(labels, minlength=2)))
+            sides = [[o for o, s in zip(own, labels, strict=True) if s == side] for side in (0, 1)]
+            other = self._reading_name(sides[1 - kept], taken)
+            if other is None:
+                continue
+            taken.add(other)
+            pair = (kw, other)
+            side_motions = [
+                exemplar_motion(motion, sessions, [(o.session, o.start, o.stop) for o in side])
+                for side in (sides[kept], sides[1 - kept])
+            ]
+            shapes = [_centred(m.trajectory) for m in side_motions]
+            assigned: list[list[Occurrence]] = [[], []]
+            for o in own:
+                side = 0 if o.n_frames <= 2 else _nearer(shapes, sessions[o.session][o.start : o.stop])
+                assigned[side].append(dataclasses.replace(o, keyword=pair[side]))
+            if not assigned[1]:
+                continue
+            keywords.append(other)
+            for name, side_occurrences, side_motion in zip(pair, assigned, side_motions, strict=True):
+                occurrences[name], motions[name] = side_occurrences, side_motion
+            self.split_from_[other] = kw
+        self.keywords_ = tuple(keywords)
+        self.occurrences_ = occurrences
+        self.motions_ = motions
+
+    def _reading_name(self, occurrences: Sequence[Occurrence], taken: set[Letters]) -> Letters | None:
+        """The most common reading of ``occurrences`` that is not in ``taken`` (None: none).
+
+        A reading is the letters of the document runs an occurrence overlaps;
+        ties go to the reading met first.
+        """
+        counts: dict[Letters, int] = {}
+        for o in occurrences:
+            doc = self.documents_[o.session]
+            ends = doc.starts + doc.durations
+            inside = (doc.starts < o.stop) & (ends > o.start)
+            reading = tuple(int(doc.letters[i]) for i in np.flatnonzero(inside))
+            if len(reading) >= 2 and reading not in taken:
+                counts[reading] = counts.get(reading, 0) + 1
+        return max(counts, key=counts.__getitem__) if counts else None
+
     def _exemplar(
         self, motion: KeyMotion, kw: Letters, sessions: Sequence[FloatArray]
     ) -> KeyMotion:
@@ -1132,6 +1237,7 @@ class KeyMotionLearner:
         """
         self._check_fitted()
         kw = as_letters(keyword, "keyword")
+        kw = getattr(self, "split_from_", {}).get(kw, kw)
         if kw not in self.merged_:
             raise InvalidInputError(
                 f"{list(kw)} is not a keyword; keywords are {[list(k) for k in self.keywords_]}."
@@ -1197,7 +1303,7 @@ class KeyMotionLearner:
         occurrences = [t.occurrence for t in found]
         bouts = bool(self.bout_rest_) and speed is not None  # 0: fit made no bouts
         if not self.templates_ and not bouts:
-            return self._looking_alike(X, occurrences)
+            return self._looking_alike(X, self._split_sides(X, occurrences))
         by_keyword: dict[Letters, list[Occurrence]] = {}
         for o in occurrences:
             by_keyword.setdefault(o.keyword, []).append(o)
@@ -1211,7 +1317,33 @@ class KeyMotionLearner:
                 groups = groups | {m: g for m, g in self.movements_.items() if m not in groups}
             out = merged_occurrences(out, groups)
         ordered = sorted((o for occ in out.values() for o in occ), key=lambda o: (o.start, o.stop))
-        return self._looking_alike(X, ordered)
+        return self._looking_alike(X, self._split_sides(X, ordered))
+
+    def _split_sides(self, X: npt.ArrayLike, found: list[Occurrence]) -> list[Occurrence]:
+        """``found`` with every occurrence of a split key motion on its nearer side (``split_shapes``).
+
+        An occurrence of a key motion split in two by its shapes (``split_from_``)
+        is the side whose exemplar its shape is nearer under DTW, as in training;
+        one of two frames or fewer stays the keyword's own.
+        """
+        if not getattr(self, "split_from_", None):
+            return found
+        sides: dict[Letters, tuple[Letters, ...]] = {}
+        for child, parent in self.split_from_.items():
+            sides[parent] = (*sides.get(parent, (parent,)), child)
+        frames = np.asarray(X, dtype=np.float64)
+        shapes = {
+            parent: [_centred(self.motions_[k].trajectory) for k in names]
+            for parent, names in sides.items()
+        }
+        out = []
+        for o in found:
+            names = sides.get(o.keyword)
+            if names is not None and o.n_frames > 2:
+                side = _nearer(shapes[o.keyword], frames[o.start : o.stop])
+                o = dataclasses.replace(o, keyword=names[side])
+            out.append(o)
+        return out
 
     def _looking_alike(self, X: npt.ArrayLike, found: list[Occurrence]) -> list[Occurrence]:
         """``found`` less the occurrences that do not look like their key motion (``verify_shape``).
@@ -1331,6 +1463,16 @@ def method_settings(
         settings["decode"] = "viterbi"
         settings["min_duration"] = min_duration_for(float(min_state), float(rate))
     return settings
+
+
+def _nearer(shapes: Sequence[FloatArray], frames: npt.ArrayLike) -> int:
+    """Which of ``shapes`` (each minus its mean frame) ``frames`` is nearest under DTW.
+
+    Ties go to the first.
+    """
+    shape = _centred(frames)
+    distances = [dtw_distance(s, shape) for s in shapes]
+    return int(np.argmin(distances))
 
 
 def _is_number(value: object) -> bool:
