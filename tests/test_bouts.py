@@ -539,3 +539,65 @@ def test_checked_occurrences_as_the_letters_give_them_are_saved_and_loaded(
     forge_model(folder, far_away)
     with pytest.raises(ModelFileError, match="lies outside its session or away from"):
         load_model(folder)
+
+
+def test_a_key_motion_of_two_motions_is_split_by_their_shapes(tmp_path, assert_recognizes_training):
+    """The sixth vocabulary, seed 11: the rock (three strokes) is the ell's middle, and one key
+    motion's bouts are ells and rocks alike (motif F1 0.33, docs/demo.md); split by shape,
+    each side is one motion."""
+    from keymotion.experiment import true_spans
+    from keymotion.io import save_learner
+    from keymotion.tutor import SimulatedTutor, sixth_vocabulary
+
+    tutor = SimulatedTutor(vocabulary=sixth_vocabulary())
+    recordings = tutor.record_sessions(np.random.default_rng(11))
+    sessions = [r.X for r in recordings]
+    truth = true_spans(recordings, tutor)
+
+    def motion_of(o):
+        """The planted meaningful motion ``o`` overlaps most, or None."""
+        best = max(
+            ((min(b, o.stop) - max(a, o.start), name) for name, spans in truth.items()
+             for s, a, b in spans if s == o.session),
+            default=(0, None),
+        )  # fmt: skip
+        return best[1] if best[0] > 0 else None
+
+    def shares(learner, kw):
+        names = [motion_of(o) for o in learner.occurrences_[kw]]
+        return {n: names.count(n) / len(names) for n in set(names)}
+
+    kwargs = dict(random_state=11)
+    plain = KeyMotionLearner.from_method("keymotion-positions", **kwargs).fit(sessions)
+    split = KeyMotionLearner.from_method("keymotion-positions", split_shapes=0.5, **kwargs)
+    split.fit(sessions)
+    assert plain.split_from_ == {}
+    mixed = [kw for kw in plain.keywords_ if min(shares(plain, kw).get(m, 0) for m in truth) > 0.2]
+    assert mixed, "without the split one key motion holds both motions"
+    assert split.split_from_, "and with it some key motion is split"
+    for child, parent in split.split_from_.items():
+        assert split.keywords_.index(child) == split.keywords_.index(parent) + 1
+        assert split.spellings(child) == split.spellings(parent)
+        assert {o.keyword for o in split.occurrences_[child]} == {child}
+        assert split.motions_[child].exemplar != split.motions_[parent].exemplar
+    for parent in mixed:
+        child = next(c for c, p in split.split_from_.items() if p == parent)
+        a, b = shares(split, parent), shares(split, child)
+        top_a, top_b = max(a, key=a.get), max(b, key=b.get)
+        assert {top_a, top_b} == set(truth), (a, b)  # one motion each side
+        assert a[top_a] >= 0.8 and b[top_b] >= 0.8, (a, b)
+    # the unsplit key motions are those of the learner without the split
+    for kw in split.keywords_:
+        if kw not in split.split_from_ and kw not in split.split_from_.values():
+            assert split.occurrences_[kw] == plain.occurrences_[kw]
+    assert_recognizes_training(split, sessions)
+    with pytest.raises(InvalidInputError, match="split key motions by their shapes"):
+        save_learner(split, tmp_path / "m", data=sessions)
+    assert not (tmp_path / "m").exists()
+    for bad in (0.0, 1.0, "0.5", True):
+        with pytest.raises(InvalidInputError, match="split_shapes must be None or the silhouette"):
+            KeyMotionLearner.from_method("keymotion-positions", split_shapes=bad).fit(sessions[:2])
+    with pytest.raises(InvalidInputError, match="needs perform='exemplar'"):
+        KeyMotionLearner.from_method(
+            "keymotion-positions", split_shapes=0.5, perform="rollout", verify_shape=None
+        ).fit(sessions[:2])

@@ -133,3 +133,64 @@ def test_key_motions_of_one_shape_are_one():
     # the order decides which stands for the others: the one with the most occurrences
     fewer = {**spans, (1, 2): spans[(1, 2)][:3]}
     assert same_shapes(list(kws), fewer, motions, [X])[(3, 4)] == ((3, 4), (1, 2))
+
+
+def test_two_medoids_is_the_exhaustive_best_pair():
+    import itertools
+
+    from keymotion.merging import two_medoids
+
+    rng = np.random.default_rng(0)
+    for _ in range(50):
+        n = int(rng.integers(2, 9))
+        P = rng.normal(size=(n, 2))
+        D = np.linalg.norm(P[:, None] - P[None], axis=-1)
+        i, j, labels = two_medoids(D)
+        costs = {(a, b): np.minimum(D[:, a], D[:, b]).sum() for a, b in itertools.combinations(range(n), 2)}
+        assert np.isclose(costs[(i, j)], min(costs.values()))
+        assert labels.tolist() == [int(D[k, j] < D[k, i]) for k in range(n)]
+        assert labels[i] == 0 and labels[j] == 1
+    with pytest.raises(InvalidInputError, match=r"square matrix .* got shape \(1, 1\)"):
+        two_medoids([[0.0]])
+
+
+def _strokes(shapes, rng):
+    """One session of the given shapes in turn, each (frames, 2) with noise, and their spans."""
+    from keymotion.occurrences import Occurrence
+
+    frames, occurrences, t = [], [], 0
+    for k, shape in enumerate(shapes):
+        x = shape + rng.normal(0, 0.02, shape.shape)
+        frames.append(x)
+        occurrences.append(Occurrence(0, t, t + len(x), (1, 2)))
+        t += len(x)
+    return [np.concatenate(frames)], occurrences
+
+
+def test_a_key_motion_of_two_shapes_splits_and_one_of_one_shape_does_not():
+    from keymotion.merging import MIN_SPLIT_SIDE, shape_split
+
+    rng = np.random.default_rng(1)
+    s = np.linspace(0, 1, 20)[:, None]
+    ell = np.hstack([np.minimum(s, 0.5) * 2, np.maximum(s - 0.5, 0) * 2])  # up, then right
+    rock = np.hstack([np.sin(6 * np.pi * s) * 0.3, 0 * s])  # three strokes back and forth
+    truth = rng.permutation([0] * 7 + [1] * 5)
+    sessions, occurrences = _strokes([(ell, rock)[k] for k in truth], rng)
+    medoids, labels, value = shape_split(occurrences, sessions)
+    assert value >= 0.5
+    # the two sides are the two shapes, the first medoid's side labelled 0
+    same = labels == truth
+    assert same.all() or (~same).all()
+    assert labels[medoids[0]] == 0 and labels[medoids[1]] == 1
+    # one shape: the split is weak and does not stand
+    sessions1, occurrences1 = _strokes([ell] * 12, rng)
+    assert shape_split(occurrences1, sessions1) is None
+    # too few on a side, or too few with a shape at all
+    few = truth.copy()
+    few[:] = 0
+    few[: MIN_SPLIT_SIDE - 1] = 1
+    sessions2, occurrences2 = _strokes([(ell, rock)[k] for k in few], rng)
+    assert shape_split(occurrences2, sessions2) is None
+    assert shape_split(occurrences[: 2 * MIN_SPLIT_SIDE - 1], sessions) is None
+    # a threshold above the split's own silhouette refuses it
+    assert shape_split(occurrences, sessions, silhouette=min(0.999, value + 1e-6)) is None

@@ -663,9 +663,10 @@ def save_learner(
         The folder.
     """
     learner._check_fitted()
-    if getattr(learner, "split_from_", None):
+    if getattr(learner, "split_from_", None) or getattr(learner, "misread_", None):
         split = ", ".join(
-            f"{letters_key(c)} from {letters_key(p)}" for c, p in learner.split_from_.items()
+            [f"{letters_key(c)} from {letters_key(p)}" for c, p in learner.split_from_.items()]
+            + [f"another's movements from {letters_key(p)}" for p in learner.misread_]
         )
         raise InvalidInputError(
             f"This learner split key motions by their shapes (split_shapes="

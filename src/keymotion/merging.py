@@ -28,6 +28,7 @@ from .occurrences import Occurrence
 
 __all__ = [
     "MIN_SPLIT_SIDE",
+    "bouts_held",
     "SPREAD_OCCURRENCES",
     "SPREAD_OVER_ALL",
     "same_movements",
@@ -36,6 +37,28 @@ __all__ = [
     "shape_spread",
     "two_medoids",
 ]
+
+
+def _same_bout(a: Occurrence, b: Occurrence) -> bool:
+    """One bout: the same session, overlapping by at least half the longer of the two."""
+    overlap = min(a.stop, b.stop) - max(a.start, b.start)
+    return a.session == b.session and overlap >= 0.5 * max(a.n_frames, b.n_frames)
+
+
+def bouts_held(bouts: Sequence[Occurrence], others: Sequence[Occurrence]) -> int:
+    """How many of ``bouts`` are one of ``others`` (same session, overlapping by half the longer).
+
+    Examples
+    --------
+    >>> from keymotion.occurrences import Occurrence
+    >>> mine = [Occurrence(0, 0, 10, (1, 2)), Occurrence(0, 20, 30, (1, 2)), Occurrence(1, 0, 10, (1, 2))]
+    >>> bouts_held(mine, [Occurrence(0, 2, 11, (3, 4)), Occurrence(0, 27, 40, (3, 4))])
+    1
+    """
+    by_session: dict[int, list[Occurrence]] = {}
+    for o in others:
+        by_session.setdefault(o.session, []).append(o)
+    return sum(any(_same_bout(b, o) for o in by_session.get(b.session, ())) for b in bouts)
 
 
 def _read_better(
@@ -52,11 +75,7 @@ def _read_better(
     for o, r in zip(others, other_reads, strict=True):
         by_session.setdefault(o.session, []).append((o, r))
     return sum(
-        any(
-            r >= own
-            and min(b.stop, o.stop) - max(b.start, o.start) >= 0.5 * max(b.n_frames, o.n_frames)
-            for o, r in by_session.get(b.session, ())
-        )
+        any(r >= own and _same_bout(b, o) for o, r in by_session.get(b.session, ()))
         for b, own in zip(bouts, reads, strict=True)
     )
 

@@ -43,6 +43,7 @@ from .merging import (
     _shape_distances,
     _spread_first,
     same_movements,
+    bouts_held,
     same_shapes,
     shape_split,
 )
@@ -646,6 +647,11 @@ class KeyMotionLearner:
         With ``split_shapes``: every key motion split off another by its
         shapes and the keyword it was split from (whose spellings it shares,
         :meth:`spellings`); empty otherwise.
+    misread_ : dict keyword -> KeyMotion
+        With ``split_shapes``: every key motion some of whose occurrences were
+        another key motion's movements, told apart by their shapes and left
+        to that one, and the exemplar of those movements (:meth:`recognize`
+        drops an occurrence nearer it); empty otherwise.
     shape_spreads_ : dict keyword -> float
         With ``verify_shape``: every key motion's spread (:func:`shape_spread`,
         NaN for one without an occurrence of three frames), the unit of
@@ -1057,6 +1063,7 @@ class KeyMotionLearner:
         if self.merge_shapes and self.bout_rest_:
             self._merge_shapes(sessions)
         self.split_from_: dict[Letters, Letters] = {}
+        self.misread_: dict[Letters, KeyMotion] = {}
         if self.split_shapes is not None:
             self._split_shapes(sessions)
         self.shape_spreads_: dict[Letters, float] = {}
@@ -1121,11 +1128,15 @@ class KeyMotionLearner:
         """Key motions of two shapes become two (``split_shapes``, :func:`shape_split`).
 
         Where a key motion's occurrences split cleanly in two shapes, the side
-        that holds its exemplar keeps its keyword and the other becomes a key
+        that holds its exemplar keeps its keyword. The other side is either
+        another key motion's movements, misread with these letters (at least
+        half of its occurrences are occurrences of one other key motion, the
+        test :func:`same_movements` merges by): they are left to that one,
+        and recorded with their exemplar in ``misread_``; or it becomes a key
         motion of its own, just after it in ``keywords_``, named by its
         occurrences' most common reading that names nothing else (no split
-        where every reading does) and recorded in ``split_from_``. Each side
-        performs its own exemplar, and every occurrence of three frames or
+        where every reading does), recorded in ``split_from_``. Each side is
+        performed as its own exemplar, and every occurrence of three frames or
         more goes to the side whose exemplar its shape is nearer, as
         :meth:`recognize` assigns a new recording's.
         """
@@ -1146,25 +1157,33 @@ class KeyMotionLearner:
             holder = [int(s) for o, s in zip(own, labels, strict=True) if o.holds(motion.exemplar)]
             kept = holder[0] if holder else int(np.argmax(np.bincount(labels, minlength=2)))
             sides = [[o for o, s in zip(own, labels, strict=True) if s == side] for side in (0, 1)]
-            other = self._reading_name(sides[1 - kept], taken)
-            if other is None:
-                continue
-            taken.add(other)
-            pair = (kw, other)
+            rest = sides[1 - kept]
+            held = max(
+                (bouts_held(rest, self.occurrences_[k]) for k in self.keywords_ if k != kw),
+                default=0,
+            )
+            other = None if 2 * held >= len(rest) else self._reading_name(rest, taken)
+            if other is None and 2 * held < len(rest):
+                continue  # a motion of its own with no name left: no split
             side_motions = [
                 exemplar_motion(motion, sessions, [(o.session, o.start, o.stop) for o in side])
-                for side in (sides[kept], sides[1 - kept])
+                for side in (sides[kept], rest)
             ]
             shapes = [_centred(m.trajectory) for m in side_motions]
             assigned: list[list[Occurrence]] = [[], []]
             for o in own:
                 side = 0 if o.n_frames <= 2 else _nearer(shapes, sessions[o.session][o.start : o.stop])
-                assigned[side].append(dataclasses.replace(o, keyword=pair[side]))
+                assigned[side].append(o)
             if not assigned[1]:
                 continue
+            occurrences[kw], motions[kw] = assigned[0], side_motions[0]
+            if other is None:
+                self.misread_[kw] = side_motions[1]
+                continue
+            taken.add(other)
             keywords.append(other)
-            for name, side_occurrences, side_motion in zip(pair, assigned, side_motions, strict=True):
-                occurrences[name], motions[name] = side_occurrences, side_motion
+            occurrences[other] = [dataclasses.replace(o, keyword=other) for o in assigned[1]]
+            motions[other] = side_motions[1]
             self.split_from_[other] = kw
         self.keywords_ = tuple(keywords)
         self.occurrences_ = occurrences
@@ -1322,26 +1341,30 @@ class KeyMotionLearner:
     def _split_sides(self, X: npt.ArrayLike, found: list[Occurrence]) -> list[Occurrence]:
         """``found`` with every occurrence of a split key motion on its nearer side (``split_shapes``).
 
-        An occurrence of a key motion split in two by its shapes (``split_from_``)
-        is the side whose exemplar its shape is nearer under DTW, as in training;
-        one of two frames or fewer stays the keyword's own.
+        An occurrence of a key motion split in two by its shapes is the side
+        whose exemplar its shape is nearer under DTW, as in training: the key
+        motion split off it (``split_from_``), or none where that side is
+        another key motion's movements (``misread_``). One of two frames or
+        fewer stays the keyword's own.
         """
-        if not getattr(self, "split_from_", None):
+        if not getattr(self, "split_from_", None) and not getattr(self, "misread_", None):
             return found
-        sides: dict[Letters, tuple[Letters, ...]] = {}
-        for child, parent in self.split_from_.items():
-            sides[parent] = (*sides.get(parent, (parent,)), child)
-        frames = np.asarray(X, dtype=np.float64)
-        shapes = {
-            parent: [_centred(self.motions_[k].trajectory) for k in names]
-            for parent, names in sides.items()
+        sides: dict[Letters, tuple[Letters | None, FloatArray, FloatArray]] = {
+            parent: (child, self.motions_[parent].trajectory, self.motions_[child].trajectory)
+            for child, parent in self.split_from_.items()
         }
+        for parent, misread in self.misread_.items():
+            sides[parent] = (None, self.motions_[parent].trajectory, misread.trajectory)
+        shapes = {parent: [_centred(a), _centred(b)] for parent, (_, a, b) in sides.items()}
+        frames = np.asarray(X, dtype=np.float64)
         out = []
         for o in found:
-            names = sides.get(o.keyword)
-            if names is not None and o.n_frames > 2:
-                side = _nearer(shapes[o.keyword], frames[o.start : o.stop])
-                o = dataclasses.replace(o, keyword=names[side])
+            if o.keyword in sides and o.n_frames > 2:
+                if _nearer(shapes[o.keyword], frames[o.start : o.stop]) == 1:
+                    child = sides[o.keyword][0]
+                    if child is None:
+                        continue
+                    o = dataclasses.replace(o, keyword=child)
             out.append(o)
         return out
 
