@@ -541,12 +541,14 @@ def test_checked_occurrences_as_the_letters_give_them_are_saved_and_loaded(
         load_model(folder)
 
 
-def test_a_key_motion_of_two_motions_is_split_by_their_shapes(tmp_path, assert_recognizes_training):
+def test_a_key_motion_of_two_motions_is_split_by_their_shapes(
+    tmp_path, assert_recognizes_training, forge_model
+):
     """The sixth vocabulary, seed 11: the rock (three strokes) is the ell's middle, and one key
     motion's bouts are ells and rocks alike (motif F1 0.33, docs/demo.md); split by shape,
     each side is one motion."""
     from keymotion.experiment import true_spans
-    from keymotion.io import save_learner
+    from keymotion.io import ModelFileError, keywords_record, load_model, save_learner
     from keymotion.tutor import SimulatedTutor, sixth_vocabulary
 
     tutor = SimulatedTutor(vocabulary=sixth_vocabulary())
@@ -591,9 +593,32 @@ def test_a_key_motion_of_two_motions_is_split_by_their_shapes(tmp_path, assert_r
         if kw not in split.split_from_ and kw not in split.split_from_.values():
             assert split.occurrences_[kw] == plain.occurrences_[kw]
     assert_recognizes_training(split, sessions)
-    with pytest.raises(InvalidInputError, match="split key motions by their shapes"):
-        save_learner(split, tmp_path / "m", data=sessions)
-    assert not (tmp_path / "m").exists()
+    save_learner(split, tmp_path / "m", data=sessions)
+    back = load_model(tmp_path / "m").learner
+    assert back.split_shapes == 0.5 and back.split_from_ == split.split_from_
+    assert back.keywords_ == split.keywords_ and back.occurrences_ == split.occurrences_
+    assert {k: m.exemplar for k, m in back.misread_.items()} == {
+        k: m.exemplar for k, m in split.misread_.items()
+    }
+    assert_recognizes_training(back, sessions)
+    record = keywords_record(split)
+    by_letters = {tuple(r["letters"]): r for r in record["keywords"]}
+    for child, parent in split.split_from_.items():
+        assert by_letters[child]["split_from"] == list(parent)
+        assert by_letters[child]["df2"] == by_letters[parent]["df2"]
+        assert "split_from" not in by_letters[parent]
+    index = {k: i for i, k in enumerate(split.keywords_)}
+    saved = np.array([index[split.split_from_[k]] if k in split.split_from_ else -1 for k in index])
+    child = next(iter(split.split_from_))
+    for forged in (saved[:-1], np.where(saved >= 0, len(saved), saved), np.full_like(saved, -1)):
+        forge_model(tmp_path / "m", lambda a, forged=forged: a.update(split_parent=forged))
+        with pytest.raises(ModelFileError):
+            load_model(tmp_path / "m")
+    cycle = saved.copy()
+    cycle[split.keywords_.index(split.split_from_[child])] = split.keywords_.index(child)
+    forge_model(tmp_path / "m", lambda a: a.update(split_parent=cycle))
+    with pytest.raises(ModelFileError, match="split_parent does not name a key motion"):
+        load_model(tmp_path / "m")
     for bad in (0.0, 1.0, "0.5", True):
         with pytest.raises(InvalidInputError, match="split_shapes must be None or the silhouette"):
             KeyMotionLearner.from_method("keymotion-positions", split_shapes=bad).fit(sessions[:2])
@@ -601,3 +626,46 @@ def test_a_key_motion_of_two_motions_is_split_by_their_shapes(tmp_path, assert_r
         KeyMotionLearner.from_method(
             "keymotion-positions", split_shapes=0.5, perform="rollout", verify_shape=None
         ).fit(sessions[:2])
+
+
+def test_a_split_side_of_another_key_motions_movements_is_given_to_it(
+    tmp_path, assert_recognizes_training, forge_model
+):
+    """The alternative vocabulary, seed 5: the bouts of two keywords of a rest and a stroke
+    hold some triangles, most of which the triangle's own key motion holds too; split off by
+    their shape, they are the triangle's and no key motion of their own."""
+    from keymotion.io import ModelFileError, load_model, save_learner
+    from keymotion.merging import bouts_held
+    from keymotion.tutor import SimulatedTutor, alternative_vocabulary
+
+    tutor = SimulatedTutor(vocabulary=alternative_vocabulary())
+    sessions = [r.X for r in tutor.record_sessions(np.random.default_rng(5))]
+    kwargs = dict(random_state=5, verify_shape=None)  # the occurrences before the check
+    plain = KeyMotionLearner.from_method("keymotion-positions", **kwargs).fit(sessions)
+    split = KeyMotionLearner.from_method("keymotion-positions", split_shapes=0.5, **kwargs)
+    split.fit(sessions)
+    assert split.misread_ and not split.split_from_
+    assert split.keywords_ == plain.keywords_
+    for kw, target in split.misread_.items():
+        assert target in split.keywords_ and target not in split.misread_
+        kept = set(split.occurrences_[kw])
+        left = [o for o in plain.occurrences_[kw] if o not in kept]
+        assert left and kept < set(plain.occurrences_[kw])
+        # at least half of them were the target's own movements; now all of them are
+        assert 2 * bouts_held(left, plain.occurrences_[target]) >= len(left)
+        assert bouts_held(left, split.occurrences_[target]) == len(left)
+        assert split.motions_[target].exemplar == plain.motions_[target].exemplar
+    assert_recognizes_training(split, sessions)
+    save_learner(split, tmp_path / "m", data=sessions)
+    back = load_model(tmp_path / "m").learner
+    assert back.misread_ == split.misread_ and back.occurrences_ == split.occurrences_
+    assert_recognizes_training(back, sessions)
+    index = {k: i for i, k in enumerate(split.keywords_)}
+    of = np.array([index[k] for k in split.misread_])
+    for forged in (dict(misread_by=of), dict(misread_of=of + len(index)), dict(misread_by=of[:0])):
+        forge_model(tmp_path / "m", lambda a, forged=forged: a.update(forged))
+        with pytest.raises(ModelFileError, match="misread_of and misread_by do not pair"):
+            load_model(tmp_path / "m")
+    forge_model(tmp_path / "m", lambda a: a.pop("misread_by"))
+    with pytest.raises(ModelFileError, match="misread_of and misread_by do not pair"):
+        load_model(tmp_path / "m")

@@ -146,7 +146,10 @@ def test_two_medoids_is_the_exhaustive_best_pair():
         P = rng.normal(size=(n, 2))
         D = np.linalg.norm(P[:, None] - P[None], axis=-1)
         i, j, labels = two_medoids(D)
-        costs = {(a, b): np.minimum(D[:, a], D[:, b]).sum() for a, b in itertools.combinations(range(n), 2)}
+        costs = {
+            (a, b): np.minimum(D[:, a], D[:, b]).sum()
+            for a, b in itertools.combinations(range(n), 2)
+        }
         assert np.isclose(costs[(i, j)], min(costs.values()))
         assert labels.tolist() == [int(D[k, j] < D[k, i]) for k in range(n)]
         assert labels[i] == 0 and labels[j] == 1
@@ -159,7 +162,7 @@ def _strokes(shapes, rng):
     from keymotion.occurrences import Occurrence
 
     frames, occurrences, t = [], [], 0
-    for k, shape in enumerate(shapes):
+    for shape in shapes:
         x = shape + rng.normal(0, 0.02, shape.shape)
         frames.append(x)
         occurrences.append(Occurrence(0, t, t + len(x), (1, 2)))

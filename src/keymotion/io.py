@@ -161,6 +161,9 @@ def keywords_record(
     itself, or with ``joined_motions`` possibly its typical reading. With
     ``perform="exemplar"``, ``exemplar`` is the occurrence the robot performs
     instead (as an occurrence; absent for a keyword that performs its rollout).
+    With ``split_shapes``, a key motion split off another by its shapes has
+    ``split_from`` (that keyword's letters) and that keyword's DF1, DF2, score
+    and spellings: its own letters name it, the other's read it.
 
     ``occurrences`` are ``{"session", "start", "stop"}`` with 0-based frame rows
     of that session, stop exclusive; ``session`` is its name when
@@ -172,8 +175,9 @@ def keywords_record(
     names = list(session_names) if session_names is not None else None
     shift = _offsets(frame_offsets, learner.extraction_.n_documents)
     rows = []
+    split_from = getattr(learner, "split_from_", {})
     for kw in learner.keywords_:
-        entry = learner.extraction_.wordlist[kw]
+        entry = learner.extraction_.wordlist[split_from.get(kw, kw)]
         motion = learner.motions_[kw]
         row: dict[str, Any] = {
             "letters": list(kw),
@@ -182,7 +186,7 @@ def keywords_record(
             "score": entry.score,
             "performed": list(motion.letters),
             "durations": motion.durations.tolist(),
-            "variants": [list(v) for v in learner.spellings(kw)[1:]],
+            "variants": [list(v) for v in learner.spellings(kw) if v != kw],
             "occurrences": [
                 {
                     "session": names[o.session] if names else o.session,
@@ -192,6 +196,8 @@ def keywords_record(
                 for o in learner.occurrences_[kw]
             ],
         }
+        if kw in split_from:
+            row["split_from"] = list(split_from[kw])
         if motion.exemplar is not None:
             d, a, b = motion.exemplar
             row["exemplar"] = {
@@ -592,7 +598,9 @@ def _model_arrays(learner: KeyMotionLearner) -> dict[str, Any]:
         ).reshape(len(motions), 3)
     # The key motion (index into kws) every extracted keyword (group) belongs to; with
     # bouts, keywords whose movements are the same are one key motion.
-    motion_of = {k: i for i, rep in enumerate(kws) for k in learner.merged_[rep]}
+    motion_of = {
+        k: i for i, rep in enumerate(kws) if rep in learner.merged_ for k in learner.merged_[rep]
+    }
     arrays["merged_into"] = np.array([motion_of[k] for k in learner.variants_], dtype=np.int64)
     if learner.merge_shapes:
         # With merge_shapes: the key motion before the shape merge (index into the groups)
@@ -608,6 +616,18 @@ def _model_arrays(learner: KeyMotionLearner) -> dict[str, Any]:
         arrays["kw_shape_spread"] = np.array(
             [-1.0 if math.isnan(v) else v for v in spreads], dtype=np.float64
         )
+    split_from = getattr(learner, "split_from_", {})
+    misread = getattr(learner, "misread_", {})
+    if split_from or misread:
+        # With split_shapes: the key motion (index into kws) every key motion was split
+        # off, -1 for none; and the key motions whose occurrences held another's
+        # movements (misread_of) and that one (misread_by), which holds them.
+        index = {k: i for i, k in enumerate(kws)}
+        arrays["split_parent"] = np.array(
+            [index[split_from[k]] if k in split_from else -1 for k in kws], dtype=np.int64
+        )
+        arrays["misread_of"] = np.array([index[k] for k in misread], dtype=np.int64)
+        arrays["misread_by"] = np.array([index[k] for k in misread.values()], dtype=np.int64)
     if learner.align:  # templates of every extracted keyword (group), merged or not
         tpl = [learner.templates_.get(k, np.zeros((0, D))) for k in learner.variants_]
         arrays["tpl"] = np.concatenate(tpl).astype(np.float64)
@@ -663,17 +683,6 @@ def save_learner(
         The folder.
     """
     learner._check_fitted()
-    if getattr(learner, "split_from_", None) or getattr(learner, "misread_", None):
-        split = ", ".join(
-            [f"{letters_key(c)} from {letters_key(p)}" for c, p in learner.split_from_.items()]
-            + [f"another's movements from {letters_key(p)}" for p in learner.misread_]
-        )
-        raise InvalidInputError(
-            f"This learner split key motions by their shapes (split_shapes="
-            f"{learner.split_shapes!r}: {split}); model format {MODEL_VERSION} cannot hold a "
-            "split yet, and loading it would give different key motions. Fit with "
-            "split_shapes=None to save, or keep the learner in memory."
-        )
     out = Path(directory)
     if out.exists() and not out.is_dir():
         raise InvalidInputError(f"{out} exists and is not a folder; choose another --out.")
@@ -897,6 +906,10 @@ def _occurrences(
         else by_group[kw]
         for kw, groups in learner.merged_.items()
     }
+    for child, parent in getattr(learner, "split_from_", {}).items():
+        whole[child] = whole[parent]  # split off the parent's occurrences
+    for parent, target in getattr(learner, "misread_", {}).items():
+        whole[target] = sorted([*whole[target], *whole[parent]], key=lambda o: (o.session, o.start))
     if not all(k in a for k in _OCCURRENCE_KEYS):
         if learner.trim is not None:
             raise ModelFileError(f"{npz}: lacks the trimmed occurrences (occ_spans).")
@@ -1071,29 +1084,38 @@ def _fitted_curve(root: Path, fit: dict[str, Any], key: str, columns: int) -> Fl
 
 
 def _merged(
-    npz: Path, a: dict[str, np.ndarray], groups: Sequence[Letters], kws: Sequence[Letters]
+    npz: Path,
+    a: dict[str, np.ndarray],
+    groups: Sequence[Letters],
+    kws: Sequence[Letters],
+    split_from: Mapping[Letters, Letters] | None = None,
 ) -> dict[Letters, tuple[Letters, ...]] | None:
     """Every key motion's keyword groups (``merged_``), or None where they do not fit ``kws``.
 
     ``merged_into[i]`` is the key motion (index into ``kws``) of ``groups[i]``;
-    a key motion is its own group's, first. Files without it merge nothing.
+    a key motion is its own group's, first. Files without it merge nothing. A
+    key motion split off another (``split_from``) has no groups of its own.
     """
+    split_from = split_from or {}
+    own = [k for k, kw in enumerate(kws) if kw not in split_from]
+    heads = [kws[k] for k in own]
     if not all(k in a for k in _MERGED_KEYS):
-        return {kw: (kw,) for kw in groups} if tuple(groups) == tuple(kws) else None
+        return {kw: (kw,) for kw in groups} if tuple(groups) == tuple(heads) else None
     into = a["merged_into"].tolist()
     if len(into) != len(groups) or not all(0 <= k < len(kws) for k in into):
         return None
     members: dict[int, list[Letters]] = {}
     for group, k in zip(groups, into, strict=True):
         members.setdefault(k, []).append(group)
-    if sorted(members) != list(range(len(kws))):
+    if sorted(members) != own:
         return None
     out = {}
-    for k, kw in enumerate(kws):
+    for k in own:
+        kw = kws[k]
         if kw not in members[k]:
             return None
         out[kw] = (kw, *(g for g in members[k] if g != kw))
-    if [g for g in groups if g in out] != list(kws):  # key motions in the groups' order
+    if [g for g in groups if g in out] != heads:  # key motions in the groups' order
         return None
     return out
 
@@ -1128,6 +1150,64 @@ def _movements(
     if any(kw not in out for kw in merged):
         raise bad
     return out
+
+
+def _split_parents(
+    npz: Path, a: dict[str, np.ndarray], kws: Sequence[Letters]
+) -> dict[Letters, Letters]:
+    """Every key motion split off another by its shapes (``split_from_``); empty without.
+
+    ``split_parent[i]`` is the key motion (index into ``kws``) that ``kws[i]``
+    was split off, -1 for none; a parent is not itself split off another.
+    """
+    if "split_parent" not in a:
+        return {}
+    _check_array(npz, "split_parent", a["split_parent"], "i", 1)
+    parent = a["split_parent"].tolist()
+    if len(parent) != len(kws) or not all(
+        k == -1 or (0 <= k < len(kws) and parent[k] == -1) for k in parent
+    ):
+        raise ModelFileError(
+            f"{npz}: split_parent does not name a key motion for every keyword; the file "
+            "was edited or written by an incompatible keymotion version."
+        )
+    return {kws[i]: kws[k] for i, k in enumerate(parent) if k >= 0}
+
+
+def _misread(
+    npz: Path,
+    a: dict[str, np.ndarray],
+    kws: Sequence[Letters],
+    split_from: Mapping[Letters, Letters],
+) -> dict[Letters, Letters]:
+    """Every key motion whose occurrences held another's movements, and that one (``misread_``).
+
+    ``misread_of[i]`` misread the movements of ``misread_by[i]`` (indices into
+    ``kws``): neither split off another, each key motion misreads at most one
+    and is not itself misread. Empty without.
+    """
+    keys = ("misread_of", "misread_by")
+    if not any(k in a for k in keys):
+        return {}
+    bad = ModelFileError(
+        f"{npz}: misread_of and misread_by do not pair key motions; the file was edited or "
+        "written by an incompatible keymotion version."
+    )
+    if not all(k in a for k in keys):
+        raise bad
+    for key in keys:
+        _check_array(npz, key, a[key], "i", 1)
+    of, by = a["misread_of"].tolist(), a["misread_by"].tolist()
+    heads = {k for k, kw in enumerate(kws) if kw not in split_from}
+    if (
+        len(of) != len(by)
+        or len(set(of)) != len(of)
+        or not all(k in heads for k in (*of, *by))
+        or set(of) & set(by)
+        or any(i == j for i, j in zip(of, by, strict=True))
+    ):
+        raise bad
+    return {kws[i]: kws[j] for i, j in zip(of, by, strict=True)}
 
 
 def _shape_spreads(
@@ -1305,6 +1385,9 @@ _MERGED_KEYS = ("merged_into",)
 _MOVEMENT_KEYS = ("movement_of",)
 # With verify_shape (since 2026-12-24): every key motion's spread, -1 for none.
 _SPREAD_KEYS = ("kw_shape_spread",)
+# With split_shapes (since 2026-12-24): the key motion every one was split off, and the
+# key motions whose occurrences held another's movements, with that one.
+_SPLIT_KEYS = ("split_parent", "misread_of", "misread_by")
 
 _KINDS = {
     "occ_spans": ("i", 2),
@@ -1355,6 +1438,7 @@ def _build(root: Path, meta: dict[str, Any]) -> SavedModel:
             *_MERGED_KEYS,
             *_MOVEMENT_KEYS,
             *_SPREAD_KEYS,
+            *_SPLIT_KEYS,
         ),
     )
     optional = (
@@ -1494,7 +1578,8 @@ def _build(root: Path, meta: dict[str, Any]) -> SavedModel:
         _letters_if(fit, "rest_letters_alike", learner.rest_letters_, bool(learner.rest_letters_)),
         _letters_if(fit, "moving_keywords", learner.rest_letters_, False),
     )
-    merged = _merged(npz, a, list(variants), kws)
+    split_from = _split_parents(npz, a, kws)
+    merged = _merged(npz, a, list(variants), kws, split_from)
     if merged is None or not all(k in entries for k in extracted):
         raise ModelFileError(
             f"{npz}: the stored keywords are not the extracted keywords"
@@ -1506,13 +1591,14 @@ def _build(root: Path, meta: dict[str, Any]) -> SavedModel:
         raise ModelFileError(f"{npz}: keywords are merged into one key motion, but bouts is off.")
     motions = {}
     for k, kw in enumerate(kws):
-        if kw not in wordlist:
+        own = split_from.get(kw, kw)  # a key motion split off another spells that one
+        if own not in wordlist:
             raise ModelFileError(f"{npz}: keyword {list(kw)} is not in the word list.")
         traj = trajs[traj_off[k] : traj_off[k + 1]]
         span = exemplars[k]
         if len(traj) != (p + sum(kw_durs[k]) if span is None else span[2] - span[1]):
             raise ModelFileError(f"{npz}: the motion of {list(kw)} has the wrong length.")
-        if not learner.joined_motions and motion_letters[k] != kw:
+        if not learner.joined_motions and motion_letters[k] != own:
             raise ModelFileError(
                 f"{npz}: the motion of {list(kw)} spells {list(motion_letters[k])}, but "
                 "joined_motions is off; the file was edited."
@@ -1544,6 +1630,8 @@ def _build(root: Path, meta: dict[str, Any]) -> SavedModel:
     learner.merged_ = merged
     learner.movements_ = _movements(npz, a, list(variants), merged)
     learner.motions_ = motions
+    learner.split_from_ = split_from
+    learner.misread_ = _misread(npz, a, kws, split_from)
     learner.shape_spreads_ = _shape_spreads(npz, a, learner, kws)
     learner.templates_ = _templates(npz, a, learner, list(variants), D)
     learner.occurrences_ = _occurrences(npz, a, learner, extraction, documents, kws)

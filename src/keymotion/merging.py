@@ -51,7 +51,7 @@ def bouts_held(bouts: Sequence[Occurrence], others: Sequence[Occurrence]) -> int
     Examples
     --------
     >>> from keymotion.occurrences import Occurrence
-    >>> mine = [Occurrence(0, 0, 10, (1, 2)), Occurrence(0, 20, 30, (1, 2)), Occurrence(1, 0, 10, (1, 2))]
+    >>> mine = [Occurrence(0, 0, 10, (1, 2)), Occurrence(0, 20, 30, (1, 2))]
     >>> bouts_held(mine, [Occurrence(0, 2, 11, (3, 4)), Occurrence(0, 27, 40, (3, 4))])
     1
     """

@@ -42,8 +42,8 @@ from .merging import (
     _median_distance,
     _shape_distances,
     _spread_first,
-    same_movements,
     bouts_held,
+    same_movements,
     same_shapes,
     shape_split,
 )
@@ -647,11 +647,11 @@ class KeyMotionLearner:
         With ``split_shapes``: every key motion split off another by its
         shapes and the keyword it was split from (whose spellings it shares,
         :meth:`spellings`); empty otherwise.
-    misread_ : dict keyword -> KeyMotion
+    misread_ : dict keyword -> keyword
         With ``split_shapes``: every key motion some of whose occurrences were
-        another key motion's movements, told apart by their shapes and left
-        to that one, and the exemplar of those movements (:meth:`recognize`
-        drops an occurrence nearer it); empty otherwise.
+        another key motion's movements, told apart by their shapes, and that
+        key motion, which holds them (:meth:`recognize` gives it an
+        occurrence whose shape is nearer its exemplar); empty otherwise.
     shape_spreads_ : dict keyword -> float
         With ``verify_shape``: every key motion's spread (:func:`shape_spread`,
         NaN for one without an occurrence of three frames), the unit of
@@ -1063,7 +1063,7 @@ class KeyMotionLearner:
         if self.merge_shapes and self.bout_rest_:
             self._merge_shapes(sessions)
         self.split_from_: dict[Letters, Letters] = {}
-        self.misread_: dict[Letters, KeyMotion] = {}
+        self.misread_: dict[Letters, Letters] = {}
         if self.split_shapes is not None:
             self._split_shapes(sessions)
         self.shape_spreads_: dict[Letters, float] = {}
@@ -1130,66 +1130,85 @@ class KeyMotionLearner:
         Where a key motion's occurrences split cleanly in two shapes, the side
         that holds its exemplar keeps its keyword. The other side is either
         another key motion's movements, misread with these letters (at least
-        half of its occurrences are occurrences of one other key motion, the
-        test :func:`same_movements` merges by): they are left to that one,
-        and recorded with their exemplar in ``misread_``; or it becomes a key
-        motion of its own, just after it in ``keywords_``, named by its
-        occurrences' most common reading that names nothing else (no split
-        where every reading does), recorded in ``split_from_``. Each side is
-        performed as its own exemplar, and every occurrence of three frames or
-        more goes to the side whose exemplar its shape is nearer, as
-        :meth:`recognize` assigns a new recording's.
+        half of its occurrences are occurrences of one other key motion that
+        is not split itself, the test :func:`same_movements` merges by): they
+        are that key motion's (``misread_``), which performs what it did; or it
+        becomes a key motion of its own, just after it in ``keywords_``, named
+        by its occurrences' most common reading that names nothing else (no
+        split where every reading does), performing its own exemplar
+        (``split_from_``). The key motion split performs the exemplar of its
+        own side. Every occurrence of three frames or more then goes to the
+        key motion whose exemplar its shape is nearer (one of the other key
+        motion's own is not added twice), as :meth:`recognize` assigns a new
+        recording's.
         """
+        splits = {
+            kw: split
+            for kw in self.keywords_
+            if (split := shape_split(self.occurrences_[kw], sessions, float(self.split_shapes)))  # type: ignore[arg-type]
+            is not None
+        }
         taken = set(self.keywords_) | {
             v for groups in self.merged_.values() for g in groups for v in self.variants_[g]
         }
         keywords: list[Letters] = []
-        occurrences: dict[Letters, list[Occurrence]] = {}
-        motions: dict[Letters, KeyMotion] = {}
+        occurrences = dict(self.occurrences_)
+        motions = dict(self.motions_)
         for kw in self.keywords_:
             keywords.append(kw)
-            own, motion = self.occurrences_[kw], self.motions_[kw]
-            occurrences[kw], motions[kw] = own, motion
-            split = shape_split(own, sessions, float(self.split_shapes))  # type: ignore[arg-type]
-            if split is None:
+            if kw not in splits:
                 continue
-            _, labels, _ = split
+            own, motion = self.occurrences_[kw], self.motions_[kw]
+            _, labels, _ = splits[kw]
             holder = [int(s) for o, s in zip(own, labels, strict=True) if o.holds(motion.exemplar)]
             kept = holder[0] if holder else int(np.argmax(np.bincount(labels, minlength=2)))
             sides = [[o for o, s in zip(own, labels, strict=True) if s == side] for side in (0, 1)]
             rest = sides[1 - kept]
-            held = max(
-                (bouts_held(rest, self.occurrences_[k]) for k in self.keywords_ if k != kw),
-                default=0,
+            held, target = max(
+                ((bouts_held(rest, self.occurrences_[k]), k) for k in self.keywords_ if k != kw),
+                key=lambda x: x[0],
+                default=(0, None),
             )
-            other = None if 2 * held >= len(rest) else self._reading_name(rest, taken)
-            if other is None and 2 * held < len(rest):
-                continue  # a motion of its own with no name left: no split
-            side_motions = [
-                exemplar_motion(motion, sessions, [(o.session, o.start, o.stop) for o in side])
-                for side in (sides[kept], rest)
-            ]
-            shapes = [_centred(m.trajectory) for m in side_motions]
+            if target is not None and 2 * held >= len(rest):
+                if target in splits:
+                    continue  # another's movements, but that one is two shapes itself
+                other, other_motion = target, self.motions_[target]
+            else:
+                name = self._reading_name(rest, taken)
+                if name is None:
+                    continue  # a motion of its own with no name left: no split
+                other = name
+                spans = [(o.session, o.start, o.stop) for o in rest]
+                other_motion = exemplar_motion(motion, sessions, spans)
+            spans = [(o.session, o.start, o.stop) for o in sides[kept]]
+            kept_motion = exemplar_motion(motion, sessions, spans)
+            shapes = [_centred(kept_motion.trajectory), _centred(other_motion.trajectory)]
             assigned: list[list[Occurrence]] = [[], []]
             for o in own:
-                side = 0 if o.n_frames <= 2 else _nearer(shapes, sessions[o.session][o.start : o.stop])
-                assigned[side].append(o)
-            if not assigned[1]:
+                side = (
+                    0 if o.n_frames <= 2 else _nearer(shapes, sessions[o.session][o.start : o.stop])
+                )
+                assigned[side].append(dataclasses.replace(o, keyword=(kw, other)[side]))
+            if not assigned[1] or not assigned[0]:
                 continue
-            occurrences[kw], motions[kw] = assigned[0], side_motions[0]
-            if other is None:
-                self.misread_[kw] = side_motions[1]
+            occurrences[kw], motions[kw] = assigned[0], kept_motion
+            if other == target:
+                mine = occurrences[target]
+                added = [o for o in assigned[1] if not bouts_held([o], mine)]
+                occurrences[target] = sorted([*mine, *added], key=lambda o: (o.session, o.start))
+                self.misread_[kw] = target
                 continue
             taken.add(other)
             keywords.append(other)
-            occurrences[other] = [dataclasses.replace(o, keyword=other) for o in assigned[1]]
-            motions[other] = side_motions[1]
+            occurrences[other], motions[other] = assigned[1], other_motion
             self.split_from_[other] = kw
         self.keywords_ = tuple(keywords)
-        self.occurrences_ = occurrences
-        self.motions_ = motions
+        self.occurrences_ = {kw: occurrences[kw] for kw in keywords}
+        self.motions_ = {kw: motions[kw] for kw in keywords}
 
-    def _reading_name(self, occurrences: Sequence[Occurrence], taken: set[Letters]) -> Letters | None:
+    def _reading_name(
+        self, occurrences: Sequence[Occurrence], taken: set[Letters]
+    ) -> Letters | None:
         """The most common reading of ``occurrences`` that is not in ``taken`` (None: none).
 
         A reading is the letters of the document runs an occurrence overlaps;
@@ -1339,34 +1358,43 @@ class KeyMotionLearner:
         return self._looking_alike(X, self._split_sides(X, ordered))
 
     def _split_sides(self, X: npt.ArrayLike, found: list[Occurrence]) -> list[Occurrence]:
-        """``found`` with every occurrence of a split key motion on its nearer side (``split_shapes``).
+        """``found``, each occurrence of a split key motion on its nearer side (``split_shapes``).
 
-        An occurrence of a key motion split in two by its shapes is the side
-        whose exemplar its shape is nearer under DTW, as in training: the key
-        motion split off it (``split_from_``), or none where that side is
-        another key motion's movements (``misread_``). One of two frames or
-        fewer stays the keyword's own.
+        An occurrence of a key motion split in two by its shapes goes to the
+        one of the two key motions, itself or the one split off it
+        (``split_from_``) or the one whose movements it misread
+        (``misread_``), whose exemplar its shape is nearer under DTW, as in
+        training; given to the one it misread, it is dropped where that key
+        motion found the same movement itself (:func:`bouts_held`). One of two
+        frames or fewer stays the keyword's own.
         """
-        if not getattr(self, "split_from_", None) and not getattr(self, "misread_", None):
+        other = {parent: child for child, parent in getattr(self, "split_from_", {}).items()}
+        other |= getattr(self, "misread_", {})
+        if not other:
             return found
-        sides: dict[Letters, tuple[Letters | None, FloatArray, FloatArray]] = {
-            parent: (child, self.motions_[parent].trajectory, self.motions_[child].trajectory)
-            for child, parent in self.split_from_.items()
+        shapes = {
+            kw: [_centred(self.motions_[kw].trajectory), _centred(self.motions_[o].trajectory)]
+            for kw, o in other.items()
         }
-        for parent, misread in self.misread_.items():
-            sides[parent] = (None, self.motions_[parent].trajectory, misread.trajectory)
-        shapes = {parent: [_centred(a), _centred(b)] for parent, (_, a, b) in sides.items()}
         frames = np.asarray(X, dtype=np.float64)
-        out = []
+        out: list[Occurrence] = []
+        moved: list[tuple[int, Occurrence]] = []  # (the misreading key motion's rank, occurrence)
+        rank = {kw: i for i, kw in enumerate(self.keywords_)}
         for o in found:
-            if o.keyword in sides and o.n_frames > 2:
+            if o.keyword in other and o.n_frames > 2:
                 if _nearer(shapes[o.keyword], frames[o.start : o.stop]) == 1:
-                    child = sides[o.keyword][0]
-                    if child is None:
+                    if o.keyword in self.misread_:
+                        moved.append((rank[o.keyword], o))
                         continue
-                    o = dataclasses.replace(o, keyword=child)
+                    o = dataclasses.replace(o, keyword=other[o.keyword])
             out.append(o)
-        return out
+        if not moved:
+            return out
+        for _, o in sorted(moved, key=lambda x: x[0]):  # as fit adds them, key motion by key motion
+            o = dataclasses.replace(o, keyword=self.misread_[o.keyword])
+            if not bouts_held([o], [f for f in out if f.keyword == o.keyword]):
+                out.append(o)
+        return sorted(out, key=lambda o: (o.start, o.stop))
 
     def _looking_alike(self, X: npt.ArrayLike, found: list[Occurrence]) -> list[Occurrence]:
         """``found`` less the occurrences that do not look like their key motion (``verify_shape``).
