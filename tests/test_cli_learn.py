@@ -1105,3 +1105,36 @@ def test_verify_shape_flag_and_config_are_checked(tmp_path, capsys, motif):
     cfg.write_text("verify-shape = -1\n")
     code, _, err = run(capsys, "learn", *files, "--out", tmp_path / "d", *args, "--config", cfg)
     assert code == 2 and "verify-shape must be a positive number" in err
+
+
+def test_split_shapes_flag_and_config_are_checked(tmp_path, capsys, motif):
+    files = [np.save(tmp_path / f"s{i}.npy", X) or tmp_path / f"s{i}.npy" for i, X in
+             enumerate(motif)]  # fmt: skip
+    args = ["--states", "4", "--iters", "3", "--n-init", "1", "--quiet", "--no-report",
+            "--method", "keymotion-positions"]  # fmt: skip
+    for bad in ("0", "1", "-0.5", "inf", "wide"):
+        code, _, err = run(capsys, "learn", *files, "--out", tmp_path / "v", *args,
+                           "--split-shapes", bad)  # fmt: skip
+        assert code == 2 and "--split-shapes must be the silhouette" in err
+        assert f"got {bad!r}" in err
+    code, _, err = run(capsys, "learn", *files, "--out", tmp_path / "r", *args,
+                       "--perform", "rollout", "--split-shapes", "0.5")  # fmt: skip
+    assert code == 2 and "needs perform='exemplar'" in err
+    code, _, err = run(capsys, "learn", *files, "--out", tmp_path / "s", *args,
+                       "--split-shapes", "0.5")  # fmt: skip
+    assert code == 0, err
+    learned = load_model(tmp_path / "s").learner
+    reference = KeyMotionLearner.from_method(
+        "keymotion-positions", n_states=4, n_iter=3, n_init=1, random_state=0, split_shapes=0.5
+    ).fit(motif)
+    assert learned.split_shapes == 0.5 and learned.keywords_ == reference.keywords_
+    assert learned.split_from_ == reference.split_from_
+    assert learned.misread_ == reference.misread_
+    cfg = tmp_path / "c.toml"
+    cfg.write_text('split-shapes = "none"\n')
+    code, _, err = run(capsys, "learn", *files, "--out", tmp_path / "n", *args, "--config", cfg)
+    assert code == 0, err
+    assert load_model(tmp_path / "n").learner.split_shapes is None
+    cfg.write_text("split-shapes = 2\n")
+    code, _, err = run(capsys, "learn", *files, "--out", tmp_path / "d", *args, "--config", cfg)
+    assert code == 2 and "split-shapes must be the silhouette" in err

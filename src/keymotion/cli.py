@@ -130,6 +130,7 @@ _LEARN_SETTINGS: dict[str, tuple[Any, str]] = {
     "bouts": (False, "bool"),
     "merge-shapes": (False, "bool"),
     "verify-shape": (None, "verify"),
+    "split-shapes": (None, "split-shapes"),
     "perform": ("rollout", "perform"),
     "ub": (0.9, "float"),
     "ma": (2, "int"),
@@ -266,6 +267,8 @@ def _coerce(key: str, value: Any, kind: str, where: str) -> Any:
         return _trim(value, f"{where}: {key}")
     if kind == "verify":
         return _verify_shape(value, f"{where}: {key}")
+    if kind == "split-shapes":
+        return _split_shapes(value, f"{where}: {key}")
     if kind == "constant":
         if value is False or (isinstance(value, str) and value.lower() == "none"):
             return None
@@ -350,6 +353,7 @@ _PRESET_KEYS = {
     "bouts": "bouts",
     "merge_shapes": "merge-shapes",
     "verify_shape": "verify-shape",
+    "split_shapes": "split-shapes",
     "perform": "perform",
     "restart_criterion": "restart-criterion",
     "sort_states": "sort-states",
@@ -412,6 +416,8 @@ def _resolve(
             settings["join-repeats"] = False  # joining works on trimmed occurrences
     if "verify-shape" in given:
         settings["verify-shape"] = _verify_shape(given["verify-shape"], "--verify-shape")
+    if "split-shapes" in given:
+        settings["split-shapes"] = _split_shapes(given["split-shapes"], "--split-shapes")
     if not settings["join-repeats"] and "joined-motions" not in given:
         settings["joined-motions"] = False  # learned from joined occurrences
     if constant != "unset":
@@ -464,6 +470,19 @@ def _verify_shape(value: Any, where: str) -> float | None:
         raise InvalidInputError(
             f"{where} must be a positive number of spreads, e.g. 2, or 'none' to read "
             f"occurrences from the letters alone; got {value!r}."
+        )
+    return float(number)
+
+
+def _split_shapes(value: Any, where: str) -> float | None:
+    """``--split-shapes`` (flag text or config value) -> a silhouette in (0, 1), or None."""
+    number = _number_or_none(value)
+    if number is None:
+        return None
+    if isinstance(number, bool) or not isinstance(number, int | float) or not 0 < number < 1:
+        raise InvalidInputError(
+            f"{where} must be the silhouette a key motion's split in two shapes needs, in "
+            f"(0, 1), e.g. 0.5, or 'none' for no split; got {value!r}."
         )
     return float(number)
 
@@ -886,6 +905,14 @@ def learn(
         "(docs/demo.md, 'Recognised where it looks like the key motion'). (default: none; 2 "
         "with --method keymotion-positions)",
     ),
+    split_shapes: str | None = typer.Option(
+        None,
+        "--split-shapes",
+        help="With --perform exemplar: a key motion whose occurrences split in two shapes "
+        "(2-medoids on their DTW distances) with at least this mean silhouette becomes two, "
+        "or gives the movements of another key motion to it; 'none' splits nothing "
+        "(docs/demo.md, 'Key motions of two shapes, split'). (default: none)",
+    ),
     perform: Perform | None = typer.Option(
         None,
         help="What the robot performs for a keyword: 'rollout', the AR rollout of its letters "
@@ -1022,6 +1049,7 @@ def learn(
         "bouts": bouts,
         "merge-shapes": merge_shapes,
         "verify-shape": verify_shape,
+        "split-shapes": split_shapes,
         "perform": None if perform is None else perform.value,
         "ub": ub,
         "ma": ma,
@@ -1096,6 +1124,8 @@ def learn(
         s["merge-shapes"] = False  # it compares whole movements, the bouts
     if s["perform"] != "exemplar" and "verify-shape" not in given:
         s["verify-shape"] = None  # it compares with the exemplar
+    if s["perform"] != "exemplar" and "split-shapes" not in given:
+        s["split-shapes"] = None  # each side performs its own exemplar
     if s["states"] == "auto":
         s["states"] = _select_states(s, [r.X for r in recs], out_dir, console)
     learner = KeyMotionLearner(
@@ -1120,6 +1150,7 @@ def learn(
         bouts=s["bouts"],
         merge_shapes=s["merge-shapes"],
         verify_shape=s["verify-shape"],
+        split_shapes=s["split-shapes"],
         perform=s["perform"],
         extractor=s["extractor"],
         restart_criterion=s["restart-criterion"],

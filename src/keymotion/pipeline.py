@@ -273,6 +273,7 @@ METHODS: Mapping[str, Mapping[str, Any]] = {
         "bouts": False,
         "merge_shapes": False,
         "verify_shape": None,
+        "split_shapes": None,
         "perform": "rollout",
     },
     "keymotion": {
@@ -296,6 +297,7 @@ METHODS: Mapping[str, Mapping[str, Any]] = {
         "bouts": False,
         "merge_shapes": False,
         "verify_shape": None,
+        "split_shapes": None,
         "perform": "rollout",
     },
     "keymotion-positions": {
@@ -319,6 +321,7 @@ METHODS: Mapping[str, Mapping[str, Any]] = {
         "bouts": True,
         "merge_shapes": True,
         "verify_shape": 2.0,
+        "split_shapes": None,
         "perform": "exemplar",
     },
 }
@@ -1482,6 +1485,8 @@ def method_settings(
         settings["merge_shapes"] = False  # compares whole movements, the bouts
     if overrides.get("perform") == "rollout" and "verify_shape" not in overrides:
         settings["verify_shape"] = None  # compares with the exemplar
+    if overrides.get("perform") == "rollout" and "split_shapes" not in overrides:
+        settings["split_shapes"] = None  # each side performs its own exemplar
     min_state = settings.pop("min_state", None)
     whose = f"method {method!r} keeps every state at least {min_state} s (min_state), which"
     if "min_state" in overrides:
