@@ -154,7 +154,7 @@ SETTINGS: dict[str, dict] = {
     "keymotion + spellings that differ only in rest letters one key motion (REST_LETTERS_ALIKE, "
     "not a default) + contingency": dict(**DEMO, **CONFIRMED, rest_letters_alike=True),
     "keymotion + key motions of two shapes split (split_shapes=0.5, not a default) + "
-    "contingency": dict(**DEMO, **CONFIRMED, split_shapes=0.5),
+    "contingency": dict(**{**DEMO, "split_shapes": 0.5}, **CONFIRMED),
     "keymotion, 10 idle windows per round (n_baseline=10, the method before) + contingency": dict(
         **DEMO, **{**CONFIRMED, "n_baseline": 10}
     ),
