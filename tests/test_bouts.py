@@ -588,18 +588,17 @@ def test_a_key_motion_of_two_motions_is_split_by_their_shapes(
         top_a, top_b = max(a, key=a.get), max(b, key=b.get)
         assert {top_a, top_b} == set(truth), (a, b)  # one motion each side
         assert a[top_a] >= 0.8 and b[top_b] >= 0.8, (a, b)
-    # the unsplit key motions are those of the learner without the split
-    for kw in split.keywords_:
-        if kw not in split.split_from_ and kw not in split.split_from_.values():
-            assert split.occurrences_[kw] == plain.occurrences_[kw]
+    # the key motions no split touched keep their occurrences (what one that misread
+    # another's gives it: the next test)
+    touched = {*split.split_from_, *split.split_from_.values(), *split.misread_}
+    for kw in set(split.keywords_) - touched - set(split.misread_.values()):
+        assert split.occurrences_[kw] == plain.occurrences_[kw]
     assert_recognizes_training(split, sessions)
     save_learner(split, tmp_path / "m", data=sessions)
     back = load_model(tmp_path / "m").learner
     assert back.split_shapes == 0.5 and back.split_from_ == split.split_from_
     assert back.keywords_ == split.keywords_ and back.occurrences_ == split.occurrences_
-    assert {k: m.exemplar for k, m in back.misread_.items()} == {
-        k: m.exemplar for k, m in split.misread_.items()
-    }
+    assert back.misread_ == split.misread_
     assert_recognizes_training(back, sessions)
     record = keywords_record(split)
     by_letters = {tuple(r["letters"]): r for r in record["keywords"]}

@@ -1131,80 +1131,86 @@ class KeyMotionLearner:
         """Key motions of two shapes become two (``split_shapes``, :func:`shape_split`).
 
         Where a key motion's occurrences split cleanly in two shapes, the side
-        that holds its exemplar keeps its keyword. The other side is either
-        another key motion's movements, misread with these letters (at least
-        half of its occurrences are occurrences of one other key motion that
-        is not split itself, the test :func:`same_movements` merges by): they
-        are that key motion's (``misread_``), which performs what it did; or it
-        becomes a key motion of its own, just after it in ``keywords_``, named
-        by its occurrences' most common reading that names nothing else (no
-        split where every reading does), performing its own exemplar
-        (``split_from_``). The key motion split performs the exemplar of its
-        own side. Every occurrence of three frames or more then goes to the
-        key motion whose exemplar its shape is nearer (one of the other key
-        motion's own is not added twice), as :meth:`recognize` assigns a new
-        recording's.
+        that holds its exemplar keeps its keyword and performs the exemplar of
+        its own side. The other side is either another key motion's movements,
+        misread with these letters (at least half of its occurrences are
+        occurrences of one other key motion, the test :func:`same_movements`
+        merges by; not one that itself misreads another's): they are that key
+        motion's (``misread_``), which performs what it did; or it becomes a
+        key motion of its own, just after it in ``keywords_``, named by its
+        occurrences' most common reading that names nothing else (no split
+        where every reading does), performing its own exemplar
+        (``split_from_``). Then, as :meth:`recognize` assigns a new
+        recording's, every occurrence of three frames or more of a key motion
+        that misread another's goes to the one of the two whose exemplar its
+        shape is nearer (one of the other's own movements is not added
+        twice), and then every occurrence of a key motion split in two (its
+        own and those just given to it) to the nearer of the two.
         """
-        splits = {
-            kw: split
-            for kw in self.keywords_
-            if (split := shape_split(self.occurrences_[kw], sessions, float(self.split_shapes)))  # type: ignore[arg-type]
-            is not None
-        }
         taken = set(self.keywords_) | {
             v for groups in self.merged_.values() for g in groups for v in self.variants_[g]
         }
-        keywords: list[Letters] = []
-        occurrences = dict(self.occurrences_)
-        motions = dict(self.motions_)
+        threshold = float(self.split_shapes)  # type: ignore[arg-type]
+        sides: dict[Letters, tuple[list[Occurrence], list[Occurrence]]] = {}
         for kw in self.keywords_:
-            keywords.append(kw)
-            if kw not in splits:
-                continue
             own, motion = self.occurrences_[kw], self.motions_[kw]
-            _, labels, _ = splits[kw]
+            split = shape_split(own, sessions, threshold)
+            if split is None:
+                continue
+            _, labels, _ = split
             holder = [int(s) for o, s in zip(own, labels, strict=True) if o.holds(motion.exemplar)]
             kept = holder[0] if holder else int(np.argmax(np.bincount(labels, minlength=2)))
-            sides = [[o for o, s in zip(own, labels, strict=True) if s == side] for side in (0, 1)]
-            rest = sides[1 - kept]
+            sides[kw] = tuple(  # type: ignore[assignment]
+                [o for o, s in zip(own, labels, strict=True) if s == side]
+                for side in (kept, 1 - kept)
+            )
+        motions = dict(self.motions_)
+        children: dict[Letters, Letters] = {}  # parent -> the key motion split off it
+        for kw, (mine, rest) in sides.items():
             held, target = max(
                 ((bouts_held(rest, self.occurrences_[k]), k) for k in self.keywords_ if k != kw),
                 key=lambda x: x[0],
                 default=(0, None),
             )
             if target is not None and 2 * held >= len(rest):
-                if target in splits:
-                    continue  # another's movements, but that one is two shapes itself
-                other, other_motion = target, self.motions_[target]
+                if target in self.misread_:
+                    continue  # it misreads another's itself: no chain of them
+                self.misread_[kw] = target
             else:
                 name = self._reading_name(rest, taken)
                 if name is None:
                     continue  # a motion of its own with no name left: no split
-                other = name
-                spans = [(o.session, o.start, o.stop) for o in rest]
-                other_motion = exemplar_motion(motion, sessions, spans)
-            spans = [(o.session, o.start, o.stop) for o in sides[kept]]
-            kept_motion = exemplar_motion(motion, sessions, spans)
-            shapes = [_centred(kept_motion.trajectory), _centred(other_motion.trajectory)]
-            assigned: list[list[Occurrence]] = [[], []]
-            for o in own:
-                side = (
-                    0 if o.n_frames <= 2 else _nearer(shapes, sessions[o.session][o.start : o.stop])
-                )
-                assigned[side].append(dataclasses.replace(o, keyword=(kw, other)[side]))
-            if not assigned[1] or not assigned[0]:
+                taken.add(name)
+                children[kw] = name
+                motions[name] = exemplar_motion(motions[kw], sessions, _spans(rest))
+            motions[kw] = exemplar_motion(motions[kw], sessions, _spans(mine))
+        for kw, target in list(self.misread_.items()):
+            if target in self.misread_:  # it was found to misread another after kw chose it
+                del self.misread_[kw]
+                motions[kw] = self.motions_[kw]
+        shapes = {kw: _centred(m.trajectory) for kw, m in motions.items()}
+        occurrences = {kw: list(occ) for kw, occ in self.occurrences_.items()}
+        for kw, target in self.misread_.items():
+            mine, given = _nearer_sides(
+                occurrences[kw], sessions, shapes[kw], shapes[target], target
+            )
+            occurrences[kw] = mine
+            added = [o for o in given if not bouts_held([o], occurrences[target])]
+            occurrences[target] = sorted([*occurrences[target], *added], key=_in_time)
+        keywords: list[Letters] = []
+        for kw in self.keywords_:
+            keywords.append(kw)
+            child = children.get(kw)
+            if child is None:
                 continue
-            occurrences[kw], motions[kw] = assigned[0], kept_motion
-            if other == target:
-                mine = occurrences[target]
-                added = [o for o in assigned[1] if not bouts_held([o], mine)]
-                occurrences[target] = sorted([*mine, *added], key=lambda o: (o.session, o.start))
-                self.misread_[kw] = target
+            mine, given = _nearer_sides(occurrences[kw], sessions, shapes[kw], shapes[child], child)
+            if not mine or not given:
+                motions[kw] = self.motions_[kw]
+                del motions[child]
                 continue
-            taken.add(other)
-            keywords.append(other)
-            occurrences[other], motions[other] = assigned[1], other_motion
-            self.split_from_[other] = kw
+            occurrences[kw], occurrences[child] = mine, given
+            keywords.append(child)
+            self.split_from_[child] = kw
         self.keywords_ = tuple(keywords)
         self.occurrences_ = {kw: occurrences[kw] for kw in keywords}
         self.motions_ = {kw: motions[kw] for kw in keywords}
@@ -1363,41 +1369,45 @@ class KeyMotionLearner:
     def _split_sides(self, X: npt.ArrayLike, found: list[Occurrence]) -> list[Occurrence]:
         """``found``, each occurrence of a split key motion on its nearer side (``split_shapes``).
 
-        An occurrence of a key motion split in two by its shapes goes to the
-        one of the two key motions, itself or the one split off it
-        (``split_from_``) or the one whose movements it misread
-        (``misread_``), whose exemplar its shape is nearer under DTW, as in
-        training; given to the one it misread, it is dropped where that key
-        motion found the same movement itself (:func:`bouts_held`). One of two
-        frames or fewer stays the keyword's own.
+        As in training: first every occurrence of a key motion that misread
+        another's movements (``misread_``) goes to the one of the two whose
+        exemplar its shape is nearer under DTW, dropped where that key motion
+        found the same movement itself (:func:`bouts_held`); then every
+        occurrence of a key motion split in two (``split_from_``) goes to the
+        nearer of the two. One of two frames or fewer stays the keyword's own.
         """
-        other = {parent: child for child, parent in getattr(self, "split_from_", {}).items()}
-        other |= getattr(self, "misread_", {})
-        if not other:
+        misread = getattr(self, "misread_", {})
+        children = {parent: child for child, parent in getattr(self, "split_from_", {}).items()}
+        if not misread and not children:
             return found
-        shapes = {
-            kw: [_centred(self.motions_[kw].trajectory), _centred(self.motions_[o].trajectory)]
-            for kw, o in other.items()
-        }
         frames = np.asarray(X, dtype=np.float64)
-        out: list[Occurrence] = []
-        moved: list[tuple[int, Occurrence]] = []  # (the misreading key motion's rank, occurrence)
-        rank = {kw: i for i, kw in enumerate(self.keywords_)}
-        for o in found:
-            if o.keyword in other and o.n_frames > 2:
-                if _nearer(shapes[o.keyword], frames[o.start : o.stop]) == 1:
-                    if o.keyword in self.misread_:
-                        moved.append((rank[o.keyword], o))
-                        continue
-                    o = dataclasses.replace(o, keyword=other[o.keyword])
-            out.append(o)
-        if not moved:
-            return out
-        for _, o in sorted(moved, key=lambda x: x[0]):  # as fit adds them, key motion by key motion
-            o = dataclasses.replace(o, keyword=self.misread_[o.keyword])
-            if not bouts_held([o], [f for f in out if f.keyword == o.keyword]):
-                out.append(o)
-        return sorted(out, key=lambda o: (o.start, o.stop))
+        shape: dict[Letters, FloatArray] = {}
+
+        def shape_of(kw: Letters) -> FloatArray:
+            if kw not in shape:
+                shape[kw] = _centred(self.motions_[kw].trajectory)
+            return shape[kw]
+
+        out = [o for o in found if o.keyword not in misread]
+        for kw, target in misread.items():  # in fit's order, key motion by key motion
+            mine, given = _nearer_sides(
+                [o for o in found if o.keyword == kw], [frames], shape_of(kw), shape_of(target),
+                target,
+            )  # fmt: skip
+            out += mine
+            out += [
+                o for o in given if not bouts_held([o], [f for f in out if f.keyword == target])
+            ]
+        final = []
+        for o in sorted(out, key=lambda o: (o.start, o.stop)):
+            if o.keyword in children:
+                child = children[o.keyword]
+                mine, given = _nearer_sides(
+                    [o], [frames], shape_of(o.keyword), shape_of(child), child
+                )
+                o = (mine or given)[0]
+            final.append(o)
+        return final
 
     def _looking_alike(self, X: npt.ArrayLike, found: list[Occurrence]) -> list[Occurrence]:
         """``found`` less the occurrences that do not look like their key motion (``verify_shape``).
@@ -1519,6 +1529,37 @@ def method_settings(
         settings["decode"] = "viterbi"
         settings["min_duration"] = min_duration_for(float(min_state), float(rate))
     return settings
+
+
+def _spans(occurrences: Sequence[Occurrence]) -> list[tuple[int, int, int]]:
+    """``(session, start, stop)`` of every occurrence."""
+    return [(o.session, o.start, o.stop) for o in occurrences]
+
+
+def _in_time(o: Occurrence) -> tuple[int, int]:
+    return (o.session, o.start)
+
+
+def _nearer_sides(
+    occurrences: Sequence[Occurrence],
+    sessions: Sequence[FloatArray],
+    own: FloatArray,
+    other: FloatArray,
+    name: Letters,
+) -> tuple[list[Occurrence], list[Occurrence]]:
+    """``occurrences`` split between the shape ``own`` and the shape ``other`` (named ``name``).
+
+    Each of three frames or more goes to the nearer under DTW (ties: ``own``);
+    one of two frames or fewer stays.
+    """
+    mine, given = [], []
+    for o in occurrences:
+        frames = sessions[o.session][o.start : o.stop]
+        if o.n_frames > 2 and _nearer([own, other], frames) == 1:
+            given.append(dataclasses.replace(o, keyword=name))
+        else:
+            mine.append(o)
+    return mine, given
 
 
 def _nearer(shapes: Sequence[FloatArray], frames: npt.ArrayLike) -> int:
