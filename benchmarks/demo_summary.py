@@ -99,6 +99,10 @@ ROWS = {
         "keymotion + spellings that differ only in rest letters one key motion "
         "(REST_LETTERS_ALIKE, not a default) + contingency"
     ),
+    "keymotion + key motions of two shapes split (`split_shapes=0.5`, not a default)": (
+        "keymotion + key motions of two shapes split (split_shapes=0.5, not a default) + "
+        "contingency"
+    ),
     "keymotion, 10 idle windows per round (`--idle 10`, the method before)": (
         "keymotion, 10 idle windows per round (n_baseline=10, the method before) + contingency"
     ),

@@ -30,23 +30,11 @@ from sklearn.metrics import silhouette_score
 from bench_demo import CONFIRMED, DEMO, VOCABULARIES
 from keymotion.evaluation import dtw_distance
 from keymotion.experiment import run_experiment
-from keymotion.merging import _centred
+from keymotion.merging import _centred, two_medoids
 from keymotion.tutor import SimulatedTutor
 
 MIN_OCCURRENCES = 6
 MAX_OCCURRENCES = 60
-
-
-def two_medoids(D: np.ndarray) -> np.ndarray:
-    """Labels (0/1) of the best split of the rows of ``D`` around two medoids (exhaustive)."""
-    n = len(D)
-    best, labels = np.inf, np.zeros(n, dtype=int)
-    for i in range(n):
-        for j in range(i + 1, n):
-            cost = np.minimum(D[:, i], D[:, j]).sum()
-            if cost < best:
-                best, labels = cost, (D[:, j] < D[:, i]).astype(int)
-    return labels
 
 
 def key_motions(vocabulary: str, seed: int, person: dict) -> list[dict]:
@@ -70,7 +58,7 @@ def key_motions(vocabulary: str, seed: int, person: dict) -> list[dict]:
         for i in range(n):
             for j in range(i + 1, n):
                 D[i, j] = D[j, i] = dtw_distance(shapes[i], shapes[j])
-        labels = two_medoids(D)
+        _, _, labels = two_medoids(D)
         split = 0 < labels.sum() < n
         silhouette = float(silhouette_score(D, labels, metric="precomputed")) if split else np.nan
         rows.append(

@@ -3,6 +3,7 @@
     python benchmarks/paired_rows.py docs/demo_held-out.json docs/demo_fifth.json
     python benchmarks/paired_rows.py docs/demo_*.json --before floor
     python benchmarks/paired_rows.py /tmp/slow/demo_*.json --a "SETTING" --b "SETTING"
+    python benchmarks/paired_rows.py docs/demo_*.json --option split
 
 For every file: the mean F1 of row ``--a`` and of row ``--b`` over the seeds
 both ran, the mean paired difference a - b with its standard error, and how
@@ -11,6 +12,10 @@ row and ``b`` the row of the method before the latest change, bouts that
 choose their own rest (docs/demo.md, "The bouts' own rest"); ``--before``
 names another row (``bouts``: no bouts, ``merge``: bouts without the merge,
 ``chained``: spelling groups by chains, ``floor``: the rest floor).
+``--option`` compares the row of an option that is not a default (``split``:
+``split_shapes=0.5``) with the main row instead. Beside F1: in how many seeds
+each row's filter kept exactly the meaningful key motions and both motions,
+and its key motions per seed.
 """
 
 from __future__ import annotations
@@ -34,6 +39,8 @@ BEFORE = {
     "hysteresis": "(no hysteresis",
     "exemplar": "occurrences as recorded, not of their shapes",
 }
+#: ``--option`` -> a phrase of the row of an option that is not a default.
+OPTIONS = {"split": "key motions of two shapes split"}
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -44,16 +51,24 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument(
         "--before", choices=tuple(BEFORE), default="bout-rest", help="which change --b is before"
     )
+    parser.add_argument(
+        "--option", choices=tuple(OPTIONS), help="a: this option's row, b: the main row"
+    )
     args = parser.parse_args(argv)
+    if args.option is not None:
+        args.a, args.b = next(k for k in SETTINGS if OPTIONS[args.option] in k), MAIN
     if args.b is None:
         args.b = next(k for k in SETTINGS if BEFORE[args.before] in k)
-    print("| file | a | b | a - b (mean ± se) | seeds higher / lower |")
-    print("|---|---|---|---|---|")
+    print(
+        "| file | a | b | a - b (mean ± se) | seeds higher / lower | exact a / b | both a / b "
+        "| key motions a / b |"
+    )
+    print("|---|---|---|---|---|---|---|---|")
     for path in args.files:
-        rows = {
-            r["setting"]: {x["seed"]: x["motif_f1"] for x in r["runs"]}
-            for r in json.loads(path.read_text())
+        runs = {
+            r["setting"]: {x["seed"]: x for x in r["runs"]} for r in json.loads(path.read_text())
         }
+        rows = {k: {s: x["motif_f1"] for s, x in v.items()} for k, v in runs.items()}
         missing = [s for s in (args.a, args.b) if s not in rows]
         if missing:
             raise SystemExit(f"{path} has no setting {missing[0]!r}")
@@ -62,9 +77,16 @@ def main(argv: list[str] | None = None) -> int:
         b = np.array([rows[args.b][s] for s in seeds])
         d = a - b
         se = d.std(ddof=1) / np.sqrt(d.size) if d.size > 1 else 0.0
+        exact, both = (
+            [sum(bool(runs[n][s][key]) for s in seeds) for n in (args.a, args.b)]
+            for key in ("exact", "all_motions_kept")
+        )
+        per_seed = [np.mean([runs[n][s]["n_keywords"] for s in seeds]) for n in (args.a, args.b)]
         print(
             f"| {path} | {a.mean():.3f} | {b.mean():.3f} | {d.mean():+.3f} ± {se:.3f} | "
-            f"{int((d > 0.02).sum())} / {int((d < -0.02).sum())} |"
+            f"{int((d > 0.02).sum())} / {int((d < -0.02).sum())} | "
+            f"{exact[0]} / {exact[1]} | {both[0]} / {both[1]} | "
+            f"{per_seed[0]:.1f} / {per_seed[1]:.1f} |"
         )
     return 0
 

@@ -532,17 +532,21 @@ class KeyMotionLearner:
     split_shapes : float or None, default None
         With ``perform="exemplar"``: a key motion whose occurrences split in
         two shapes with at least this mean silhouette (:func:`shape_split`; 0.5
-        is Kaufman & Rousseeuw's "reasonable structure") becomes two, each
-        performing its own exemplar (``split_from_``), and :meth:`recognize`
-        gives a new occurrence to the side its shape is nearer. Two motions
-        that share a stroke can be read with the same letters, and their
-        bouts are then one key motion of two shapes (the slower person's
-        zigzag and figure-eight, the sixth vocabulary's rock and ell). Run
-        after the motif F1 of a split made after the fact rose from 0.897 to
-        0.945 on the slower person's fourth vocabulary (never lower over 11
-        vocabulary-person cells of 20 seeds; docs/demo.md, "Key motions of two
-        shapes, split"); not yet a method's default, and a learner with a
-        split cannot be saved yet. None: no split.
+        is Kaufman & Rousseeuw's "reasonable structure") is split. Two motions
+        that share a stroke can be read with the same letters, and their bouts
+        are then one key motion of two shapes (the slower person's zigzag and
+        figure-eight, the sixth vocabulary's rock and ell). The side that is
+        mostly another key motion's movements goes to it (``misread_``), any
+        other becomes a key motion of its own (``split_from_``); each key
+        motion split performs its own side's exemplar, and :meth:`recognize`
+        gives a new occurrence to the nearer of the two exemplars. Over 720
+        tutor runs (six vocabularies; the default, slower, quicker and noisy
+        persons) motif-set F1 is higher by more than 0.02 in 33 runs and lower
+        in 4 (the slower person's fourth vocabulary 0.897 -> 0.948, the sixth
+        0.910 -> 0.940), but the filter keeps exactly the meaningful key
+        motions in 6 fewer runs and a fit lists 0.05-1.15 more key motions, so
+        it is not a method's default (docs/demo.md, "Key motions of two
+        shapes, split"). None: no split.
     perform : {"rollout", "exemplar"}, default "rollout"
         What the robot performs for a keyword (:attr:`KeyMotion.trajectory`).
         ``"rollout"``: the noise-free AR rollout of its letters with their mean
