@@ -539,13 +539,13 @@ class KeyMotionLearner:
         mostly another key motion's movements goes to it (``misread_``), any
         other becomes a key motion of its own (``split_from_``); each key
         motion split performs its own side's exemplar, and :meth:`recognize`
-        gives a new occurrence to the nearer of the two exemplars. Over 720
+        gives a new occurrence to the nearer of the two exemplars. Over 960
         tutor runs (six vocabularies; the default, slower, quicker and noisy
-        persons) motif-set F1 is higher by more than 0.02 in 33 runs and lower
-        in 4 (the slower person's fourth vocabulary 0.897 -> 0.948, the sixth
-        0.910 -> 0.940), but the filter keeps exactly the meaningful key
-        motions in 6 fewer runs and a fit lists 0.05-1.15 more key motions, so
-        it is not a method's default (docs/demo.md, "Key motions of two
+        persons; fresh seeds) motif-set F1 is higher by more than 0.02 in 45
+        runs and lower in 6 (the slower person's fourth vocabulary 0.897 ->
+        0.948, the sixth 0.910 -> 0.940), but the filter keeps exactly the
+        meaningful key motions in 8 runs fewer and 1 more and a fit lists
+        0.05-1.15 more key motions, so it is not a method's default (docs/demo.md, "Key motions of two
         shapes, split"). None: no split.
     perform : {"rollout", "exemplar"}, default "rollout"
         What the robot performs for a keyword (:attr:`KeyMotion.trajectory`).
