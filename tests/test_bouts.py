@@ -668,3 +668,28 @@ def test_a_split_side_of_another_key_motions_movements_is_given_to_it(
     forge_model(tmp_path / "m", lambda a: a.pop("misread_by"))
     with pytest.raises(ModelFileError, match="misread_of and misread_by do not pair"):
         load_model(tmp_path / "m")
+
+
+def test_a_movement_given_by_another_key_motion_is_kept_once_by_shape():
+    from keymotion.occurrences import Occurrence
+    from keymotion.pipeline import _given_to
+
+    t = np.linspace(0, 1, 30)[:, None]
+    shape = np.hstack([np.sin(2 * np.pi * t), t])  # the key motion's own shape
+    session = np.zeros((200, 2))
+    session[0:30] = shape + 5  # its shape, wherever performed
+    session[40:70] = shape
+    session[45:70, 0] = 0  # ... with its second half flat
+    session[100:130] = shape
+    kw, other = (1, 2), (3, 4)
+    own = [Occurrence(0, 45, 70, kw), Occurrence(0, 100, 130, kw)]
+    given = [
+        Occurrence(0, 0, 30, other),  # a movement of its own: added
+        Occurrence(0, 40, 70, other),  # nearer the shape than the own one there: replaces it
+        Occurrence(0, 90, 130, other),  # ten still frames more: farther, left out
+    ]
+    out = _given_to(own, given, [session], shape - shape.mean(axis=0))
+    assert [(o.start, o.stop, o.keyword) for o in out] == [
+        (0, 30, other), (40, 70, other), (100, 130, kw)
+    ]  # fmt: skip
+    assert _given_to(own, [], [session], shape) == own

@@ -40,6 +40,7 @@ from .keywords import Extraction, ExtractorConfig, extract_keywords
 from .merging import (
     _centred,
     _median_distance,
+    _same_bout,
     _shape_distances,
     _spread_first,
     bouts_held,
@@ -545,8 +546,8 @@ class KeyMotionLearner:
         runs and lower in 6 (the slower person's fourth vocabulary 0.897 ->
         0.948, the sixth 0.910 -> 0.940), but the filter keeps exactly the
         meaningful key motions in 8 runs fewer and 1 more and a fit lists
-        0.05-1.15 more key motions, so it is not a method's default (docs/demo.md, "Key motions of two
-        shapes, split"). None: no split.
+        0.05-1.15 more key motions, so it is not a method's default
+        (docs/demo.md, "Key motions of two shapes, split"). None: no split.
     perform : {"rollout", "exemplar"}, default "rollout"
         What the robot performs for a keyword (:attr:`KeyMotion.trajectory`).
         ``"rollout"``: the noise-free AR rollout of its letters with their mean
@@ -1199,8 +1200,7 @@ class KeyMotionLearner:
                 occurrences[kw], sessions, shapes[kw], shapes[target], target
             )
             occurrences[kw] = mine
-            added = [o for o in given if not bouts_held([o], occurrences[target])]
-            occurrences[target] = sorted([*occurrences[target], *added], key=_in_time)
+            occurrences[target] = _given_to(occurrences[target], given, sessions, shapes[target])
         keywords: list[Letters] = []
         for kw in self.keywords_:
             keywords.append(kw)
@@ -1398,10 +1398,9 @@ class KeyMotionLearner:
                 [o for o in found if o.keyword == kw], [frames], shape_of(kw), shape_of(target),
                 target,
             )  # fmt: skip
-            out += mine
-            out += [
-                o for o in given if not bouts_held([o], [f for f in out if f.keyword == target])
-            ]
+            own = [f for f in out if f.keyword == target]
+            out = [f for f in out if f.keyword != target] + mine
+            out += _given_to(own, given, [frames], shape_of(target))
         final = []
         for o in sorted(out, key=lambda o: (o.start, o.stop)):
             if o.keyword in children:
@@ -1564,6 +1563,36 @@ def _nearer_sides(
         else:
             mine.append(o)
     return mine, given
+
+
+def _given_to(
+    own: Sequence[Occurrence],
+    given: Sequence[Occurrence],
+    sessions: Sequence[FloatArray],
+    shape: FloatArray,
+) -> list[Occurrence]:
+    """One key motion's occurrences ``own`` with those another misread (``given``) added.
+
+    A given occurrence that is the same movement as some of ``own`` (the same
+    session, overlapping by half the longer) replaces them where its shape is
+    nearer the key motion's ``shape`` (minus its mean frame) under DTW than
+    each of theirs, and is left out otherwise; one of two frames or fewer has
+    no shape and loses. In time order.
+    """
+
+    def distance(o: Occurrence) -> float:
+        if o.n_frames <= 2:
+            return math.inf
+        return dtw_distance(shape, _centred(sessions[o.session][o.start : o.stop]))
+
+    out = list(own)
+    for g in given:
+        same = [o for o in out if _same_bout(g, o)]
+        if not same:
+            out.append(g)
+        elif all(distance(g) < distance(o) for o in same):
+            out = [o for o in out if o not in same] + [g]
+    return sorted(out, key=_in_time)
 
 
 def _nearer(shapes: Sequence[FloatArray], frames: npt.ArrayLike) -> int:
