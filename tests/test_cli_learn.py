@@ -1138,3 +1138,40 @@ def test_split_shapes_flag_and_config_are_checked(tmp_path, capsys, motif):
     cfg.write_text("split-shapes = 2\n")
     code, _, err = run(capsys, "learn", *files, "--out", tmp_path / "d", *args, "--config", cfg)
     assert code == 2 and "split-shapes must be the silhouette" in err
+
+
+def test_learn_writes_a_key_motion_split_off_another(tmp_path, capsys, monkeypatch):
+    """The sixth vocabulary, seed 11 (tests/test_bouts.py): a key motion split off another is
+    listed, saved, reported and recognised like any other."""
+    import json
+
+    from keymotion.tutor import SimulatedTutor, sixth_vocabulary
+
+    tutor = SimulatedTutor(vocabulary=sixth_vocabulary())
+    sessions = [r.X for r in tutor.record_sessions(np.random.default_rng(11))]
+    files = []
+    for i, X in enumerate(sessions):
+        np.save(tmp_path / f"s{i:02d}.npy", X)
+        files.append(tmp_path / f"s{i:02d}.npy")
+    out = tmp_path / "res"
+    monkeypatch.setenv("COLUMNS", "200")  # the table's rows on one line each
+    code, stdout, err = run(capsys, "learn", *files, "--out", out, "--method",
+                            "keymotion-positions", "--rate", "25", "--seed", "11",
+                            "--split-shapes", "0.5")  # fmt: skip
+    assert code == 0, err
+    learner = load_model(out).learner
+    assert learner.split_from_, "a key motion is split off another here"
+    record = json.loads((out / "keywords.json").read_text())
+    rows = {tuple(r["letters"]): r for r in record["keywords"]}
+    for child, parent in learner.split_from_.items():
+        assert rows[child]["split_from"] == list(parent)
+        assert f"{list(child)} split from {list(parent)}" in stdout  # the table of key motions
+    assert (out / "report.html").exists()
+    code, _, err = run(capsys, "recognize", out, files[0], "--json", tmp_path / "rec.json")
+    assert code == 0, err
+    found = json.loads((tmp_path / "rec.json").read_text())["sessions"][0]["occurrences"]
+    expected = sorted(
+        (o.start, o.stop, list(k)) for k, occ in learner.occurrences_.items() for o in occ
+        if o.session == 0
+    )  # fmt: skip
+    assert sorted((o["start"], o["stop"], o["keyword"]) for o in found) == expected

@@ -1362,11 +1362,12 @@ def _keyword_table(console: Console, learner: KeyMotionLearner, rate: float | No
     for col in (*columns, "occurrences", "motion"):
         table.add_column(col, justify="left" if col in ("keyword", "spellings") else "right")
     for kw in learner.keywords_:
-        entry = learner.extraction_.wordlist[kw]
+        entry = learner.extraction_.wordlist[learner.read_as(kw)]
         n = len(learner.motions_[kw].trajectory)
-        others = " ".join(letters_key(v) for v in learner.spellings(kw)[1:])
+        others = " ".join(letters_key(v) for v in learner.spellings(kw) if v != kw)
+        parent = learner.read_as(kw)
         table.add_row(
-            str(list(kw)),
+            str(list(kw)) + (f" split from {list(parent)}" if parent != kw else ""),
             *((others,) if spellings else ()),
             str(entry.df1),
             str(entry.df2),
@@ -1639,7 +1640,7 @@ def example(
     for col in ("keyword", "DF1", "DF2", "score", "occurrences", "frames", "planted motion"):
         table.add_column(col, justify="left" if col in ("keyword", "planted motion") else "right")
     for kw in learner.keywords_:
-        entry = learner.extraction_.wordlist[kw]
+        entry = learner.extraction_.wordlist[learner.read_as(kw)]
         occ = learner.occurrences_[kw]
         motion = learner.motions_[kw]
         # Ground truth is used only here, to show what each keyword covers.
@@ -1819,7 +1820,7 @@ def demo(
             col, justify="left" if col in ("keyword", "filter", "person sees") else "right"
         )
     for kw in res.learner.keywords_:
-        entry = res.learner.extraction_.wordlist[kw]
+        entry = res.learner.extraction_.wordlist[res.learner.read_as(kw)]
         ev = inter.evidence[kw]
         table.add_row(
             str(list(kw)),

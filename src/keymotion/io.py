@@ -177,7 +177,7 @@ def keywords_record(
     rows = []
     split_from = getattr(learner, "split_from_", {})
     for kw in learner.keywords_:
-        entry = learner.extraction_.wordlist[split_from.get(kw, kw)]
+        entry = learner.extraction_.wordlist[learner.read_as(kw)]
         motion = learner.motions_[kw]
         row: dict[str, Any] = {
             "letters": list(kw),

@@ -1279,6 +1279,21 @@ class KeyMotionLearner:
             )
         return self.motions_[kw]
 
+    def read_as(self, keyword: Sequence[int]) -> Letters:
+        """The extracted keyword whose letters read one of ``keywords_`` (its word-list entry).
+
+        The keyword itself, or for a key motion split off another by its
+        shapes (``split_shapes``, ``split_from_``) the keyword it was split
+        from: its own letters name it, the other's read it.
+        """
+        self._check_fitted()
+        kw = as_letters(keyword, "keyword")
+        if kw not in self.motions_:
+            raise InvalidInputError(
+                f"{list(kw)} is not a keyword; keywords are {[list(k) for k in self.keywords_]}."
+            )
+        return getattr(self, "split_from_", {}).get(kw, kw)
+
     def spellings(self, keyword: Sequence[int]) -> tuple[Letters, ...]:
         """Every spelling one of ``keywords_`` stands for, itself first.
 

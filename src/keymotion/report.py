@@ -398,7 +398,7 @@ def render_report(
                 head += "<th>confirmation</th>"
         add("<table>" + head + "</tr>")
         for r, kw in enumerate(learner.keywords_, start=1):
-            entry = learner.extraction_.wordlist[kw]
+            entry = learner.extraction_.wordlist[learner.read_as(kw)]
             occs = learner.occurrences_[kw]
             motion = learner.motions_[kw]
             cells = (
