@@ -25,12 +25,11 @@ import argparse
 from collections import Counter
 
 import numpy as np
-from sklearn.metrics import silhouette_score
 
 from bench_demo import CONFIRMED, DEMO, VOCABULARIES
 from keymotion.evaluation import dtw_distance
 from keymotion.experiment import run_experiment
-from keymotion.merging import _centred, two_medoids
+from keymotion.merging import _centred, mean_silhouette, two_medoids
 from keymotion.tutor import SimulatedTutor
 
 MIN_OCCURRENCES = 6
@@ -60,7 +59,7 @@ def key_motions(vocabulary: str, seed: int, person: dict) -> list[dict]:
                 D[i, j] = D[j, i] = dtw_distance(shapes[i], shapes[j])
         _, _, labels = two_medoids(D)
         split = 0 < labels.sum() < n
-        silhouette = float(silhouette_score(D, labels, metric="precomputed")) if split else np.nan
+        silhouette = mean_silhouette(D, labels) if split else np.nan
         rows.append(
             dict(seed=seed, keyword=kw, gestures=Counter(gestures), silhouette=silhouette,
                  judged=res.judged.get(kw))

@@ -197,3 +197,20 @@ def test_a_key_motion_of_two_shapes_splits_and_one_of_one_shape_does_not():
     assert shape_split(occurrences[: 2 * MIN_SPLIT_SIDE - 1], sessions) is None
     # a threshold above the split's own silhouette refuses it
     assert shape_split(occurrences, sessions, silhouette=min(0.999, value + 1e-6)) is None
+
+
+def test_silhouette_is_scikit_learns_on_precomputed_distances():
+    metrics = pytest.importorskip("sklearn.metrics")
+    from keymotion.merging import mean_silhouette
+
+    rng = np.random.default_rng(2)
+    for _ in range(40):
+        n = int(rng.integers(3, 12))
+        P = rng.normal(size=(n, 3))
+        D = np.linalg.norm(P[:, None] - P[None], axis=-1)
+        labels = rng.integers(0, 2, n)
+        labels[:2] = [0, 1]
+        expected = metrics.silhouette_score(D, labels, metric="precomputed")
+        assert np.isclose(mean_silhouette(D, labels), expected)
+    with pytest.raises(InvalidInputError, match="labels of both sides"):
+        mean_silhouette(np.zeros((3, 3)), [0, 0, 0])

@@ -18,7 +18,6 @@ from collections.abc import Mapping, Sequence
 
 import numpy as np
 import numpy.typing as npt
-from sklearn.metrics import silhouette_score
 
 from ._types import FloatArray, IntArray, Letters
 from .errors import InvalidInputError, InvalidTypeError
@@ -28,9 +27,10 @@ from .occurrences import Occurrence
 
 __all__ = [
     "MIN_SPLIT_SIDE",
-    "bouts_held",
     "SPREAD_OCCURRENCES",
     "SPREAD_OVER_ALL",
+    "bouts_held",
+    "mean_silhouette",
     "same_movements",
     "same_shapes",
     "shape_split",
@@ -374,6 +374,54 @@ def two_medoids(D: npt.ArrayLike) -> tuple[int, int, IntArray]:
     return a, b, (A[:, b] < A[:, a]).astype(np.int64)
 
 
+def mean_silhouette(D: npt.ArrayLike, labels: npt.ArrayLike) -> float:
+    """The mean silhouette of a split of ``n`` items in two (Rousseeuw 1987).
+
+    For item ``i``, ``a`` is its mean distance to the others on its side,
+    ``b`` to those on the other side, and ``s_i = (b - a) / max(a, b)`` (0
+    for the only item on its side); the result is the mean of ``s_i``, the
+    value of ``sklearn.metrics.silhouette_score(D, labels,
+    metric="precomputed")``, which the tests check it against.
+
+    Parameters
+    ----------
+    D : array_like, shape (n, n)
+        Symmetric distances, zero on the diagonal.
+    labels : array_like of int, shape (n,)
+        Every item's side, 0 or 1; both sides hold an item.
+
+    Returns
+    -------
+    float
+        In [-1, 1]: near 1, two tight groups far apart; near 0, no structure.
+
+    Examples
+    --------
+    >>> D = [[0, 1, 9, 9], [1, 0, 9, 9], [9, 9, 0, 1], [9, 9, 1, 0]]
+    >>> round(mean_silhouette(D, [0, 0, 1, 1]), 3)  # each item: (9 - 1) / 9
+    0.889
+    """
+    A = np.asarray(D, dtype=np.float64)
+    side = np.asarray(labels, dtype=np.int64)
+    n = len(side)
+    if A.shape != (n, n) or not set(side.tolist()) == {0, 1}:
+        raise InvalidInputError(
+            f"mean_silhouette needs an (n, n) matrix and n labels of both sides 0 and 1; got shape "
+            f"{A.shape} and labels {sorted(set(side.tolist()))}."
+        )
+    values = np.zeros(n)
+    for k in (0, 1):
+        mine = side == k
+        m = int(mine.sum())
+        if m < 2:
+            continue  # an only item on its side: 0
+        a = A[np.ix_(mine, mine)].sum(axis=1) / (m - 1)
+        b = A[np.ix_(mine, ~mine)].mean(axis=1)
+        top = np.maximum(a, b)
+        values[mine] = np.divide(b - a, top, out=np.zeros(m), where=top > 0)
+    return float(values.mean())
+
+
 def shape_split(
     occurrences: Sequence[Occurrence],
     sessions: Sequence[FloatArray],
@@ -434,7 +482,7 @@ def shape_split(
     sides = np.bincount(labels, minlength=2)
     if sides.min() < MIN_SPLIT_SIDE:
         return None
-    value = float(silhouette_score(D, labels, metric="precomputed"))
+    value = mean_silhouette(D, labels)
     if value < silhouette:
         return None
     medoids = (chosen[a], chosen[b])
