@@ -15,10 +15,11 @@ def test_all_names_exist_and_are_documented():
 
 
 def test_core_does_not_import_cli_or_plotting():
+    # nor an extra: scikit-learn is the baselines' (a plain install has none of them)
     code = (
-        "import sys, keymotion, keymotion.pipeline; "
-        "print(sorted(m for m in ('matplotlib', 'typer', 'rich', 'keymotion.cli') "
-        "if m in sys.modules))"
+        "import sys, keymotion, keymotion.pipeline, keymotion.experiment; "
+        "print(sorted(m for m in ('matplotlib', 'typer', 'rich', 'keymotion.cli', 'sklearn', "
+        "'hmmlearn', 'ruptures', 'stumpy') if m in sys.modules))"
     )
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
     assert out.stdout.strip() == "[]"
