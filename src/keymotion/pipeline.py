@@ -1208,8 +1208,7 @@ class KeyMotionLearner:
             if child is None:
                 continue
             mine, given = _nearer_sides(occurrences[kw], sessions, shapes[kw], shapes[child], child)
-            if not mine or not given:
-                motions[kw] = self.motions_[kw]
+            if not mine or not given:  # no side left: no split (it performs its side's)
                 del motions[child]
                 continue
             occurrences[kw], occurrences[child] = mine, given
