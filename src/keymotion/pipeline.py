@@ -1144,8 +1144,10 @@ class KeyMotionLearner:
         motion's (``misread_``), which performs what it did; or it becomes a
         key motion of its own, just after it in ``keywords_``, named by its
         occurrences' most common reading that names nothing else (no split
-        where every reading does), performing its own exemplar
-        (``split_from_``). Then, as :meth:`recognize` assigns a new
+        where every reading does, or where they are fewer than a key motion
+        needs to be split itself, twice :data:`keymotion.merging.MIN_SPLIT_SIDE`: a few odd
+        movements, often small ones the person makes at rest), performing its
+        own exemplar (``split_from_``). Then, as :meth:`recognize` assigns a new
         recording's, every occurrence of three frames or more of a key motion
         that misread another's goes to the one of the two whose exemplar its
         shape is nearer (one of the other's own movements is not added
@@ -1181,6 +1183,8 @@ class KeyMotionLearner:
                 if target in self.misread_:
                     continue  # it misreads another's itself: no chain of them
                 self.misread_[kw] = target
+            elif len(rest) < 2 * _merging.MIN_SPLIT_SIDE:
+                continue  # too few to be split themselves, too few to be a key motion
             else:
                 name = self._reading_name(rest, taken)
                 if name is None:
