@@ -544,10 +544,11 @@ class KeyMotionLearner:
         tutor runs (six vocabularies; the default, slower, quicker and noisy
         persons; fresh seeds) motif-set F1 is higher by more than 0.02 in 45
         runs and lower in 6 (the slower person's fourth vocabulary 0.897 ->
-        0.948, the sixth 0.910 -> 0.940), but the filter keeps exactly the
-        meaningful key motions in 8 runs fewer and 1 more and a fit lists
-        0.05-1.15 more key motions, so it is not a method's default
-        (docs/demo.md, "Key motions of two shapes, split"). None: no split.
+        0.947, the sixth 0.910 -> 0.940), the filter keeps exactly the
+        meaningful key motions in 4 runs fewer and 1 more, and a fit lists up
+        to one more key motion; not yet a method's default, as the tables'
+        rows would all have to be run again (docs/demo.md, "Key motions of two
+        shapes, split"). None: no split.
     perform : {"rollout", "exemplar"}, default "rollout"
         What the robot performs for a keyword (:attr:`KeyMotion.trajectory`).
         ``"rollout"``: the noise-free AR rollout of its letters with their mean
