@@ -1187,7 +1187,7 @@ class KeyMotionLearner:
             elif len(rest) < 2 * _merging.MIN_SPLIT_SIDE:
                 continue  # too few to be split themselves, too few to be a key motion
             else:
-                name = self._reading_name(rest, taken)
+                name = self._reading_name(rest, taken, [*self.keywords_, *children.values()])
                 if name is None:
                     continue  # a motion of its own with no name left: no split
                 taken.add(name)
@@ -1224,12 +1224,16 @@ class KeyMotionLearner:
         self.motions_ = {kw: motions[kw] for kw in keywords}
 
     def _reading_name(
-        self, occurrences: Sequence[Occurrence], taken: set[Letters]
+        self, occurrences: Sequence[Occurrence], taken: set[Letters], names: Sequence[Letters]
     ) -> Letters | None:
-        """The most common reading of ``occurrences`` that is not in ``taken`` (None: none).
+        """The most common reading of ``occurrences`` that names no other key motion (None: none).
 
         A reading is the letters of the document runs an occurrence overlaps;
-        ties go to the reading met first.
+        it may not be in ``taken`` (every keyword and spelling), nor hold one
+        of ``names`` (the key motions) or lie inside one, since the
+        contingency filter counts an answer wherever a recognised key motion's
+        letters hold it (:class:`keymotion.reactions.ContingencyRule`'s
+        ``inside``). Ties go to the reading met first.
         """
         counts: dict[Letters, int] = {}
         for o in occurrences:
@@ -1237,8 +1241,11 @@ class KeyMotionLearner:
             ends = doc.starts + doc.durations
             inside = (doc.starts < o.stop) & (ends > o.start)
             reading = tuple(int(doc.letters[i]) for i in np.flatnonzero(inside))
-            if len(reading) >= 2 and reading not in taken:
-                counts[reading] = counts.get(reading, 0) + 1
+            if len(reading) < 2 or reading in taken:
+                continue
+            if any(_holds(reading, k) or _holds(k, reading) for k in names):
+                continue  # it would read as that key motion (ContingencyRule's inside)
+            counts[reading] = counts.get(reading, 0) + 1
         return max(counts, key=counts.__getitem__) if counts else None
 
     def _exemplar(
@@ -1551,6 +1558,12 @@ def method_settings(
         settings["decode"] = "viterbi"
         settings["min_duration"] = min_duration_for(float(min_state), float(rate))
     return settings
+
+
+def _holds(longer: Sequence[int], shorter: Sequence[int]) -> bool:
+    """Whether ``shorter``'s letters stand, in a row, inside ``longer`` (or are it)."""
+    n = len(shorter)
+    return any(tuple(longer[i : i + n]) == tuple(shorter) for i in range(len(longer) - n + 1))
 
 
 def _spans(occurrences: Sequence[Occurrence]) -> list[tuple[int, int, int]]:
