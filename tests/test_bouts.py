@@ -577,8 +577,12 @@ def test_a_key_motion_of_two_motions_is_split_by_their_shapes(
     mixed = [kw for kw in plain.keywords_ if min(shares(plain, kw).get(m, 0) for m in truth) > 0.2]
     assert mixed, "without the split one key motion holds both motions"
     assert split.split_from_, "and with it some key motion is split"
+    from keymotion.pipeline import _holds
+
     for child, parent in split.split_from_.items():
         assert split.keywords_.index(child) == split.keywords_.index(parent) + 1
+        # its name reads as no other key motion (the contingency filter's inside count)
+        assert not any(_holds(child, k) or _holds(k, child) for k in split.keywords_ if k != child)
         assert split.spellings(child) == split.spellings(parent)
         assert {o.keyword for o in split.occurrences_[child]} == {child}
         assert split.motions_[child].exemplar != split.motions_[parent].exemplar
@@ -693,3 +697,11 @@ def test_a_movement_given_by_another_key_motion_is_kept_once_by_shape():
         (0, 30, other), (40, 70, other), (100, 130, kw)
     ]  # fmt: skip
     assert _given_to(own, [], [session], shape) == own
+
+
+def test_a_name_holds_another_where_its_letters_stand_in_a_row_inside_it():
+    from keymotion.pipeline import _holds
+
+    assert _holds((0, 4, 3, 6, 5, 2, 7, 2), (0, 4, 3, 6, 5, 2))
+    assert _holds((7, 2), (7, 2)) and _holds((1, 7, 2), (7, 2))
+    assert not _holds((7, 3, 2), (7, 2)) and not _holds((7, 2), (1, 7, 2))
