@@ -542,11 +542,11 @@ class KeyMotionLearner:
         motion split performs its own side's exemplar, and :meth:`recognize`
         gives a new occurrence to the nearer of the two exemplars. Over 960
         tutor runs (six vocabularies; the default, slower, quicker and noisy
-        persons; fresh seeds) motif-set F1 is higher by more than 0.02 in 45
+        persons; fresh seeds) motif-set F1 is higher by more than 0.02 in 41
         runs and lower in 6 (the slower person's fourth vocabulary 0.897 ->
         0.947, the sixth 0.910 -> 0.940), the filter keeps exactly the
-        meaningful key motions in 4 runs fewer and 1 more, and a fit lists up
-        to one more key motion; not yet a method's default, as the tables'
+        meaningful key motions in one run fewer, and a fit lists up to 0.7
+        more key motions per seed; not yet a method's default, as the tables'
         rows would all have to be run again (docs/demo.md, "Key motions of two
         shapes, split"). None: no split.
     perform : {"rollout", "exemplar"}, default "rollout"
