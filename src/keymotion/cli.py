@@ -444,17 +444,26 @@ def _number_or_none(value: Any) -> float | None | Any:
     return value
 
 
-def _trim(value: Any, where: str) -> float | None:
-    """``--trim`` (flag text or config value) -> a fraction in (0, 1), or None for 'none'."""
+def _fraction_or_none(value: Any, where: str, expected: str) -> float | None:
+    """A flag text or config value as a number in (0, 1), or None for 'none'.
+
+    Anything else is refused: "``where`` must be ``expected``; got ``value``".
+    """
     number = _number_or_none(value)
     if number is None:
         return None
     if isinstance(number, bool) or not isinstance(number, int | float) or not 0 < number < 1:
-        raise InvalidInputError(
-            f"{where} must be a fraction of the peak speed in (0, 1), e.g. 0.05, or 'none' "
-            f"to keep whole letter runs; got {value!r}."
-        )
+        raise InvalidInputError(f"{where} must be {expected}; got {value!r}.")
     return float(number)
+
+
+def _trim(value: Any, where: str) -> float | None:
+    """``--trim`` (flag text or config value) -> a fraction in (0, 1), or None for 'none'."""
+    return _fraction_or_none(
+        value,
+        where,
+        "a fraction of the peak speed in (0, 1), e.g. 0.05, or 'none' to keep whole letter runs",
+    )
 
 
 def _verify_shape(value: Any, where: str) -> float | None:
@@ -476,15 +485,12 @@ def _verify_shape(value: Any, where: str) -> float | None:
 
 def _split_shapes(value: Any, where: str) -> float | None:
     """``--split-shapes`` (flag text or config value) -> a silhouette in (0, 1), or None."""
-    number = _number_or_none(value)
-    if number is None:
-        return None
-    if isinstance(number, bool) or not isinstance(number, int | float) or not 0 < number < 1:
-        raise InvalidInputError(
-            f"{where} must be the silhouette a key motion's split in two shapes needs, in "
-            f"(0, 1), e.g. 0.5, or 'none' for no split; got {value!r}."
-        )
-    return float(number)
+    return _fraction_or_none(
+        value,
+        where,
+        "the silhouette a key motion's split in two shapes needs, in (0, 1), e.g. 0.5, or "
+        "'none' for no split",
+    )
 
 
 def _constant(text: str | None) -> float | None | str:

@@ -486,12 +486,9 @@ def shape_split(
     if value < silhouette:
         return None
     medoids = (chosen[a], chosen[b])
-    out = np.zeros(len(occurrences), dtype=np.int64)
-    larger = int(np.argmax(sides))
-    for k in range(len(occurrences)):
-        if k not in shapes:
-            out[k] = larger
-            continue
+    out = np.full(len(occurrences), int(np.argmax(sides)), dtype=np.int64)  # no shape: larger
+    out[chosen] = labels  # compared already: the side of the nearer medoid
+    for k in set(shaped) - set(chosen):
         near = [dtw_distance(shapes[k], shapes[m]) for m in medoids]
         out[k] = int(near[1] < near[0])
     return medoids, out, value
