@@ -413,6 +413,47 @@ def test_demo_summary_table_is_the_one_in_the_docs():
     )
 
 
+def test_tables_change_compares_every_keymotion_row_seed_set(tmp_path, capsys, monkeypatch):
+    """benchmarks/tables_change.py: F1, exact and both-kept, before -> after, and the totals."""
+    import json
+    from pathlib import Path
+
+    monkeypatch.syspath_prepend(str(Path(__file__).resolve().parents[1] / "benchmarks"))
+    change = _script("tables_change")
+
+    def runs(f1s, exact, both):
+        return [
+            dict(seed=i, motif_f1=f, exact=e, all_motions_kept=b)
+            for i, (f, e, b) in enumerate(zip(f1s, exact, both, strict=True))
+        ]
+
+    rows = {  # setting -> (before, after) as (F1 per seed, exact, both)
+        "paper": (([0.1, 0.2], [0, 0], [0, 0]), ([0.9, 0.9], [1, 1], [1, 1])),  # not compared
+        "keymotion, up": (([0.8, 0.9], [1, 0], [1, 1]), ([0.9, 1.0], [1, 1], [1, 1])),
+        "keymotion, level": (([0.5, 0.5], [1, 1], [0, 1]), ([0.502, 0.5], [1, 1], [0, 1])),
+        "keymotion, down": (([0.9, 0.9], [1, 1], [1, 1]), ([0.7, 0.9], [0, 1], [1, 0])),
+        "keymotion, only after": (None, ([1.0, 1.0], [1, 1], [1, 1])),
+    }
+    for side, folder in enumerate(("old", "new")):
+        (tmp_path / folder).mkdir()
+        for v in ("paper", "sixth"):
+            data = [
+                dict(setting=name, runs=runs(*pair[side]))
+                for name, pair in rows.items()
+                if pair[side] is not None
+            ]
+            (tmp_path / folder / f"demo_{v}.json").write_text(json.dumps(data))
+    argv = [str(tmp_path / "old"), "--new", str(tmp_path / "new"), "--vocabulary", "paper", "sixth"]
+    assert change.main(argv) == 0
+    out = capsys.readouterr().out
+    lines = {line.split(" | ")[0].lstrip("| "): line for line in out.splitlines()}
+    assert "paper" not in lines and "keymotion, only after" not in lines
+    assert lines["keymotion, up"].count("0.85 → 0.95; 1 → 2; 2") == 2
+    assert lines["keymotion, down"].count("0.90 → 0.80; 2 → 1; 2 → 1") == 2
+    assert "cells: 2 higher, 2 lower, 2 level (within 0.005); of 12 runs" in out
+    assert "the filter exact in 10 → 10, both motions kept in 10 → 8" in out
+
+
 @pytest.fixture
 def fitted_sarms(monkeypatch):
     """Every ``(SARM, groups)`` that ``SARM.fit`` fits while the test runs, in order."""
