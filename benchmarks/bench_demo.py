@@ -103,7 +103,7 @@ SETTINGS: dict[str, dict] = {
     "before) + contingency": dict(**{**DEMO, "align": False}, **CONFIRMED),
     "keymotion, the robot performs each keyword's AR rollout (perform='rollout', the method "
     "before) + contingency": dict(
-        **{**DEMO, "perform": "rollout", "verify_shape": None}, **CONFIRMED
+        **{**DEMO, "perform": "rollout", "verify_shape": None, "split_shapes": None}, **CONFIRMED
     ),
     "keymotion, responses counted only where recognised (ContingencyRule(inside=False), the "
     "filter before) + contingency": dict(
@@ -153,8 +153,8 @@ SETTINGS: dict[str, dict] = {
     "default) + contingency": dict(**DEMO, **CONFIRMED, rest_within_se=True),
     "keymotion + spellings that differ only in rest letters one key motion (REST_LETTERS_ALIKE, "
     "not a default) + contingency": dict(**DEMO, **CONFIRMED, rest_letters_alike=True),
-    "keymotion + key motions of two shapes split (split_shapes=0.5, not a default) + "
-    "contingency": dict(**{**DEMO, "split_shapes": 0.5}, **CONFIRMED),
+    "keymotion, key motions of two shapes kept one (split_shapes=None, the method before) + "
+    "contingency": dict(**{**DEMO, "split_shapes": None}, **CONFIRMED),
     "keymotion, 10 idle windows per round (n_baseline=10, the method before) + contingency": dict(
         **DEMO, **{**CONFIRMED, "n_baseline": 10}
     ),

@@ -99,8 +99,8 @@ ROWS = {
         "keymotion + spellings that differ only in rest letters one key motion "
         "(REST_LETTERS_ALIKE, not a default) + contingency"
     ),
-    "keymotion + key motions of two shapes split (`split_shapes=0.5`, not a default)": (
-        "keymotion + key motions of two shapes split (split_shapes=0.5, not a default) + "
+    "keymotion, key motions of two shapes kept one (`split_shapes=None`, the method before)": (
+        "keymotion, key motions of two shapes kept one (split_shapes=None, the method before) + "
         "contingency"
     ),
     "keymotion, 10 idle windows per round (`--idle 10`, the method before)": (

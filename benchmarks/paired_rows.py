@@ -3,17 +3,17 @@
     python benchmarks/paired_rows.py docs/demo_held-out.json docs/demo_fifth.json
     python benchmarks/paired_rows.py docs/demo_*.json --before floor
     python benchmarks/paired_rows.py /tmp/slow/demo_*.json --a "SETTING" --b "SETTING"
-    python benchmarks/paired_rows.py docs/demo_*.json --option split
+    python benchmarks/paired_rows.py docs/demo_*.json --before split
 
 For every file: the mean F1 of row ``--a`` and of row ``--b`` over the seeds
 both ran, the mean paired difference a - b with its standard error, and how
 many seeds are more than 0.02 higher and lower. By default ``a`` is the main
-row and ``b`` the row of the method before the latest change, bouts that
-choose their own rest (docs/demo.md, "The bouts' own rest"); ``--before``
-names another row (``bouts``: no bouts, ``merge``: bouts without the merge,
-``chained``: spelling groups by chains, ``floor``: the rest floor).
-``--option`` compares the row of an option that is not a default (``split``:
-``split_shapes=0.5``) with the main row instead. Beside F1: in how many seeds
+row and ``b`` the row of the method before the latest change, key motions of
+two shapes split (``split``: ``split_shapes=None``; docs/demo.md, "Key motions
+of two shapes, split"); ``--before`` names another row (``bout-rest``: bouts
+that choose their own rest, ``bouts``: no bouts, ``merge``: bouts without the
+merge, ``chained``: spelling groups by chains, ``floor``: the rest floor);
+``--a`` and ``--b`` name any two rows. Beside F1: in how many seeds
 each row's filter kept exactly the meaningful key motions and both motions,
 and its key motions per seed.
 """
@@ -31,6 +31,7 @@ from bench_demo import SETTINGS  # sibling script, on sys.path
 MAIN = next(k for k in SETTINGS if k.startswith("keymotion ("))
 #: ``--before`` -> a phrase of the row of the method before that change.
 BEFORE = {
+    "split": "key motions of two shapes kept one",
     "bout-rest": "bouts end at rests as long as the cut's",
     "bouts": "occurrences not extended to their movement",
     "merge": "every keyword its own key motion",
@@ -39,8 +40,6 @@ BEFORE = {
     "hysteresis": "(no hysteresis",
     "exemplar": "occurrences as recorded, not of their shapes",
 }
-#: ``--option`` -> a phrase of the row of an option that is not a default.
-OPTIONS = {"split": "key motions of two shapes split"}
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -49,14 +48,9 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--a", default=MAIN, help="setting name (default: the main row)")
     parser.add_argument("--b", help="setting name (default: the row of --before)")
     parser.add_argument(
-        "--before", choices=tuple(BEFORE), default="bout-rest", help="which change --b is before"
-    )
-    parser.add_argument(
-        "--option", choices=tuple(OPTIONS), help="a: this option's row, b: the main row"
+        "--before", choices=tuple(BEFORE), default="split", help="which change --b is before"
     )
     args = parser.parse_args(argv)
-    if args.option is not None:
-        args.a, args.b = next(k for k in SETTINGS if OPTIONS[args.option] in k), MAIN
     if args.b is None:
         args.b = next(k for k in SETTINGS if BEFORE[args.before] in k)
     print(

@@ -88,7 +88,8 @@ def test_the_learner_extends_its_occurrences_to_whole_movements(
 ):
     from keymotion.io import keywords_record, load_model, save_learner
 
-    kwargs = dict(random_state=0, n_init=1, verify_shape=None)  # the bouts as read
+    # the bouts as read and merged, nothing split (tests below)
+    kwargs = dict(random_state=0, n_init=1, verify_shape=None, split_shapes=None)
     plain = KeyMotionLearner.from_method("keymotion-positions", **kwargs, bouts=False).fit(fourth)
     whole = KeyMotionLearner.from_method("keymotion-positions", **kwargs).fit(fourth)
     assert whole.bouts and not plain.bouts and whole.split_rest_ == plain.split_rest_
@@ -570,8 +571,10 @@ def test_a_key_motion_of_two_motions_is_split_by_their_shapes(
         return {n: names.count(n) / len(names) for n in set(names)}
 
     kwargs = dict(random_state=11)
-    plain = KeyMotionLearner.from_method("keymotion-positions", **kwargs).fit(sessions)
-    split = KeyMotionLearner.from_method("keymotion-positions", split_shapes=0.5, **kwargs)
+    plain = KeyMotionLearner.from_method("keymotion-positions", split_shapes=None, **kwargs)
+    plain.fit(sessions)
+    split = KeyMotionLearner.from_method("keymotion-positions", **kwargs)
+    assert split.split_shapes == 0.5  # the method's default since 2026-12-25
     split.fit(sessions)
     assert plain.split_from_ == {}
     mixed = [kw for kw in plain.keywords_ if min(shares(plain, kw).get(m, 0) for m in truth) > 0.2]
@@ -644,8 +647,10 @@ def test_a_split_side_of_another_key_motions_movements_is_given_to_it(
     tutor = SimulatedTutor(vocabulary=alternative_vocabulary())
     sessions = [r.X for r in tutor.record_sessions(np.random.default_rng(5))]
     kwargs = dict(random_state=5, verify_shape=None)  # the occurrences before the check
-    plain = KeyMotionLearner.from_method("keymotion-positions", **kwargs).fit(sessions)
-    split = KeyMotionLearner.from_method("keymotion-positions", split_shapes=0.5, **kwargs)
+    plain = KeyMotionLearner.from_method("keymotion-positions", split_shapes=None, **kwargs)
+    plain.fit(sessions)
+    split = KeyMotionLearner.from_method("keymotion-positions", **kwargs)
+    assert split.split_shapes == 0.5  # the method's default since 2026-12-25
     split.fit(sessions)
     assert split.misread_ and not split.split_from_
     assert split.keywords_ == plain.keywords_

@@ -791,6 +791,8 @@ def test_method_presets_and_transition_weight_reach_the_model(tmp_path, capsys, 
     # with the rollout (it compares with the exemplar)
     verify = ("default", "positions", "letters", "strict", "rolled", "exemplar")
     assert [stored[k].verify_shape for k in verify] == [None, 2.0, None, 1.5, None, None]
+    # key motions of two shapes split: on for positions, off with the rollout
+    assert [stored[k].split_shapes for k in verify] == [None, 0.5, 0.5, 0.5, None, None]
     assert stored["positions"].shape_spreads_ and not stored["letters"].shape_spreads_
     names = ("default", "positions", "rolled", "exemplar")
     assert [stored[k].perform for k in names] == ["rollout", "exemplar", "rollout", "exemplar"]

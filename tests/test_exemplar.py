@@ -114,15 +114,18 @@ def held_out():
 @pytest.fixture(scope="module")
 def pair(held_out):
     # without the shape merge, whose key motions perform their own keyword's exemplar, and
-    # the occurrences as read (verify_shape: tests/test_bouts.py), those the medoid is of
+    # the occurrences as read (verify_shape: tests/test_bouts.py), those the medoid is of,
+    # and nothing split (the rollout splits nothing: each side performs its exemplar)
     kwargs = dict(random_state=0, n_init=1, merge_shapes=False, verify_shape=None)
+    kwargs["split_shapes"] = None
     rolled = KeyMotionLearner.from_method("keymotion-positions", perform="rollout", **kwargs)
     shown = KeyMotionLearner.from_method("keymotion-positions", **kwargs)
     return rolled.fit(held_out), shown.fit(held_out)
 
 
 def test_the_shape_merge_finds_the_same_key_motions_whatever_is_performed(held_out, pair):
-    kwargs = dict(random_state=0, n_init=1, verify_shape=None)  # the rollout has no check
+    # the rollout has no check and splits nothing
+    kwargs = dict(random_state=0, n_init=1, verify_shape=None, split_shapes=None)
     rolled = KeyMotionLearner.from_method("keymotion-positions", perform="rollout", **kwargs)
     shown = KeyMotionLearner.from_method("keymotion-positions", **kwargs)
     rolled.fit(held_out)

@@ -200,6 +200,11 @@ def test_named_methods():
     assert not loose.merge_shapes and not loose.bouts
     assert pos.pop("verify_shape") == 2.0  # recognised where it looks like the key motion
     assert METHODS["keymotion"]["verify_shape"] is METHODS["paper"]["verify_shape"] is None
+    assert pos.pop("split_shapes") == 0.5  # key motions of two shapes split (docs/demo.md)
+    assert METHODS["keymotion"]["split_shapes"] is METHODS["paper"]["split_shapes"] is None
+    # each side performs its own exemplar: with the rollout the method splits nothing
+    rolled = KeyMotionLearner.from_method("keymotion-positions", perform="rollout")
+    assert rolled.split_shapes is None and rolled.verify_shape is None
     assert pos.pop("perform") == "exemplar"  # the robot performs a recorded occurrence
     assert METHODS["keymotion"]["perform"] == METHODS["paper"]["perform"] == "rollout"
     assert METHODS["keymotion"]["min_state"] == 0.5

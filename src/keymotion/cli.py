@@ -917,7 +917,8 @@ def learn(
         help="With --perform exemplar: a key motion whose occurrences split in two shapes "
         "(2-medoids on their DTW distances) with at least this mean silhouette becomes two, "
         "or gives the movements of another key motion to it; 'none' splits nothing "
-        "(docs/demo.md, 'Key motions of two shapes, split'). (default: none)",
+        "(docs/demo.md, 'Key motions of two shapes, split'). (default: none; 0.5 with --method "
+        "keymotion-positions)",
     ),
     perform: Perform | None = typer.Option(
         None,

@@ -551,8 +551,8 @@ METHODS: list[Method] = [
         "spelling variants grouped, occurrences aligned to each key motion's trajectory "
         "(``align``) and extended to their movement between rests, keywords of the same "
         "movements one key motion (``bouts``), key motions of one shape one "
-        "(``merge_shapes``), occurrences only where they look like their key motion "
-        "(``verify_shape``)",
+        "(``merge_shapes``), key motions of two shapes two (``split_shapes``), occurrences "
+        "only where they look like their key motion (``verify_shape``)",
         "motif",
         "nothing (unsupervised)",
         lambda unit, seed: _keymotion_motifs(unit, seed, "keymotion-positions"),

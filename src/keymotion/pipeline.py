@@ -250,7 +250,10 @@ def method_constants() -> dict[str, float | bool]:
 #: recognised in a new recording only where it looks like its key motion (``verify_shape``
 #: 2.0, since 2026-12-24: over 500 tutor runs the filter exact in 492 against 485, both
 #: motions kept in 490 against 486, none fewer; docs/demo.md, "Recognised where it looks
-#: like the key motion").
+#: like the key motion"), and a key motion whose occurrences fall in two shapes split in
+#: two (``split_shapes`` 0.5, since 2026-12-25: over 960 tutor runs F1 higher by more than
+#: 0.02 in 41, lower in 6, the slower person's fourth vocabulary 0.897 -> 0.947, the
+#: filter exact in one run fewer; docs/demo.md, "Key motions of two shapes, split").
 
 METHODS: Mapping[str, Mapping[str, Any]] = {
     "paper": {
@@ -322,7 +325,7 @@ METHODS: Mapping[str, Mapping[str, Any]] = {
         "bouts": True,
         "merge_shapes": True,
         "verify_shape": 2.0,
-        "split_shapes": None,
+        "split_shapes": 0.5,
         "perform": "exemplar",
     },
 }
@@ -546,9 +549,9 @@ class KeyMotionLearner:
         runs and lower in 6 (the slower person's fourth vocabulary 0.897 ->
         0.947, the sixth 0.910 -> 0.940), the filter keeps exactly the
         meaningful key motions in one run fewer, and a fit lists up to 0.7
-        more key motions per seed; not yet a method's default, as the tables'
-        rows would all have to be run again (docs/demo.md, "Key motions of two
-        shapes, split"). None: no split.
+        more key motions per seed (docs/demo.md, "Key motions of two shapes,
+        split"); 0.5 in ``method="keymotion-positions"`` since 2026-12-25.
+        None: no split.
     perform : {"rollout", "exemplar"}, default "rollout"
         What the robot performs for a keyword (:attr:`KeyMotion.trajectory`).
         ``"rollout"``: the noise-free AR rollout of its letters with their mean
