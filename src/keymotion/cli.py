@@ -1369,10 +1369,10 @@ def _keyword_table(console: Console, learner: KeyMotionLearner, rate: float | No
     for col in (*columns, "occurrences", "motion"):
         table.add_column(col, justify="left" if col in ("keyword", "spellings") else "right")
     for kw in learner.keywords_:
-        entry = learner.extraction_.wordlist[learner.read_as(kw)]
+        parent = learner.read_as(kw)  # a key motion split off another: the other's entry
+        entry = learner.extraction_.wordlist[parent]
         n = len(learner.motions_[kw].trajectory)
         others = " ".join(letters_key(v) for v in learner.spellings(kw) if v != kw)
-        parent = learner.read_as(kw)
         table.add_row(
             str(list(kw)) + (f" split from {list(parent)}" if parent != kw else ""),
             *((others,) if spellings else ()),

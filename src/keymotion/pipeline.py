@@ -1625,7 +1625,9 @@ def _given_to(
         same = [o for o in out if _same_bout(g, o)]
         if not same:
             out.append(g)
-        elif all(distance(g) < distance(o) for o in same):
+            continue
+        mine = distance(g)
+        if all(mine < distance(o) for o in same):
             out = [o for o in out if o not in same] + [g]
     return sorted(out, key=_in_time)
 
