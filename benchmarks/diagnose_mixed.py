@@ -27,7 +27,7 @@ from collections import Counter
 import numpy as np
 
 from bench_demo import CONFIRMED, DEMO, VOCABULARIES
-from keymotion.evaluation import dtw_distance
+from keymotion.evaluation import _dtw_matrix
 from keymotion.experiment import run_experiment
 from keymotion.merging import _centred, mean_silhouette, two_medoids
 from keymotion.tutor import SimulatedTutor
@@ -53,10 +53,7 @@ def key_motions(vocabulary: str, seed: int, person: dict) -> list[dict]:
             gestures.append(best[1] if best[0] > 0 else None)
         shapes = [_centred(res.recordings[o.session].X[o.start : o.stop]) for o in occurrences]
         n = len(shapes)
-        D = np.zeros((n, n))
-        for i in range(n):
-            for j in range(i + 1, n):
-                D[i, j] = D[j, i] = dtw_distance(shapes[i], shapes[j])
+        D = _dtw_matrix(shapes)
         _, _, labels = two_medoids(D)
         split = 0 < labels.sum() < n
         silhouette = mean_silhouette(D, labels) if split else np.nan

@@ -56,7 +56,7 @@ from numba import njit
 
 from ._types import FloatArray, IntArray
 from .errors import InvalidInputError
-from .evaluation import _as_motion, dtw_distance
+from .evaluation import _as_motion, _dtw_matrix
 
 __all__ = [
     "MAX_TEMPLATE",
@@ -234,12 +234,7 @@ def medoid(segments: Sequence[npt.ArrayLike]) -> int:
     """
     if len(segments) == 0:
         raise InvalidInputError("segments is empty; give at least one segment.")
-    n = len(segments)
-    dist = np.zeros((n, n))
-    for i in range(n):
-        for j in range(i + 1, n):
-            dist[i, j] = dist[j, i] = dtw_distance(segments[i], segments[j])
-    return int(np.argmin(dist.sum(axis=1)))
+    return int(np.argmin(_dtw_matrix(segments).sum(axis=1)))
 
 
 def key_motion_template(

@@ -687,6 +687,16 @@ def dtw_distance(a: npt.ArrayLike, b: npt.ArrayLike) -> float:
     return float(_dtw(x, y))
 
 
+def _dtw_matrix(segments: Sequence[npt.ArrayLike]) -> FloatArray:
+    """Every pair's :func:`dtw_distance`, ``(n, n)``, symmetric, zero on the diagonal."""
+    n = len(segments)
+    D = np.zeros((n, n))
+    for i in range(n):
+        for j in range(i + 1, n):
+            D[i, j] = D[j, i] = dtw_distance(segments[i], segments[j])
+    return D
+
+
 def reproduction_distance(motion: npt.ArrayLike, repetitions: Sequence[npt.ArrayLike]) -> float:
     """Mean DTW distance (:func:`dtw_distance`) of a generated motion to true repetitions.
 

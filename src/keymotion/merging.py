@@ -21,7 +21,7 @@ import numpy.typing as npt
 
 from ._types import FloatArray, IntArray, Letters
 from .errors import InvalidInputError, InvalidTypeError
-from .evaluation import dtw_distance
+from .evaluation import _dtw_matrix, dtw_distance
 from .motion import KeyMotion
 from .occurrences import Occurrence
 
@@ -473,11 +473,7 @@ def shape_split(
         return _centred(sessions[o.session][o.start : o.stop])
 
     shapes = {k: shape(k) for k in shaped}
-    n = len(chosen)
-    D = np.zeros((n, n))
-    for a in range(n):
-        for b in range(a + 1, n):
-            D[a, b] = D[b, a] = dtw_distance(shapes[chosen[a]], shapes[chosen[b]])
+    D = _dtw_matrix([shapes[k] for k in chosen])
     a, b, labels = two_medoids(D)
     sides = np.bincount(labels, minlength=2)
     if sides.min() < MIN_SPLIT_SIDE:
