@@ -10,7 +10,9 @@ demo`` does, fits ``METHODS["keymotion-positions"]`` without and with
 and prints the CPU seconds of a fit (best of ``--repeats``; CPU time of this
 process, so that other jobs on the machine do not count), the share the split
 adds, and how many key motions were split off and how many misread another's
-movements. The split compares at most :data:`keymotion.alignment.MAX_TEMPLATE`
+movements, and how much of the split fit's CPU time went into pairwise DTW
+matrices (:func:`keymotion.evaluation._dtw_matrix`, for the exemplars' medoids
+and the split). The split compares at most :data:`keymotion.alignment.MAX_TEMPLATE`
 occurrences of a key motion pairwise under DTW (up to 1,770 distances) and
 every occurrence with the two exemplars, so it grows with the key motions and
 their occurrences, not with the sessions' length.
@@ -19,11 +21,13 @@ their occurrences, not with the sessions' length.
 from __future__ import annotations
 
 import argparse
+import contextlib
 import time
+from unittest import mock
 
 import numpy as np
 
-from keymotion import KeyMotionLearner
+from keymotion import KeyMotionLearner, alignment, merging
 from keymotion.pipeline import method_settings
 from keymotion.tutor import VOCABULARIES, SimulatedTutor
 
@@ -38,16 +42,38 @@ def sessions(case: str) -> list[np.ndarray]:
     return [r.X for r in tutor.record_sessions(rng, n_per_topic=7, duration_s=20.0)]
 
 
-def cpu_seconds(data: list[np.ndarray], seed: int, split: float | None, repeats: int):
-    """The best CPU time of ``repeats`` fits, and the last fitted learner."""
-    best, learner = np.inf, None
-    for _ in range(repeats):
+@contextlib.contextmanager
+def dtw_clock():
+    """Patch the pairwise DTW matrix with a copy that adds its CPU seconds to ``spent[0]``."""
+    spent, matrix = [0.0], alignment._dtw_matrix
+
+    def timed(segments):
         t0 = time.process_time()
-        learner = KeyMotionLearner(
-            **method_settings("keymotion-positions", split_shapes=split), random_state=seed
-        ).fit(data)
-        best = min(best, time.process_time() - t0)
-    return best, learner
+        try:
+            return matrix(segments)
+        finally:
+            spent[0] += time.process_time() - t0
+
+    with (
+        mock.patch.object(alignment, "_dtw_matrix", timed),
+        mock.patch.object(merging, "_dtw_matrix", timed),
+    ):
+        yield spent
+
+
+def cpu_seconds(data: list[np.ndarray], seed: int, split: float | None, repeats: int):
+    """The best CPU time of ``repeats`` fits, its pairwise DTW's share, and the last learner."""
+    best, dtw, learner = np.inf, np.inf, None
+    for _ in range(repeats):
+        with dtw_clock() as spent:
+            t0 = time.process_time()
+            learner = KeyMotionLearner(
+                **method_settings("keymotion-positions", split_shapes=split), random_state=seed
+            ).fit(data)
+            seconds = time.process_time() - t0
+        if seconds < best:
+            best, dtw = seconds, spent[0]
+    return best, dtw, learner
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -60,17 +86,20 @@ def main(argv: list[str] | None = None) -> int:
     import numba
 
     numba.set_num_threads(1)
-    print("| case | fit, s (CPU) | with split_shapes=0.5, s | added | split off | misread |")
-    print("|---|---|---|---|---|---|")
+    print(
+        "| case | fit, s (CPU) | with split_shapes=0.5, s | added | of it pairwise DTW, s "
+        "| split off | misread |"
+    )
+    print("|---|---|---|---|---|---|---|")
     for case in args.cases:
         data = sessions(case)
         seed = int(case.split(":")[1])
         cpu_seconds(data, seed, 0.5, 1)  # compile
-        plain, _ = cpu_seconds(data, seed, None, args.repeats)
-        split, learner = cpu_seconds(data, seed, 0.5, args.repeats)
+        plain, _, _ = cpu_seconds(data, seed, None, args.repeats)
+        split, dtw, learner = cpu_seconds(data, seed, 0.5, args.repeats)
         print(
             f"| {case} | {plain:.2f} | {split:.2f} | {100 * (split / plain - 1):+.0f} % | "
-            f"{len(learner.split_from_)} | {len(learner.misread_)} |"
+            f"{dtw:.3f} | {len(learner.split_from_)} | {len(learner.misread_)} |"
         )
     return 0
 

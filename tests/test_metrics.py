@@ -342,6 +342,25 @@ def test_dtw_equals_reference_implementation():
         assert dtw_distance(a, b) == pytest.approx(dtw_distance(b, a), rel=1e-12)
 
 
+def test_dtw_matrix_is_every_pairs_dtw_distance_to_the_bit():
+    from keymotion.evaluation import _dtw_matrix
+
+    rng = np.random.default_rng(5)
+    segments = [rng.normal(size=(int(rng.integers(1, 30)), 3)) for _ in range(12)]
+    D = _dtw_matrix(segments)
+    for i, a in enumerate(segments):
+        for j, b in enumerate(segments):
+            assert D[i, j] == (0.0 if i == j else dtw_distance(a, b))  # exactly, not approx
+    # One-channel motions may be given as 1-D arrays, as to dtw_distance.
+    assert _dtw_matrix([[0.0, 1.0], [0.0, 0.0, 1.0]]).tolist() == [[0.0, 0.0], [0.0, 0.0]]
+    assert _dtw_matrix([np.zeros((3, 2))]).shape == (1, 1)
+    assert _dtw_matrix([]).shape == (0, 0)
+    with pytest.raises(InvalidInputError, match="same channels"):
+        _dtw_matrix([np.zeros((3, 2)), np.zeros((3, 3))])
+    with pytest.raises(InvalidInputError, match="segment 1 contains NaN"):
+        _dtw_matrix([np.zeros((3, 2)), np.full((3, 2), np.nan)])
+
+
 def test_dtw_known_values():
     x = np.array([0.0, 1.0, 2.0])
     assert dtw_distance(x, x) == 0.0
