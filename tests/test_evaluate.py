@@ -339,6 +339,29 @@ def _two_people():
     )
 
 
+def test_noise_diagnosis_counts_every_frame_once(capsys):
+    diag = _script("diagnose_noise")
+    assert diag.spelling(np.array([3, 3, 0, 0, 0, 3, 1])) == (3, 0, 3, 1)
+    assert diag.spelling(np.array([2])) == (2,)
+    assert diag.main(["--vocabulary", "paper", "--noise-mm", "1", "--seed", "0"]) == 0
+    out = capsys.readouterr().out
+    rows = [line for line in out.splitlines() if line.startswith("| ") and "---" not in line]
+    header, states = rows[0], rows[1:]
+    names = [c.strip() for c in header.split("|")[2:-5]]
+    assert len(states) == 10  # one row per state
+    counts = np.array([[int(c) for c in row.split("|")[2 : 2 + len(names) + 1]] for row in states])
+    # every modelled frame of the 21 sessions falls in exactly one cell
+    from keymotion.tutor import SimulatedTutor
+
+    tutor = SimulatedTutor()
+    recordings = tutor.record_sessions(np.random.default_rng(0), n_per_topic=7, duration_s=20.0)
+    assert counts.sum() == sum(len(r.X) for r in recordings)
+    assert counts[:, -1].sum() == sum(int((np.asarray(r.labels) < 0).sum()) for r in recordings)
+    for name in tutor.vocabulary.meaningful_names:
+        assert f"- {name}: " in out
+    assert "- key motions: " in out
+
+
 def test_mocap6_diagnosis_finds_a_behaviour_split_by_person():
     diag = _script("diagnose_mocap6")
     data = _two_people()
