@@ -706,7 +706,7 @@ def _dtw_matrix(segments: Sequence[npt.ArrayLike]) -> FloatArray:
     Each segment is checked once and the pairs run in one compiled loop (the same
     arithmetic as :func:`dtw_distance`, so the same numbers to the last bit);
     checking every pair in Python cost more than the DTW itself (a fit's pairwise
-    DTW 0.06-0.14 s -> 0.04-0.08 s, ``benchmarks/bench_split.py``'s cases).
+    DTW 0.07-0.18 s -> 0.04-0.09 s, ``benchmarks/bench_split.py``'s cases).
     """
     arrays = [_as_motion(x, f"segment {i}") for i, x in enumerate(segments)]
     if len(arrays) < 2:
