@@ -1142,6 +1142,47 @@ def test_split_shapes_flag_and_config_are_checked(tmp_path, capsys, motif):
     assert code == 2 and "split-shapes must be the silhouette" in err
 
 
+def test_noise_floor_flag_and_config_are_checked(tmp_path, capsys, motif):
+    files = [np.save(tmp_path / f"s{i}.npy", X) or tmp_path / f"s{i}.npy" for i, X in
+             enumerate(motif)]  # fmt: skip
+    args = ["--states", "4", "--iters", "3", "--n-init", "1", "--quiet", "--no-report",
+            "--method", "keymotion-positions"]  # fmt: skip
+    for bad in ("-1", "inf", "nan", "loud"):
+        code, _, err = run(capsys, "learn", *files, "--out", tmp_path / "v", *args,
+                           "--noise-floor", bad)  # fmt: skip
+        assert code == 2 and "--noise-floor must be 'auto', a noise level >= 0" in err
+        assert f"got {bad!r}" in err
+    for given, expected in (("auto", "auto"), ("0.4", 0.4), ("none", None)):
+        code, _, err = run(capsys, "learn", *files, "--out", tmp_path / given, *args,
+                           "--noise-floor", given)  # fmt: skip
+        assert code == 0, err
+        learned = load_model(tmp_path / given).learner
+        reference = KeyMotionLearner.from_method(
+            "keymotion-positions", n_states=4, n_iter=3, n_init=1, random_state=0,
+            noise_floor=expected,
+        ).fit(motif)  # fmt: skip
+        assert learned.noise_floor == expected
+        assert learned.noise_floor_ == reference.noise_floor_
+        assert learned.keywords_ == reference.keywords_
+        np.testing.assert_allclose(learned.model_.params_.Q, reference.model_.params_.Q)
+    # --states auto fits its candidates with the same floor
+    code, _, err = run(capsys, "learn", *files, "--out", tmp_path / "sel", *args[2:],
+                       "--states", "auto", "--state-candidates", "3,4", "--noise-floor",
+                       "auto")  # fmt: skip
+    assert code == 0, err
+    code, _, err = run(capsys, "learn", *files, "--out", tmp_path / "t", *args,
+                       "--trim", "none", "--noise-floor", "auto")  # fmt: skip
+    assert code == 2 and "needs trim" in err
+    cfg = tmp_path / "c.toml"
+    cfg.write_text('noise-floor = "auto"\n')
+    code, _, err = run(capsys, "learn", *files, "--out", tmp_path / "c", *args, "--config", cfg)
+    assert code == 0, err
+    assert load_model(tmp_path / "c").learner.noise_floor == "auto"
+    cfg.write_text("noise-floor = -2\n")
+    code, _, err = run(capsys, "learn", *files, "--out", tmp_path / "d", *args, "--config", cfg)
+    assert code == 2 and "noise-floor must be 'auto'" in err
+
+
 def test_learn_writes_a_key_motion_split_off_another(tmp_path, capsys, monkeypatch):
     """The sixth vocabulary, seed 11 (tests/test_bouts.py): a key motion split off another is
     listed, saved, reported and recognised like any other."""

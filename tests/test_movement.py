@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import json
 from unittest import mock
 
 import numpy as np
@@ -12,7 +13,7 @@ from hypothesis import strategies as st
 from keymotion import KeyMotionLearner
 from keymotion.datasets import make_motif_sessions
 from keymotion.errors import InvalidInputError, InvalidTypeError
-from keymotion.io import load_model, save_learner
+from keymotion.io import ModelFileError, load_model, save_learner
 from keymotion.movement import (
     STILL_HYSTERESIS,
     movement_speed,
@@ -607,3 +608,68 @@ def test_learner_groups_spellings_alike_at_rest(tmp_path):
     with mock.patch.object(pipeline, "REST_LETTERS_ALIKE", True):
         with pytest.raises(ModelFileError, match="fit.rest_letters"):
             load_model(tmp_path / "a")
+
+
+# --------------------------------------------------------------------------- noise floor
+
+
+def test_still_noise_is_the_trims_share_of_the_peak_speed_per_channel():
+    from keymotion.movement import still_noise
+
+    rng = np.random.default_rng(2)
+    sessions = [np.cumsum(rng.normal(0, 3.0, (200, 3)), axis=0) for _ in range(5)]
+    peaks = [np.percentile(movement_speed(X, 5), 99) for X in sessions]
+    assert still_noise(sessions, 0.05) == pytest.approx(0.05 * np.median(peaks) / np.sqrt(3))
+    # in the data's units: millimetres -> metres scales it by 1/1000
+    assert still_noise([X / 1000 for X in sessions], 0.05) == pytest.approx(
+        still_noise(sessions, 0.05) / 1000
+    )
+    assert still_noise([np.zeros((30, 2))], 0.1) == 0.0
+    with pytest.raises(InvalidInputError, match="session 1 contains NaN"):
+        still_noise([sessions[0], np.full((10, 3), np.nan)], 0.05)
+    with pytest.raises(InvalidInputError, match="same channels"):
+        still_noise([sessions[0], sessions[1][:, :2]], 0.05)
+    with pytest.raises(InvalidInputError, match="sessions is empty"):
+        still_noise([], 0.05)
+    with pytest.raises(InvalidInputError, match="fraction must be in"):
+        still_noise(sessions, 1.5)
+
+
+def test_learner_noise_floor_auto_is_fitted_passed_on_and_saved(tmp_path):
+    from keymotion.movement import still_noise
+    from keymotion.pipeline import method_settings
+    from keymotion.tutor import SimulatedTutor
+
+    tutor = SimulatedTutor(noise_mm=0.0)
+    recordings = tutor.record_sessions(np.random.default_rng(0), n_per_topic=2, duration_s=12.0)
+    sessions = [r.X for r in recordings]
+    settings = method_settings("keymotion-positions", n_iter=10, n_init=1, random_state=0)
+    auto = KeyMotionLearner(**{**settings, "noise_floor": "auto"}).fit(sessions)
+    assert auto.noise_floor_ == pytest.approx(still_noise(sessions, 0.05, 5))
+    assert 0.3 < auto.noise_floor_ < 1.5  # 5 % of a hand's peak speed, in mm per channel
+    assert auto.model_.noise_floor == auto.noise_floor_
+    # the model reckons with it: no state's noise below the floor's variance
+    assert np.linalg.eigvalsh(auto.model_.params_.Q).min() >= auto.noise_floor_**2 - 1e-9
+    plain = KeyMotionLearner(**settings).fit(sessions)
+    assert plain.noise_floor_ is None and plain.model_.noise_floor is None
+    assert not np.allclose(plain.model_.params_.Q, auto.model_.params_.Q)
+    given = KeyMotionLearner(**{**settings, "noise_floor": 0.8}).fit(sessions)
+    assert given.noise_floor_ == 0.8 == given.model_.noise_floor
+    with pytest.raises(InvalidInputError, match="noise_floor='auto' .* needs trim"):
+        KeyMotionLearner(**{**settings, "noise_floor": "auto", "trim": None, "join_repeats": False,
+                            "joined_motions": False, "bouts": False, "merge_shapes": False,
+                            "split_rest": 0, "align": False}).fit(sessions)  # fmt: skip
+    with pytest.raises(InvalidInputError, match="noise_floor must be None or a finite number"):
+        KeyMotionLearner(**{**settings, "noise_floor": -1.0}).fit(sessions)
+    # saved and loaded: the setting and the fitted floor; recognition as fitted
+    save_learner(auto, tmp_path / "m")
+    back = load_model(tmp_path / "m").learner
+    assert back.noise_floor == "auto" and back.noise_floor_ == auto.noise_floor_
+    assert back.recognize(sessions[1]) == auto.recognize(sessions[1])
+    meta = json.loads((tmp_path / "m" / "model.json").read_text())
+    assert meta["learner"]["noise_floor"] == "auto"
+    for bad in (-1.0, "0.5", True):
+        meta["fit"]["noise_floor"] = bad
+        (tmp_path / "m" / "model.json").write_text(json.dumps(meta))
+        with pytest.raises(ModelFileError, match="fit.noise_floor"):
+            load_model(tmp_path / "m")

@@ -118,6 +118,7 @@ _LEARN_SETTINGS: dict[str, tuple[Any, str]] = {
     "sort-states": (False, "bool"),
     "adapt-prior": (None, "float"),
     "anneal": (None, "float"),
+    "noise-floor": (None, "noise-floor"),
     "group-by": (None, "str"),
     "trim": (None, "trim"),
     "join-repeats": (False, "bool"),
@@ -269,6 +270,8 @@ def _coerce(key: str, value: Any, kind: str, where: str) -> Any:
         return _verify_shape(value, f"{where}: {key}")
     if kind == "split-shapes":
         return _split_shapes(value, f"{where}: {key}")
+    if kind == "noise-floor":
+        return _noise_floor(value, f"{where}: {key}")
     if kind == "constant":
         if value is False or (isinstance(value, str) and value.lower() == "none"):
             return None
@@ -354,6 +357,7 @@ _PRESET_KEYS = {
     "merge_shapes": "merge-shapes",
     "verify_shape": "verify-shape",
     "split_shapes": "split-shapes",
+    "noise_floor": "noise-floor",
     "perform": "perform",
     "restart_criterion": "restart-criterion",
     "sort_states": "sort-states",
@@ -418,6 +422,8 @@ def _resolve(
         settings["verify-shape"] = _verify_shape(given["verify-shape"], "--verify-shape")
     if "split-shapes" in given:
         settings["split-shapes"] = _split_shapes(given["split-shapes"], "--split-shapes")
+    if "noise-floor" in given:
+        settings["noise-floor"] = _noise_floor(given["noise-floor"], "--noise-floor")
     if not settings["join-repeats"] and "joined-motions" not in given:
         settings["joined-motions"] = False  # learned from joined occurrences
     if constant != "unset":
@@ -491,6 +497,25 @@ def _split_shapes(value: Any, where: str) -> float | None:
         "the silhouette a key motion's split in two shapes needs, in (0, 1), e.g. 0.5, or "
         "'none' for no split",
     )
+
+
+def _noise_floor(value: Any, where: str) -> float | str | None:
+    """``--noise-floor`` (flag text or config value) -> 'auto', a number >= 0, or None."""
+    if isinstance(value, str) and value.strip().lower() == "auto":
+        return "auto"
+    number = _number_or_none(value)
+    if number is None:
+        return None
+    if (
+        isinstance(number, bool)
+        or not isinstance(number, int | float)
+        or not (math.isfinite(number) and number >= 0)
+    ):
+        raise InvalidInputError(
+            f"{where} must be 'auto', a noise level >= 0 in the data's units (e.g. 0.5 for "
+            f"half a millimetre), or 'none'; got {value!r}."
+        )
+    return float(number)
 
 
 def _constant(text: str | None) -> float | None | str:
@@ -807,6 +832,17 @@ def learn(
         "discovery on the simulated person (docs/demo.md, 'Annealing'). (default: unset, "
         "plain EM)",
     ),
+    noise_floor: str | None = typer.Option(
+        None,
+        "--noise-floor",
+        help="Every M-step reckons with a white noise of this standard deviation per channel "
+        "(the data's units): a ridge on the AR matrices and a floor under the states' noise, "
+        "as if every frame carried that noise. 'auto' (needs --trim) takes the noise as large "
+        "as what the trim calls still: --trim times the peak speed, over sqrt(channels). With "
+        "a clean sensor the states of a resting hand otherwise predict a frame to a fraction "
+        "of a millimetre and one motion is spelled anew in every repetition (docs/demo.md, "
+        "'A noise floor'). (default: none)",
+    ),
     group_by: str | None = typer.Option(
         None,
         "--group-by",
@@ -1044,6 +1080,7 @@ def learn(
         "sort-states": sort_states,
         "adapt-prior": adapt_prior,
         "anneal": anneal,
+        "noise-floor": noise_floor,
         "group-by": group_by,
         "trim": trim,
         "join-repeats": join_repeats,
@@ -1158,6 +1195,7 @@ def learn(
         merge_shapes=s["merge-shapes"],
         verify_shape=s["verify-shape"],
         split_shapes=s["split-shapes"],
+        noise_floor=s["noise-floor"],
         perform=s["perform"],
         extractor=s["extractor"],
         restart_criterion=s["restart-criterion"],
@@ -1226,11 +1264,20 @@ def _sarm_settings(s: dict[str, Any]) -> dict[str, Any]:
 def _select_states(s: dict[str, Any], sessions: list[Any], out_dir: Path, console: Console) -> int:
     """``--states auto``: fit every candidate, print the curve, write selection.json."""
     from .io import write_json
+    from .movement import still_noise
     from .selection import select_n_states
 
     candidates = s["state-candidates"]
     if any(m < 1 for m in candidates):
         raise InvalidInputError(f"--state-candidates {candidates} must all be >= 1.")
+    floor = s["noise-floor"]
+    if floor == "auto":  # as the learner resolves it (KeyMotionLearner._noise_floor)
+        if s["trim"] is None:
+            raise InvalidInputError(
+                "--noise-floor auto is the noise as large as what the trim calls still and "
+                "needs --trim (e.g. 0.05); give a number or 'none'."
+            )
+        floor = still_noise(sessions, float(s["trim"]))
     with console.status(
         f"Choosing the number of states among {candidates} ({s['selection']})", spinner="dots"
     ):
@@ -1239,6 +1286,7 @@ def _select_states(s: dict[str, Any], sessions: list[Any], out_dir: Path, consol
             candidates,
             criterion=s["selection"],
             random_state=s["seed"],
+            noise_floor=floor,
             **_sarm_settings(s),
         )
     console.print(sel.table())

@@ -513,6 +513,9 @@ def _learner_settings(learner: KeyMotionLearner) -> dict[str, Any]:
         "sort_states": bool(learner.sort_states),
         "adapt_prior": None if learner.adapt_prior is None else float(learner.adapt_prior),
         "anneal": None if learner.anneal is None else float(learner.anneal),
+        "noise_floor": learner.noise_floor
+        if learner.noise_floor in (None, "auto")
+        else float(learner.noise_floor),
         "trim": None if learner.trim is None else float(learner.trim),
         "trim_window": int(learner.trim_window),
         "join_repeats": bool(learner.join_repeats),
@@ -727,6 +730,9 @@ def save_learner(
             "bout_rest": int(learner.bout_rest_),
             "rest_letters": [int(x) for x in learner.rest_letters_],
             "trim_floor": float(learner.trim_floor_),
+            "noise_floor": None
+            if getattr(learner, "noise_floor_", None) is None
+            else float(learner.noise_floor_),
             "bout_rest_curve": None
             if learner.bout_rest_curve_ is None
             else [[int(n), float(v), int(c)] for n, v, c in learner.bout_rest_curve_],
@@ -1063,6 +1069,19 @@ def _fitted_trim_floor(root: Path, fit: dict[str, Any]) -> float:
         raise ModelFileError(
             f"{root}: fit.trim_floor in {MODEL_JSON} is {floor!r}; it must be a speed >= 0 (0: "
             "rest letters are trimmed like the others); the file was edited."
+        )
+    return float(floor)
+
+
+def _fitted_noise_floor(root: Path, fit: dict[str, Any]) -> float | None:
+    """``noise_floor_`` from the fit record (None, no floor, in a file saved before it was)."""
+    floor = fit.get("noise_floor")
+    if floor is None:
+        return None
+    if isinstance(floor, bool) or not isinstance(floor, int | float) or not 0.0 <= floor < math.inf:
+        raise ModelFileError(
+            f"{root}: fit.noise_floor in {MODEL_JSON} is {floor!r}; it must be None or a noise "
+            "level >= 0 in the data's units; the file was edited."
         )
     return float(floor)
 
@@ -1472,6 +1491,7 @@ def _build(root: Path, meta: dict[str, Any]) -> SavedModel:
             f"{root}: the settings in {MODEL_JSON} do not fit the arrays in {npz.name}."
         )
     learner = KeyMotionLearner(**settings)
+    learner.noise_floor_ = _fitted_noise_floor(root, meta.get("fit", {}))
     # The learner's own SARM settings (KeyMotionLearner.sarm), less what the arrays fix.
     hyper = {k: v for k, v in vars(learner.sarm).items() if k not in _FROM_PARAMS}
     model = SARM.from_params(params, **hyper)

@@ -26,6 +26,7 @@ kind would dominate.
 
 from __future__ import annotations
 
+import math
 import numbers
 from collections.abc import Sequence
 
@@ -39,6 +40,7 @@ __all__ = [
     "POSITION_TRIM",
     "STILL_HYSTERESIS",
     "cut_at_rests",
+    "still_noise",
     "inner_stills",
     "movement_bout",
     "movement_speed",
@@ -107,6 +109,55 @@ def movement_speed(X: npt.ArrayLike, window: int = 5) -> FloatArray:
         speed[1:] = np.linalg.norm(np.diff(A, axis=0), axis=1)
         speed[0] = speed[1]
     return speed
+
+
+def still_noise(sessions: Sequence[npt.ArrayLike], fraction: float, window: int = 5) -> float:
+    """The white noise whose frame-to-frame change is as large as a still hand's, per channel.
+
+    A frame is still when its speed is below ``fraction`` of the movement's peak
+    speed (:func:`trim_span`; 5 % is the kinematic convention). Taking a
+    session's peak as its 99th percentile of :func:`movement_speed` (robust to
+    sensor noise, which the moving average removes) and the median over the
+    sessions, this returns ``fraction * peak / sqrt(D)``: the standard deviation
+    per channel of a white noise whose root-mean-square size over the ``D``
+    channels is the still threshold. Used as ``SARM(noise_floor=...)`` it keeps
+    the model from resolving changes the method itself calls still
+    (``KeyMotionLearner(noise_floor="auto")``).
+
+    Parameters
+    ----------
+    sessions : list of array_like, each shape (T_i, D)
+    fraction : float in (0, 1)
+    window : int, default 5
+        :func:`movement_speed`'s moving average.
+
+    Returns
+    -------
+    float
+        In the data's units (e.g. mm); 0 if nothing moves.
+
+    Examples
+    --------
+    >>> t = np.arange(100.0)
+    >>> X = np.c_[t, np.zeros(100)]  # 1 unit per frame along x, in 2 channels
+    >>> round(still_noise([X], 0.05), 4)  # 5 % of 1, over sqrt(2)
+    0.0354
+    """
+    check_fraction(fraction, "fraction")
+    if not len(sessions):
+        raise InvalidInputError("sessions is empty; give at least one recording.")
+    peaks, channels = [], set()
+    for i, X in enumerate(sessions):
+        if not np.all(np.isfinite(np.asarray(X, dtype=np.float64))):
+            raise InvalidInputError(f"session {i} contains NaN or inf; drop or fill those frames.")
+        speed = movement_speed(X, window)
+        peaks.append(float(np.percentile(speed, 99)))
+        channels.add(np.asarray(X).shape[1])
+    if len(channels) != 1:
+        raise InvalidInputError(
+            f"the sessions have {sorted(channels)} channels; give recordings of the same channels."
+        )
+    return float(fraction) * float(np.median(peaks)) / math.sqrt(channels.pop())
 
 
 def trim_span(

@@ -49,7 +49,14 @@ from .merging import (
     shape_split,
 )
 from .motion import KeyMotion, exemplar_motion, keyword_motion
-from .movement import POSITION_TRIM, check_fraction, check_rest, check_window, movement_speed
+from .movement import (
+    POSITION_TRIM,
+    check_fraction,
+    check_rest,
+    check_window,
+    movement_speed,
+    still_noise,
+)
 from .occurrences import (
     Occurrence,
     Token,
@@ -278,6 +285,7 @@ METHODS: Mapping[str, Mapping[str, Any]] = {
         "merge_shapes": False,
         "verify_shape": None,
         "split_shapes": None,
+        "noise_floor": None,
         "perform": "rollout",
     },
     "keymotion": {
@@ -302,6 +310,7 @@ METHODS: Mapping[str, Mapping[str, Any]] = {
         "merge_shapes": False,
         "verify_shape": None,
         "split_shapes": None,
+        "noise_floor": None,
         "perform": "rollout",
     },
     "keymotion-positions": {
@@ -326,6 +335,7 @@ METHODS: Mapping[str, Mapping[str, Any]] = {
         "merge_shapes": True,
         "verify_shape": 2.0,
         "split_shapes": 0.5,
+        "noise_floor": None,
         "perform": "exemplar",
     },
 }
@@ -374,6 +384,17 @@ class KeyMotionLearner:
     anneal : float in (0, 1] or None, default None
         EM with deterministic annealing from this inverse temperature (see
         :class:`SARM`); None: plain EM.
+    noise_floor : float, "auto" or None, default None
+        :class:`SARM`'s ``noise_floor``: every M-step reckons with a white noise
+        of this standard deviation per channel (data units), a ridge on the AR
+        matrices and a floor under their noise. ``"auto"`` (needs ``trim``)
+        takes the noise whose frame-to-frame change is as large as what the
+        trim calls still (:func:`keymotion.movement.still_noise`: ``trim``
+        times the sessions' peak speed, over ``sqrt(D)``), fitted as
+        ``noise_floor_``. With a very clean sensor the states of a resting hand
+        otherwise predict a frame to a fraction of a millimetre, and one
+        motion is spelled differently in every repetition (docs/demo.md, "A
+        noise floor"). None: none.
     trim : float in (0, 1) or None, default None
         Trim every occurrence (training and recognised) to its movement:
         drop the leading and trailing frames whose speed is below ``trim``
@@ -623,6 +644,9 @@ class KeyMotionLearner:
         (the same without it): the key motions of :func:`same_movements`.
         ``recognize(X, members=True)`` reads those merged into another on
         their own too.
+    noise_floor_ : float or None
+        The SARM's noise floor this fit used (``noise_floor``, with ``"auto"``
+        resolved on the training sessions); None: none.
     restart_description_lengths_ : ndarray, shape (n_init,) or None
         With ``restart_criterion="description_length"``: every restart's
         description length in bits (``model_.restart_`` is the shortest's);
@@ -714,6 +738,7 @@ class KeyMotionLearner:
         sort_states: bool = False,
         adapt_prior: float | None = None,
         anneal: float | None = None,
+        noise_floor: float | Literal["auto"] | None = None,
         trim: float | None = None,
         trim_window: int = 5,
         join_repeats: bool = False,
@@ -757,6 +782,7 @@ class KeyMotionLearner:
         self.sort_states = sort_states
         self.adapt_prior = adapt_prior
         self.anneal = anneal
+        self.noise_floor = noise_floor
         self.trim = trim
         self.trim_window = trim_window
         self.join_repeats = join_repeats
@@ -838,6 +864,9 @@ class KeyMotionLearner:
             sort_states=self.sort_states,
             adapt_prior=self.adapt_prior,
             anneal=self.anneal,
+            noise_floor=getattr(self, "noise_floor_", None)
+            if self.noise_floor == "auto"
+            else self.noise_floor,
             random_state=self.random_state,
             progress=self.progress,
         )
@@ -992,6 +1021,7 @@ class KeyMotionLearner:
                 "restart_criterion='description_length' needs extractor='mdl': Umemura's "
                 "extractor gives no description length; use restart_criterion='likelihood'."
             )
+        self.noise_floor_ = self._noise_floor(sessions)
         model = self.sarm.fit(sessions, groups=groups)
         sessions = _session_list(sessions)
         candidates = [model.restart(i) for i in range(self.n_init)] if by_length else [model]
@@ -1257,6 +1287,18 @@ class KeyMotionLearner:
         """``motion`` performed as the most typical of ``kw``'s occurrences (``exemplar``)."""
         spans = [(o.session, o.start, o.stop) for o in self.occurrences_[kw]]
         return exemplar_motion(motion, sessions, spans)
+
+    def _noise_floor(self, sessions: Sequence[FloatArray]) -> float | None:
+        """``noise_floor_``: the SARM's noise floor, ``"auto"`` resolved on ``sessions``."""
+        if self.noise_floor != "auto":
+            return None if self.noise_floor is None else self.noise_floor  # SARM validates it
+        if self.trim is None:
+            raise InvalidInputError(
+                "noise_floor='auto' is the noise as large as what the trim calls still and needs "
+                "trim (e.g. trim=0.05, method 'keymotion-positions'); give a number (data "
+                "units) or None."
+            )
+        return still_noise(_session_list(sessions), float(self.trim), self.trim_window)
 
     def _extract(
         self, model: SARM, sessions: list[FloatArray], config: ExtractorConfig | ChunkerConfig

@@ -415,6 +415,7 @@ def m_step(
     weights: FloatArray,
     previous: SarmParams,
     reg_covar: float = 1e-6,
+    noise_floor: float = 0.0,
 ) -> tuple[FloatArray, FloatArray]:
     """AR parameters from weighted sufficient statistics (corrected Eqs. 8–9, SPEC 2.5–2.6).
 
@@ -428,6 +429,14 @@ def m_step(
         States with weight below ``1e-8`` keep these parameters.
     reg_covar : float
         Added to the diagonal of every ``Q_j`` (in squared data units).
+    noise_floor : float, default 0
+        The statistics as if every frame carried independent white noise of this
+        standard deviation on every channel (data units), in expectation: each
+        state's ``sum W`` times its square is added to the diagonal of the lagged
+        frames' block of ``sum W phi phi'`` and of ``sum W x x'``. Training with
+        noise is Tikhonov regularisation (Bishop 1995): a ridge on ``A_j`` and a
+        floor under ``Q_j``, so no state predicts the next frame better than
+        the noise allows. 0 is the plain M-step.
 
     Returns
     -------
@@ -439,6 +448,11 @@ def m_step(
     """
     stats = np.ascontiguousarray(stats, dtype=np.float64)
     weights = np.ascontiguousarray(weights, dtype=np.float64)
+    if noise_floor > 0:
+        D, lagged = previous.A.shape[1], previous.order * previous.A.shape[1]
+        diagonal = np.r_[np.arange(lagged), previous.A.shape[2] + np.arange(D)]
+        stats = stats.copy()
+        stats[:, diagonal, diagonal] += (weights * float(noise_floor) ** 2)[:, None]
     A, Q, needs_pinv = _kernels.m_step(
         stats, weights, previous.A.copy(), previous.Q.copy(), float(reg_covar), MIN_STATE_WEIGHT
     )
@@ -530,6 +544,14 @@ class SARM:
         Re-estimate ``pi``. The paper keeps it uniform.
     reg_covar : float, default 1e-6
         Added to the diagonal of each ``Q_j`` (squared data units, e.g. mm^2).
+    noise_floor : float or None, default None
+        Standard deviation (data units, e.g. mm) of a white noise that every
+        M-step reckons with on every channel, as if each frame carried it
+        (:func:`m_step`): a ridge on the AR matrices and a floor under the
+        noise covariances. With a very clean sensor a resting hand's state
+        otherwise predicts the next frame to a fraction of a millimetre and
+        the letters of one motion differ from repetition to repetition
+        (docs/demo.md, "A noise floor"). None (or 0): none, the paper's M-step.
     init : {"random", "windows"}, default "random"
         How EM starts. ``"random"`` is SPEC 2.7 (the paper's): random
         responsibilities, then one M-step, so every state starts close to the
@@ -645,6 +667,7 @@ class SARM:
         transition_weight: float = 0.0,
         fit_pi: bool = False,
         reg_covar: float = 1e-6,
+        noise_floor: float | None = None,
         init: Literal["random", "windows"] = "random",
         init_window: int | None = None,
         n_init: int = 1,
@@ -665,6 +688,7 @@ class SARM:
         self.transition_weight = transition_weight
         self.fit_pi = fit_pi
         self.reg_covar = reg_covar
+        self.noise_floor = noise_floor
         self.init = init
         self.init_window = init_window
         self.n_init = n_init
@@ -680,7 +704,7 @@ class SARM:
         changed = [
             f"{k}={v!r}"
             for k, v in vars(self).items()
-            if not k.endswith("_") and not _same(v, getattr(defaults, k))
+            if not k.endswith("_") and not k.startswith("_") and not _same(v, getattr(defaults, k))
         ]
         return f"SARM({', '.join(changed)})"
 
@@ -816,7 +840,9 @@ class SARM:
         )
         del W0
         params = self._initial_params(data.X.shape[1])
-        A, Q = m_step(_symmetric(stats.sum(axis=0)), wsum.sum(axis=0), params, self.reg_covar)
+        A, Q = m_step(
+            _symmetric(stats.sum(axis=0)), wsum.sum(axis=0), params, self.reg_covar, self._floor
+        )
         params = dataclasses.replace(params, A=A, Q=Q)
         groups = (
             self._adapted(params, [params] * len(parts.labels), stats, wsum, parts) if parts else []
@@ -874,7 +900,8 @@ class SARM:
         out = []
         for members, before in zip(parts.members, previous, strict=True):
             own = _symmetric(stats[members].sum(axis=0)) + scale[:, None, None] * pooled
-            A, Q = m_step(own, wsum[members].sum(axis=0) + scale * n, before, self.reg_covar)
+            weights = wsum[members].sum(axis=0) + scale * n
+            A, Q = m_step(own, weights, before, self.reg_covar, self._floor)
             out.append(dataclasses.replace(shared, A=A, Q=Q))
         return out
 
@@ -990,7 +1017,9 @@ class SARM:
         )
 
     def _m_step(self, params, stats, wsum, xi, w_first) -> SarmParams:
-        A, Q = m_step(_symmetric(stats.sum(axis=0)), wsum.sum(axis=0), params, self.reg_covar)
+        A, Q = m_step(
+            _symmetric(stats.sum(axis=0)), wsum.sum(axis=0), params, self.reg_covar, self._floor
+        )
         Z, pi = params.Z, params.pi
         if self.fit_transitions:
             counts = xi.sum(axis=0)
@@ -1206,6 +1235,10 @@ class SARM:
     # ------------------------------------------------------------------ helpers
 
     @property
+    def _floor(self) -> float:
+        return 0.0 if self.noise_floor is None else float(self.noise_floor)
+
+    @property
     def _const(self) -> float:
         return 0.0 if self.constant is None else float(self.constant)
 
@@ -1343,6 +1376,11 @@ class SARM:
             )
         if not (isinstance(self.reg_covar, int | float) and self.reg_covar >= 0):
             bad("reg_covar", self.reg_covar, "a number >= 0")
+        f = self.noise_floor
+        if f is not None and not (
+            isinstance(f, int | float) and not isinstance(f, bool) and math.isfinite(f) and f >= 0
+        ):
+            bad("noise_floor", f, "None or a finite number >= 0 (data units, e.g. mm)")
         if self.init not in INITS:
             bad("init", self.init, f"one of {', '.join(map(repr, INITS))}")
         w = self.init_window
