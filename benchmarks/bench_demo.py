@@ -155,6 +155,8 @@ SETTINGS: dict[str, dict] = {
     "not a default) + contingency": dict(**DEMO, **CONFIRMED, rest_letters_alike=True),
     "keymotion, key motions of two shapes kept one (split_shapes=None, the method before) + "
     "contingency": dict(**{**DEMO, "split_shapes": None}, **CONFIRMED),
+    "keymotion + a noise floor under the SARM's states (noise_floor='auto', not a default) + "
+    "contingency": dict(**{**DEMO, "noise_floor": "auto"}, **CONFIRMED),
     "keymotion, 10 idle windows per round (n_baseline=10, the method before) + contingency": dict(
         **DEMO, **{**CONFIRMED, "n_baseline": 10}
     ),

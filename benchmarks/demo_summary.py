@@ -103,6 +103,10 @@ ROWS = {
         "keymotion, key motions of two shapes kept one (split_shapes=None, the method before) + "
         "contingency"
     ),
+    "keymotion + a noise floor under the SARM's states (`noise_floor='auto'`, not a default)": (
+        "keymotion + a noise floor under the SARM's states (noise_floor='auto', not a default) + "
+        "contingency"
+    ),
     "keymotion, 10 idle windows per round (`--idle 10`, the method before)": (
         "keymotion, 10 idle windows per round (n_baseline=10, the method before) + contingency"
     ),

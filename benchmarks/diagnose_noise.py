@@ -3,6 +3,7 @@
     python benchmarks/diagnose_noise.py                         # sixth vocabulary, 4 mm, seed 6
     python benchmarks/diagnose_noise.py --noise-mm 1 --seed 6   # the same seed, default noise
     python benchmarks/diagnose_noise.py --vocabulary held-out --noise-mm 5 --seed 9
+    python benchmarks/diagnose_noise.py --vocabulary paper --noise-mm 0 --seed 13 --noise-floor auto
 
 Fits ``keymotion demo``'s learner (``METHODS["keymotion-positions"]``) to the
 simulated person's 21 sessions and prints, for one vocabulary, noise level and
@@ -51,6 +52,9 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--noise-mm", type=float, default=4.0)
     parser.add_argument("--seed", type=int, default=6)
     parser.add_argument("--spellings", type=int, default=6, help="commonest spellings shown")
+    parser.add_argument(
+        "--noise-floor", default=None, help="the learner's noise_floor: 'auto' or a number (mm)"
+    )
     args = parser.parse_args(argv)
 
     tutor = SimulatedTutor(vocabulary=VOCABULARIES[args.vocabulary](), noise_mm=args.noise_mm)
@@ -58,8 +62,10 @@ def main(argv: list[str] | None = None) -> int:
         np.random.default_rng(args.seed), n_per_topic=7, duration_s=20.0
     )
     sessions = [r.X for r in recordings]
+    floor = args.noise_floor
+    floor = float(floor) if floor not in (None, "auto") else floor
     learner = KeyMotionLearner(
-        **method_settings("keymotion-positions"), random_state=args.seed
+        **method_settings("keymotion-positions", noise_floor=floor), random_state=args.seed
     ).fit(sessions)
     model, names = learner.model_, recordings[0].names
     decoded = [model.decode(X, algorithm=learner.decode) for X in sessions]
@@ -70,7 +76,11 @@ def main(argv: list[str] | None = None) -> int:
     for states, rec in zip(decoded, recordings, strict=True):
         labels = np.asarray(rec.labels)
         np.add.at(counts, (states, np.where(labels >= 0, labels, len(names))), 1)
-    print(f"{args.vocabulary} vocabulary, {args.noise_mm:g} mm of sensor noise, seed {args.seed}\n")
+    shown = "" if learner.noise_floor_ is None else f", noise floor {learner.noise_floor_:.2f}"
+    print(
+        f"{args.vocabulary} vocabulary, {args.noise_mm:g} mm of sensor noise, seed {args.seed}"
+        f"{shown}\n"
+    )
     columns = [*names, "at rest", "rest letter", "moduli of eig(A)", "noise sd"]
     print("| state | " + " | ".join(columns) + " |")
     print("|---" * (len(names) + 5) + "|")
