@@ -474,18 +474,29 @@ def _trim(value: Any, where: str) -> float | None:
 
 def _verify_shape(value: Any, where: str) -> float | None:
     """``--verify-shape`` (flag text or config value) -> spreads > 0, or None for 'none'."""
+    return _finite_number_or_none(
+        value,
+        where,
+        "a positive number of spreads, e.g. 2, or 'none' to read occurrences from the letters "
+        "alone",
+        zero=False,
+    )
+
+
+def _finite_number_or_none(value: Any, where: str, expected: str, *, zero: bool) -> float | None:
+    """A flag text or config value as a finite number > 0 (``zero``: >= 0), or None for 'none'.
+
+    Anything else is refused: "``where`` must be ``expected``; got ``value``".
+    """
     number = _number_or_none(value)
     if number is None:
         return None
     if (
         isinstance(number, bool)
         or not isinstance(number, int | float)
-        or not (math.isfinite(number) and number > 0)
+        or not (math.isfinite(number) and (number >= 0 if zero else number > 0))
     ):
-        raise InvalidInputError(
-            f"{where} must be a positive number of spreads, e.g. 2, or 'none' to read "
-            f"occurrences from the letters alone; got {value!r}."
-        )
+        raise InvalidInputError(f"{where} must be {expected}; got {value!r}.")
     return float(number)
 
 
@@ -503,19 +514,13 @@ def _noise_floor(value: Any, where: str) -> float | str | None:
     """``--noise-floor`` (flag text or config value) -> 'auto', a number >= 0, or None."""
     if isinstance(value, str) and value.strip().lower() == "auto":
         return "auto"
-    number = _number_or_none(value)
-    if number is None:
-        return None
-    if (
-        isinstance(number, bool)
-        or not isinstance(number, int | float)
-        or not (math.isfinite(number) and number >= 0)
-    ):
-        raise InvalidInputError(
-            f"{where} must be 'auto', a noise level >= 0 in the data's units (e.g. 0.5 for "
-            f"half a millimetre), or 'none'; got {value!r}."
-        )
-    return float(number)
+    return _finite_number_or_none(
+        value,
+        where,
+        "'auto', a noise level >= 0 in the data's units (e.g. 0.5 for half a millimetre), or "
+        "'none'",
+        zero=True,
+    )
 
 
 def _constant(text: str | None) -> float | None | str:
