@@ -221,61 +221,34 @@ def test_m_step_is_weighted_least_squares_and_skips_empty_states():
     np.testing.assert_array_equal(Q[1], previous.Q[1])
 
 
-def test_noise_floor_m_step_is_least_squares_on_rows_of_pseudo_noise():
-    # Reference: weighted least squares with, per lagged channel i, a row phi = s sqrt(n) e_i,
-    # target 0 (the regressor's noise), and per channel k a row phi = 0, target s sqrt(n) e_k
-    # (the target's noise); Q normalised by n = sum w, not counting those rows.
+def test_noise_floor_adds_its_variance_to_every_states_noise_and_leaves_a_alone():
     rng = np.random.default_rng(12)
     X = rng.normal(size=(80, 2)).cumsum(axis=0)
     Phi, Y = regressors(X, 1, 100.0), X[1:]
     w = rng.uniform(0.1, 1.0, len(Y))
     z = np.hstack([Phi, Y])
-    stats = ((z * w[:, None]).T @ z)[None]
-    s, n = 0.7, w.sum()
-    A, Q = m_step(stats, np.array([n]), random_params(rng, M=1, D=2), reg_covar=0.0, noise_floor=s)
-    D, K = 2, Phi.shape[1]
-    pseudo_phi = np.vstack([np.eye(K)[:D] * s * np.sqrt(n), np.zeros((D, K))])
-    pseudo_y = np.vstack([np.zeros((D, D)), np.eye(D) * s * np.sqrt(n)])
+    # state 0 has frames, state 1 none (it keeps its previous parameters, floor or not)
+    stats = np.stack([(z * w[:, None]).T @ z, np.zeros((5, 5))])
+    weights = np.array([w.sum(), 0.0])
+    previous = random_params(rng, M=2, D=2)
+    s = 0.7
+    A, Q = m_step(stats, weights, previous, reg_covar=0.0, noise_floor=s)
     sw = np.sqrt(w)[:, None]
-    P, T = np.vstack([Phi * sw, pseudo_phi]), np.vstack([Y * sw, pseudo_y])
-    coef, *_ = np.linalg.lstsq(P, T, rcond=None)
-    np.testing.assert_allclose(A[0], coef.T, rtol=1e-9, atol=1e-12)
-    resid = T - P @ coef
-    np.testing.assert_allclose(Q[0], resid.T @ resid / n, rtol=1e-8)
-    # no state's noise falls below the floor: Q >= s^2 I
-    assert np.linalg.eigvalsh(Q[0] - s * s * np.eye(D)).min() > -1e-9
+    coef, *_ = np.linalg.lstsq(Phi * sw, Y * sw, rcond=None)
+    np.testing.assert_allclose(A[0], coef.T, rtol=1e-9, atol=1e-12)  # least squares as before
+    resid = Y - Phi @ coef
+    np.testing.assert_allclose(
+        Q[0], (resid * w[:, None]).T @ resid / w.sum() + s * s * np.eye(2), rtol=1e-8
+    )
+    np.testing.assert_array_equal(Q[1], previous.Q[1])
+    # with reg_covar the two add up
+    _, Q2 = m_step(stats, weights, previous, reg_covar=0.01, noise_floor=s)
+    np.testing.assert_allclose(Q2[0], Q[0] + 0.01 * np.eye(2), rtol=1e-10)
     # 0 is the plain M-step, bit for bit
-    previous = random_params(rng, M=1, D=2)
-    plain = m_step(stats, np.array([n]), previous)
-    zero = m_step(stats, np.array([n]), previous, noise_floor=0.0)
+    plain = m_step(stats, weights, previous)
+    zero = m_step(stats, weights, previous, noise_floor=0.0)
     np.testing.assert_array_equal(plain[0], zero[0])
     np.testing.assert_array_equal(plain[1], zero[1])
-
-
-def test_noise_floor_is_the_expected_statistics_of_frames_with_that_noise():
-    # "As if every frame carried white noise of sd s": the mean statistics of noisy copies
-    from keymotion import _kernels
-    from keymotion.sarm import _symmetric
-
-    rng = np.random.default_rng(3)
-    X = rng.normal(size=(400, 2)).cumsum(axis=0)
-    s, M = 0.5, 1
-    W = np.ones((len(X) - 1, M))
-    offsets = np.array([0, len(X)])
-
-    def stats_of(data):  # (M, K + D, K + D), z = (x_{t-1}, c, x_t)
-        stats, wsum = _kernels.stats_given_weights(data, offsets, 1, 100.0, W, M)
-        return _symmetric(stats.sum(axis=0)), wsum.sum(axis=0)
-
-    clean, wsum = stats_of(np.ascontiguousarray(X))
-    noisy = np.mean(
-        [stats_of(np.ascontiguousarray(X + rng.normal(0, s, X.shape)))[0] for _ in range(400)],
-        axis=0,
-    )
-    expected = clean.copy()
-    for i in (0, 1, 3, 4):  # the lagged channels and the targets, not the constant
-        expected[0, i, i] += wsum[0] * s * s
-    np.testing.assert_allclose(noisy, expected, rtol=0.02, atol=0.05 * wsum[0] * s * s)
 
 
 def test_noise_floor_setting_is_checked():

@@ -840,13 +840,13 @@ def learn(
     noise_floor: str | None = typer.Option(
         None,
         "--noise-floor",
-        help="Every M-step reckons with a white noise of this standard deviation per channel "
-        "(the data's units): a ridge on the AR matrices and a floor under the states' noise, "
-        "as if every frame carried that noise. 'auto' (needs --trim) takes the noise as large "
-        "as what the trim calls still: --trim times the peak speed, over sqrt(channels). With "
-        "a clean sensor the states of a resting hand otherwise predict a frame to a fraction "
-        "of a millimetre and one motion is spelled anew in every repetition (docs/demo.md, "
-        "'A noise floor'). (default: none)",
+        help="Every state's noise gets the variance of a white noise of this standard "
+        "deviation per channel (the data's units) on top of its own, so no state predicts a "
+        "frame better; the AR matrices are fitted as before. 'auto' (needs --trim) takes the "
+        "noise as large as what the trim calls still: --trim times the peak speed, over "
+        "sqrt(channels). With a clean sensor the states of a resting hand otherwise differ by "
+        "a fraction of a millimetre and one motion is spelled anew in every repetition "
+        "(docs/demo.md, 'A noise floor under the states'). (default: none)",
     ),
     group_by: str | None = typer.Option(
         None,

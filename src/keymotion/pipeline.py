@@ -385,9 +385,9 @@ class KeyMotionLearner:
         EM with deterministic annealing from this inverse temperature (see
         :class:`SARM`); None: plain EM.
     noise_floor : float, "auto" or None, default None
-        :class:`SARM`'s ``noise_floor``: every M-step reckons with a white noise
-        of this standard deviation per channel (data units), a ridge on the AR
-        matrices and a floor under their noise. ``"auto"`` (needs ``trim``)
+        :class:`SARM`'s ``noise_floor``: every state's noise gets the variance of
+        a white noise of this standard deviation per channel (data units) on top
+        of its own, so no state predicts a frame better. ``"auto"`` (needs ``trim``)
         takes the noise whose frame-to-frame change is as large as what the
         trim calls still (:func:`keymotion.movement.still_noise`: ``trim``
         times the sessions' peak speed, over ``sqrt(D)``), fitted as

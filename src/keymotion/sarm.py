@@ -430,13 +430,11 @@ def m_step(
     reg_covar : float
         Added to the diagonal of every ``Q_j`` (in squared data units).
     noise_floor : float, default 0
-        The statistics as if every frame carried independent white noise of this
-        standard deviation on every channel (data units), in expectation: each
-        state's ``sum W`` times its square is added to the diagonal of the lagged
-        frames' block of ``sum W phi phi'`` and of ``sum W x x'``. Training with
-        noise is Tikhonov regularisation (Bishop 1995): a ridge on ``A_j`` and a
-        floor under ``Q_j``, so no state predicts the next frame better than
-        the noise allows. 0 is the plain M-step.
+        Standard deviation (data units) of a white noise added to every state's
+        prediction of the next frame: its square joins ``reg_covar`` on the
+        diagonal of every ``Q_j``, while ``A_j`` stays the least-squares one. No
+        state then predicts a frame better than this resolution, so states are
+        not told apart by differences smaller than it. 0 is the plain M-step.
 
     Returns
     -------
@@ -448,11 +446,7 @@ def m_step(
     """
     stats = np.ascontiguousarray(stats, dtype=np.float64)
     weights = np.ascontiguousarray(weights, dtype=np.float64)
-    if noise_floor > 0:
-        D, lagged = previous.A.shape[1], previous.order * previous.A.shape[1]
-        diagonal = np.r_[np.arange(lagged), previous.A.shape[2] + np.arange(D)]
-        stats = stats.copy()
-        stats[:, diagonal, diagonal] += (weights * float(noise_floor) ** 2)[:, None]
+    reg_covar = float(reg_covar) + float(noise_floor) ** 2
     A, Q, needs_pinv = _kernels.m_step(
         stats, weights, previous.A.copy(), previous.Q.copy(), float(reg_covar), MIN_STATE_WEIGHT
     )
@@ -545,13 +539,14 @@ class SARM:
     reg_covar : float, default 1e-6
         Added to the diagonal of each ``Q_j`` (squared data units, e.g. mm^2).
     noise_floor : float or None, default None
-        Standard deviation (data units, e.g. mm) of a white noise that every
-        M-step reckons with on every channel, as if each frame carried it
-        (:func:`m_step`): a ridge on the AR matrices and a floor under the
-        noise covariances. With a very clean sensor a resting hand's state
-        otherwise predicts the next frame to a fraction of a millimetre and
-        the letters of one motion differ from repetition to repetition
-        (docs/demo.md, "A noise floor"). None (or 0): none, the paper's M-step.
+        Standard deviation (data units, e.g. mm) of a white noise added to every
+        state's prediction of the next frame (:func:`m_step`): its square is added
+        to the diagonal of every ``Q_j`` with ``reg_covar``, the AR matrices are
+        fitted as before. With a very clean sensor the states of a resting hand
+        otherwise differ by a fraction of a millimetre, alternate, and the
+        letters of one motion differ from repetition to repetition
+        (docs/demo.md, "A noise floor under the states"). None (or 0): none,
+        the paper's M-step.
     init : {"random", "windows"}, default "random"
         How EM starts. ``"random"`` is SPEC 2.7 (the paper's): random
         responsibilities, then one M-step, so every state starts close to the
