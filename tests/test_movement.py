@@ -661,6 +661,9 @@ def test_learner_noise_floor_auto_is_fitted_passed_on_and_saved(tmp_path):
                             "split_rest": 0, "align": False}).fit(sessions)  # fmt: skip
     with pytest.raises(InvalidInputError, match="noise_floor must be None or a finite number"):
         KeyMotionLearner(**{**settings, "noise_floor": -1.0}).fit(sessions)
+    # bad sessions are refused as without the floor, before it is measured on them
+    with pytest.raises(InvalidTypeError, match="Session 1 has dtype"):
+        KeyMotionLearner(**{**settings, "noise_floor": "auto"}).fit([sessions[0], [["a"]]])
     # saved and loaded: the setting and the fitted floor; recognition as fitted
     save_learner(auto, tmp_path / "m")
     back = load_model(tmp_path / "m").learner

@@ -201,45 +201,42 @@ def test_one_state_em_equals_ordinary_least_squares():
     assert np.ptp(model.loglik_history_) < 1e-6 * abs(model.loglik_history_[0])
 
 
-def test_m_step_is_weighted_least_squares_and_skips_empty_states():
-    rng = np.random.default_rng(11)
-    X = rng.normal(size=(100, 2)).cumsum(axis=0)
+def _two_state_m_step_case(seed: int, T: int):
+    """A weighted AR(1) fit for state 0 and an empty state 1, with its least-squares answer.
+
+    Returns the statistics and weights for :func:`m_step`, previous parameters, and state
+    0's weighted least-squares coefficients and residual covariance (numpy's lstsq).
+    """
+    rng = np.random.default_rng(seed)
+    X = rng.normal(size=(T, 2)).cumsum(axis=0)
     Phi, Y = regressors(X, 1, 100.0), X[1:]
     w = rng.uniform(0.1, 1.0, len(Y))
     z = np.hstack([Phi, Y])
     stats = np.stack([(z * w[:, None]).T @ z, np.zeros((5, 5))])
+    weights = np.array([w.sum(), 0.0])
     previous = random_params(rng, M=2, D=2)
-    A, Q = m_step(stats, np.array([w.sum(), 0.0]), previous)
     sw = np.sqrt(w)[:, None]
     coef, *_ = np.linalg.lstsq(Phi * sw, Y * sw, rcond=None)
-    np.testing.assert_allclose(A[0], coef.T, rtol=1e-9, atol=1e-12)
     resid = Y - Phi @ coef
-    np.testing.assert_allclose(
-        Q[0], (resid * w[:, None]).T @ resid / w.sum() + 1e-6 * np.eye(2), rtol=1e-8
-    )
+    return stats, weights, previous, coef.T, (resid * w[:, None]).T @ resid / w.sum()
+
+
+def test_m_step_is_weighted_least_squares_and_skips_empty_states():
+    stats, weights, previous, A_ls, Q_ls = _two_state_m_step_case(11, 100)
+    A, Q = m_step(stats, weights, previous)
+    np.testing.assert_allclose(A[0], A_ls, rtol=1e-9, atol=1e-12)
+    np.testing.assert_allclose(Q[0], Q_ls + 1e-6 * np.eye(2), rtol=1e-8)
     np.testing.assert_array_equal(A[1], previous.A[1])
     np.testing.assert_array_equal(Q[1], previous.Q[1])
 
 
 def test_noise_floor_adds_its_variance_to_every_states_noise_and_leaves_a_alone():
-    rng = np.random.default_rng(12)
-    X = rng.normal(size=(80, 2)).cumsum(axis=0)
-    Phi, Y = regressors(X, 1, 100.0), X[1:]
-    w = rng.uniform(0.1, 1.0, len(Y))
-    z = np.hstack([Phi, Y])
     # state 0 has frames, state 1 none (it keeps its previous parameters, floor or not)
-    stats = np.stack([(z * w[:, None]).T @ z, np.zeros((5, 5))])
-    weights = np.array([w.sum(), 0.0])
-    previous = random_params(rng, M=2, D=2)
+    stats, weights, previous, A_ls, Q_ls = _two_state_m_step_case(12, 80)
     s = 0.7
     A, Q = m_step(stats, weights, previous, reg_covar=0.0, noise_floor=s)
-    sw = np.sqrt(w)[:, None]
-    coef, *_ = np.linalg.lstsq(Phi * sw, Y * sw, rcond=None)
-    np.testing.assert_allclose(A[0], coef.T, rtol=1e-9, atol=1e-12)  # least squares as before
-    resid = Y - Phi @ coef
-    np.testing.assert_allclose(
-        Q[0], (resid * w[:, None]).T @ resid / w.sum() + s * s * np.eye(2), rtol=1e-8
-    )
+    np.testing.assert_allclose(A[0], A_ls, rtol=1e-9, atol=1e-12)  # least squares as before
+    np.testing.assert_allclose(Q[0], Q_ls + s * s * np.eye(2), rtol=1e-8)
     np.testing.assert_array_equal(Q[1], previous.Q[1])
     # with reg_covar the two add up
     _, Q2 = m_step(stats, weights, previous, reg_covar=0.01, noise_floor=s)

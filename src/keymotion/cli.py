@@ -30,7 +30,13 @@ from .datasets import make_motif_sessions
 from .errors import InvalidInputError, KeymotionError, MissingDependencyError
 from .interaction import RoleReversalResult
 from .io import letters_key
-from .pipeline import METHODS, RESTART_CRITERIA, KeyMotionLearner, method_settings
+from .pipeline import (
+    METHODS,
+    RESTART_CRITERIA,
+    KeyMotionLearner,
+    method_settings,
+    noise_floor_for,
+)
 from .sarm import INITS
 
 app = typer.Typer(
@@ -1269,20 +1275,12 @@ def _sarm_settings(s: dict[str, Any]) -> dict[str, Any]:
 def _select_states(s: dict[str, Any], sessions: list[Any], out_dir: Path, console: Console) -> int:
     """``--states auto``: fit every candidate, print the curve, write selection.json."""
     from .io import write_json
-    from .movement import still_noise
     from .selection import select_n_states
 
     candidates = s["state-candidates"]
     if any(m < 1 for m in candidates):
         raise InvalidInputError(f"--state-candidates {candidates} must all be >= 1.")
-    floor = s["noise-floor"]
-    if floor == "auto":  # as the learner resolves it (KeyMotionLearner._noise_floor)
-        if s["trim"] is None:
-            raise InvalidInputError(
-                "--noise-floor auto is the noise as large as what the trim calls still and "
-                "needs --trim (e.g. 0.05); give a number or 'none'."
-            )
-        floor = still_noise(sessions, float(s["trim"]))
+    floor = noise_floor_for(s["noise-floor"], sessions, s["trim"])  # as the learner's
     with console.status(
         f"Choosing the number of states among {candidates} ({s['selection']})", spinner="dots"
     ):

@@ -74,10 +74,17 @@ from .occurrences import (
     typical_reading,
 )
 from .rests import choose_bout_rest, choose_rest, still_gap
-from .sarm import PAPER_CONSTANT, PAPER_SELF_TRANSITION, SARM, min_duration_for
+from .sarm import (
+    PAPER_CONSTANT,
+    PAPER_SELF_TRANSITION,
+    SARM,
+    _as_list,
+    _validate_session,
+    min_duration_for,
+)
 from .variants import keyword_variants
 
-__all__ = ["METHODS", "KeyMotionLearner", "method_constants", "method_settings"]
+__all__ = ["METHODS", "KeyMotionLearner", "method_constants", "method_settings", "noise_floor_for"]
 
 #: Values of ``KeyMotionLearner(restart_criterion=...)``.
 RESTART_CRITERIA = ("likelihood", "description_length")
@@ -394,7 +401,7 @@ class KeyMotionLearner:
         ``noise_floor_``. With a very clean sensor the states of a resting hand
         otherwise predict a frame to a fraction of a millimetre, and one
         motion is spelled differently in every repetition (docs/demo.md, "A
-        noise floor"). None: none.
+        noise floor under the states"). None: none.
     trim : float in (0, 1) or None, default None
         Trim every occurrence (training and recognised) to its movement:
         drop the leading and trailing frames whose speed is below ``trim``
@@ -1021,7 +1028,7 @@ class KeyMotionLearner:
                 "restart_criterion='description_length' needs extractor='mdl': Umemura's "
                 "extractor gives no description length; use restart_criterion='likelihood'."
             )
-        self.noise_floor_ = self._noise_floor(sessions)
+        self.noise_floor_ = noise_floor_for(self.noise_floor, sessions, self.trim, self.trim_window)
         model = self.sarm.fit(sessions, groups=groups)
         sessions = _session_list(sessions)
         candidates = [model.restart(i) for i in range(self.n_init)] if by_length else [model]
@@ -1287,18 +1294,6 @@ class KeyMotionLearner:
         """``motion`` performed as the most typical of ``kw``'s occurrences (``exemplar``)."""
         spans = [(o.session, o.start, o.stop) for o in self.occurrences_[kw]]
         return exemplar_motion(motion, sessions, spans)
-
-    def _noise_floor(self, sessions: Sequence[FloatArray]) -> float | None:
-        """``noise_floor_``: the SARM's noise floor, ``"auto"`` resolved on ``sessions``."""
-        if self.noise_floor != "auto":
-            return None if self.noise_floor is None else self.noise_floor  # SARM validates it
-        if self.trim is None:
-            raise InvalidInputError(
-                "noise_floor='auto' is the noise as large as what the trim calls still and needs "
-                "trim (e.g. trim=0.05, method 'keymotion-positions'); give a number (data "
-                "units) or None."
-            )
-        return still_noise(_session_list(sessions), float(self.trim), self.trim_window)
 
     def _extract(
         self, model: SARM, sessions: list[FloatArray], config: ExtractorConfig | ChunkerConfig
@@ -1694,6 +1689,33 @@ def _require_bool(value: object, name: str) -> None:
     """Refuse an on/off setting that is not True or False (numpy's bools count)."""
     if not isinstance(value, bool | np.bool_):
         raise InvalidTypeError(f"{name} must be True or False, got {value!r}.")
+
+
+def noise_floor_for(
+    noise_floor: float | Literal["auto"] | None,
+    sessions: Sequence[FloatArray],
+    trim: float | None,
+    trim_window: int = 5,
+) -> float | None:
+    """The SARM's noise floor of a ``noise_floor`` setting (:class:`KeyMotionLearner`).
+
+    ``"auto"`` is :func:`keymotion.movement.still_noise` of ``sessions`` at the
+    ``trim`` fraction (``trim`` must be set); a number or None is returned as it
+    is (:class:`SARM` validates it). ``keymotion learn --states auto`` fits its
+    candidates with the same floor as the learner.
+    """
+    if noise_floor != "auto":
+        return noise_floor
+    if trim is None:
+        raise InvalidInputError(
+            "noise_floor='auto' is the noise as large as what the trim calls still and needs "
+            "trim (e.g. trim=0.05, method 'keymotion-positions'); give a number (data "
+            "units) or None."
+        )
+    arrays: list[FloatArray] = []
+    for i, X in enumerate(_as_list(sessions)):  # refused as the SARM refuses it, first
+        arrays.append(_validate_session(X, i, arrays[0].shape[1] if arrays else None, 0))
+    return still_noise(arrays, float(trim), trim_window)
 
 
 def _session_list(sessions) -> list[FloatArray]:

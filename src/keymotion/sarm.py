@@ -1357,12 +1357,16 @@ class SARM:
             bad("constant", self.constant, "a finite non-zero number or None")
         if not 0.0 < self.self_transition <= 1.0:
             bad("self_transition", self.self_transition, "in (0, 1]")
-        for name, unit in (("transition_prior", "pseudo-counts per row"),
-                           ("transition_weight", "a share of the data")):  # fmt: skip
+        for name, unit, optional in (("transition_prior", "pseudo-counts per row", False),
+                                     ("transition_weight", "a share of the data", False),
+                                     ("noise_floor", "data units, e.g. mm", True),
+                                     ("adapt_prior", "frames", True)):  # fmt: skip
             v = getattr(self, name)
+            if optional and v is None:
+                continue
             number = isinstance(v, int | float) and not isinstance(v, bool)
             if not (number and math.isfinite(v) and v >= 0):
-                bad(name, v, f"a finite number >= 0 ({unit})")
+                bad(name, v, f"{'None or ' * optional}a finite number >= 0 ({unit})")
         tp, tw = self.transition_prior, self.transition_weight
         if tp > 0 and tw > 0:
             raise InvalidInputError(
@@ -1371,11 +1375,6 @@ class SARM:
             )
         if not (isinstance(self.reg_covar, int | float) and self.reg_covar >= 0):
             bad("reg_covar", self.reg_covar, "a number >= 0")
-        f = self.noise_floor
-        if f is not None and not (
-            isinstance(f, int | float) and not isinstance(f, bool) and math.isfinite(f) and f >= 0
-        ):
-            bad("noise_floor", f, "None or a finite number >= 0 (data units, e.g. mm)")
         if self.init not in INITS:
             bad("init", self.init, f"one of {', '.join(map(repr, INITS))}")
         w = self.init_window
@@ -1383,11 +1382,6 @@ class SARM:
             bad("init_window", w, "None or an integer >= 1 (frames)")
         if self.tol is not None and not (isinstance(self.tol, int | float) and self.tol >= 0):
             bad("tol", self.tol, "None or a number >= 0")
-        a = self.adapt_prior
-        if a is not None and not (
-            isinstance(a, int | float) and not isinstance(a, bool) and math.isfinite(a) and a >= 0
-        ):
-            bad("adapt_prior", a, "None or a finite number >= 0 (frames)")
         _check_anneal(self.anneal)
 
 
