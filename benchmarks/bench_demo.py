@@ -49,6 +49,11 @@ CONTINGENCY = dict(rule=ContingencyRule(), n_baseline=20)
 # keywords it keeps demonstrated again with new idle windows (a confirmation round); kept
 # only if kept twice.
 CONFIRMED = dict(**CONTINGENCY, n_confirm=5)
+#: keymotion's robot rehearses each key motion twice before showing it and corrects its
+#: command by what its execution missed (iterative learning control, ``practice``).
+PRACTICE = dict(practice=2)
+#: The interaction as ``keymotion demo`` runs it: the confirmed filter, the practised robot.
+LOOP = dict(**CONFIRMED, **PRACTICE)
 # keymotion's learner as ``keymotion demo`` runs it on the tutor's hand positions.
 DEMO = method_settings("keymotion-positions")
 #: Without bouts there are no whole movements to compare, so no shape merge either.
@@ -93,139 +98,132 @@ SETTINGS: dict[str, dict] = {
     # (occurrences trimmed to the movement, repeats without a rest joined, spelling variants
     # grouped, motions learned from what is performed in one go, no prior on Z, occurrences
     # aligned to each key motion's trajectory, each key motion performed as its most typical
-    # recorded occurrence), the
-    # contingency filter with a confirmation round. The rows below it change one thing
-    # each; "+ contingency" in them is the confirmed filter too (not in the two rows about
-    # the filter's rule, which have one round).
+    # recorded occurrence, a noise floor under the states), the contingency filter with a
+    # confirmation round, and the robot practising each key motion (LOOP). The rows below it
+    # change one thing each; "+ contingency" in them is the confirmed filter too (not in the
+    # two rows about the filter's rule, which have one round), and their robot practises.
     "keymotion (learned Z, 50 it., 3 restarts, MDL gain, trim, join, variants, joined "
-    "motions) + contingency, confirmed": dict(**DEMO, **CONFIRMED),
+    "motions) + contingency, confirmed": dict(**DEMO, **LOOP),
     "keymotion, occurrences as the letters give them (no alignment, align=False, the method "
-    "before) + contingency": dict(**{**DEMO, "align": False}, **CONFIRMED),
+    "before) + contingency": dict(**{**DEMO, "align": False}, **LOOP),
     "keymotion, the robot performs each keyword's AR rollout (perform='rollout', the method "
     "before) + contingency": dict(
-        **{**DEMO, "perform": "rollout", "verify_shape": None, "split_shapes": None}, **CONFIRMED
+        **{**DEMO, "perform": "rollout", "verify_shape": None, "split_shapes": None}, **LOOP
     ),
     "keymotion, responses counted only where recognised (ContingencyRule(inside=False), the "
-    "filter before) + contingency": dict(
-        **DEMO, **{**CONFIRMED, "rule": ContingencyRule(inside=False)}
-    ),
+    "filter before) + contingency": dict(**DEMO, **{**LOOP, "rule": ContingencyRule(inside=False)}),
     "keymotion, a rest ended by any frame above the still threshold (no hysteresis, the "
-    "method before) + contingency": dict(**DEMO, **CONFIRMED, still_hysteresis=1.0),
+    "method before) + contingency": dict(**DEMO, **LOOP, still_hysteresis=1.0),
     "keymotion, the exemplar is the medoid of the occurrences as recorded, not of their "
-    "shapes (the method before) + contingency": dict(**DEMO, **CONFIRMED, centred_exemplar=False),
+    "shapes (the method before) + contingency": dict(**DEMO, **LOOP, centred_exemplar=False),
     "keymotion, occurrences not extended to their movement, spellings grouped by chains "
     "(bouts=False, chained variants: the method before) + contingency": dict(
-        **{**DEMO, **NO_BOUTS}, **CONFIRMED, chained_variants=True
+        **{**DEMO, **NO_BOUTS}, **LOOP, chained_variants=True
     ),
     "keymotion, every keyword its own key motion (no merging of keywords of the same "
-    "movements, the method before) + contingency": dict(
-        **DEMO, **CONFIRMED, merge_same_movements=False
-    ),
+    "movements, the method before) + contingency": dict(**DEMO, **LOOP, merge_same_movements=False),
     "keymotion, spellings grouped by chains of links (chained variants, the method before) "
-    "+ contingency": dict(**DEMO, **CONFIRMED, chained_variants=True),
+    "+ contingency": dict(**DEMO, **LOOP, chained_variants=True),
     "keymotion, bouts end at rests as long as the cut's (no rest of their own, the method "
-    "before) + contingency": dict(**DEMO, **CONFIRMED, bout_rest_chosen=False),
+    "before) + contingency": dict(**DEMO, **LOOP, bout_rest_chosen=False),
     "keymotion, key motions of one shape kept apart (merge_shapes=False, the method before) "
-    "+ contingency": dict(**{**DEMO, "merge_shapes": False}, **CONFIRMED),
+    "+ contingency": dict(**{**DEMO, "merge_shapes": False}, **LOOP),
     "keymotion, occurrences read from the letters alone, in training and in reactions "
     "(verify_shape=None, the method before) + contingency": dict(
-        **{**DEMO, "verify_shape": None}, **CONFIRMED
+        **{**DEMO, "verify_shape": None}, **LOOP
     ),
     "keymotion, the shape merge's and the training check's spread over the first eight "
     "occurrences (SPREAD_OVER_ALL=False, the method before) + contingency": dict(
-        **DEMO, **CONFIRMED, spread_over_all=False
+        **DEMO, **LOOP, spread_over_all=False
     ),
     "keymotion, rest letters trimmed at 5 % of the peak whatever the sensor's noise "
     "(TRIM_REST_AT_FLOOR=False, the method before) + contingency": dict(
-        **DEMO, **CONFIRMED, trim_rest_at_floor=False
+        **DEMO, **LOOP, trim_rest_at_floor=False
     ),
     "keymotion, bouts' rest from the cut's up, shorter than the gap between pauses and rests "
     "(REST_FROM_STILLS=False, the method before) + contingency": dict(
-        **DEMO, **CONFIRMED, rest_from_stills=False
+        **DEMO, **LOOP, rest_from_stills=False
     ),
     "keymotion, the cut's rest longer than the gap between pauses and rests if its lengths say "
     "so (CUT_WITHIN_GAP=False, the method before) + contingency": dict(
-        **DEMO, **CONFIRMED, cut_within_gap=False
+        **DEMO, **LOOP, cut_within_gap=False
     ),
     "keymotion, a keyword of rest letters alone a key motion too (MOVING_KEYWORDS=False, the "
-    "method before) + contingency": dict(**DEMO, **CONFIRMED, moving_keywords=False),
+    "method before) + contingency": dict(**DEMO, **LOOP, moving_keywords=False),
     "keymotion + the shortest rest within one standard error of the best (REST_WITHIN_SE, not a "
-    "default) + contingency": dict(**DEMO, **CONFIRMED, rest_within_se=True),
+    "default) + contingency": dict(**DEMO, **LOOP, rest_within_se=True),
     "keymotion + spellings that differ only in rest letters one key motion (REST_LETTERS_ALIKE, "
-    "not a default) + contingency": dict(**DEMO, **CONFIRMED, rest_letters_alike=True),
+    "not a default) + contingency": dict(**DEMO, **LOOP, rest_letters_alike=True),
     "keymotion, key motions of two shapes kept one (split_shapes=None, the method before) + "
-    "contingency": dict(**{**DEMO, "split_shapes": None}, **CONFIRMED),
-    "keymotion + a noise floor under the SARM's states (noise_floor='auto', not a default) + "
-    "contingency": dict(**{**DEMO, "noise_floor": "auto"}, **CONFIRMED),
+    "contingency": dict(**{**DEMO, "split_shapes": None}, **LOOP),
+    "keymotion, no noise floor under the SARM's states (noise_floor=None, the method before) + "
+    "contingency": dict(**{**DEMO, "noise_floor": None}, **LOOP),
+    "keymotion, the robot performs each key motion as it is, without practice (practice=0, the "
+    "method before) + contingency": dict(**DEMO, **CONFIRMED),
     "keymotion, 10 idle windows per round (n_baseline=10, the method before) + contingency": dict(
-        **DEMO, **{**CONFIRMED, "n_baseline": 10}
+        **DEMO, **{**LOOP, "n_baseline": 10}
     ),
     "keymotion, a rest chosen from 2 frames up, not from the speed's window (the method "
-    "before) + contingency": dict(**DEMO, **CONFIRMED, rest_floor_at_window=False),
+    "before) + contingency": dict(**DEMO, **LOOP, rest_floor_at_window=False),
     "keymotion, repeats joined only where they touch (split_rest=0, the method before the "
-    "rest was chosen) + contingency": dict(**{**DEMO, "split_rest": 0, **NO_BOUTS}, **CONFIRMED),
+    "rest was chosen) + contingency": dict(**{**DEMO, "split_rest": 0, **NO_BOUTS}, **LOOP),
     "keymotion, one round of demonstrations (no confirmation) + contingency": dict(
-        **DEMO, **CONTINGENCY
+        **DEMO, **CONTINGENCY, **PRACTICE
     ),
     "keymotion, motions of the keywords themselves (no joined motions) + contingency": dict(
-        **{**DEMO, "joined_motions": False}, **CONFIRMED
+        **{**DEMO, "joined_motions": False}, **LOOP
     ),
     "keymotion, repeats joined across pauses of up to 5 frames (0.2 s, join_gap=5) + "
     "contingency": dict(
         **{**DEMO, "join_gap": 5, "split_rest": 0, **NO_BOUTS},
-        **CONFIRMED,
+        **LOOP,
     ),
     "keymotion, repeats joined across pauses of up to 10 frames (0.4 s, join_gap=10) + "
     "contingency": dict(
         **{**DEMO, "join_gap": 10, "split_rest": 0, **NO_BOUTS},
-        **CONFIRMED,
+        **LOOP,
     ),
     "keymotion, stills under 12 frames joined across, from 12 frames cut at (0.48 s, "
     "join_gap=11, split_rest=12) + contingency": dict(
-        **{**DEMO, "join_gap": 11, "split_rest": 12}, **CONFIRMED
+        **{**DEMO, "join_gap": 11, "split_rest": 12}, **LOOP
     ),
-    "keymotion, no variant groups + contingency": dict(
-        **{**DEMO, "group_variants": False}, **CONFIRMED
-    ),
+    "keymotion, no variant groups + contingency": dict(**{**DEMO, "group_variants": False}, **LOOP),
     "keymotion, trim, no join + contingency": dict(
-        **{**DEMO, "join_repeats": False, "joined_motions": False}, **CONFIRMED
+        **{**DEMO, "join_repeats": False, "joined_motions": False}, **LOOP
     ),
     "keymotion, no trim + contingency": dict(
         **{
             **DEMO,
             "trim": None,
+            "noise_floor": None,  # measured from what the trim calls still
             "join_repeats": False,
             "joined_motions": False,
             **NO_BOUTS,
         },
-        **CONFIRMED,
+        **LOOP,
     ),
     "keymotion, contingency against idle and the other actions": dict(
-        **DEMO, rule=ContingencyRule(against="idle+others"), n_baseline=10
+        **DEMO, rule=ContingencyRule(against="idle+others"), n_baseline=10, **PRACTICE
     ),  # one round: a confirmation round's "others" would be the few screened keywords
-    "keymotion, paper filter (R3)": dict(**DEMO),
+    "keymotion, paper filter (R3)": dict(**DEMO, **PRACTICE),
     "keymotion, MDL topical + contingency": dict(
-        **{**DEMO, "chunker": {"criterion": "topical"}}, **CONFIRMED
+        **{**DEMO, "chunker": {"criterion": "topical"}}, **LOOP
     ),
-    "keymotion, 8 states + contingency": dict(**{**DEMO, "n_states": 8}, **CONFIRMED),
-    "keymotion, 12 states + contingency": dict(**{**DEMO, "n_states": 12}, **CONFIRMED),
-    "keymotion, 6 restarts (n_init=6) + contingency": dict(**{**DEMO, "n_init": 6}, **CONFIRMED),
-    "keymotion, second-order AR (order=2) + contingency": dict(**{**DEMO, "order": 2}, **CONFIRMED),
+    "keymotion, 8 states + contingency": dict(**{**DEMO, "n_states": 8}, **LOOP),
+    "keymotion, 12 states + contingency": dict(**{**DEMO, "n_states": 12}, **LOOP),
+    "keymotion, 6 restarts (n_init=6) + contingency": dict(**{**DEMO, "n_init": 6}, **LOOP),
+    "keymotion, second-order AR (order=2) + contingency": dict(**{**DEMO, "order": 2}, **LOOP),
     "keymotion, sticky prior on Z (transition_weight 0.5, as METHODS keymotion)": dict(
-        **{**DEMO, "transition_weight": 0.5}, **CONFIRMED
+        **{**DEMO, "transition_weight": 0.5}, **LOOP
     ),
-    "keymotion, random init (SPEC 2.7) + contingency": dict(
-        **{**DEMO, "init": "random"}, **CONFIRMED
-    ),
+    "keymotion, random init (SPEC 2.7) + contingency": dict(**{**DEMO, "init": "random"}, **LOOP),
     "keymotion, words shifted along the cycles they repeat in (chunker shift) + contingency": dict(
-        **{**DEMO, "chunker": {"criterion": "gain", "phrases": False, "shift": True}}, **CONFIRMED
+        **{**DEMO, "chunker": {"criterion": "gain", "phrases": False, "shift": True}}, **LOOP
     ),
     "keymotion, phrases (second MDL search, as METHODS keymotion) + contingency": dict(
-        **{**DEMO, "chunker": {"criterion": "gain", "phrases": True}}, **CONFIRMED
+        **{**DEMO, "chunker": {"criterion": "gain", "phrases": True}}, **LOOP
     ),
-    "keymotion, annealed EM (anneal=0.1) + contingency": dict(
-        **{**DEMO, "anneal": 0.1}, **CONFIRMED
-    ),
+    "keymotion, annealed EM (anneal=0.1) + contingency": dict(**{**DEMO, "anneal": 0.1}, **LOOP),
 }
 
 

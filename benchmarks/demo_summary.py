@@ -103,9 +103,13 @@ ROWS = {
         "keymotion, key motions of two shapes kept one (split_shapes=None, the method before) + "
         "contingency"
     ),
-    "keymotion + a noise floor under the SARM's states (`noise_floor='auto'`, not a default)": (
-        "keymotion + a noise floor under the SARM's states (noise_floor='auto', not a default) + "
+    "keymotion, no noise floor under the SARM's states (`noise_floor=None`, the method before)": (
+        "keymotion, no noise floor under the SARM's states (noise_floor=None, the method before) + "
         "contingency"
+    ),
+    "keymotion, the robot performs each key motion as it is (`practice=0`, the method before)": (
+        "keymotion, the robot performs each key motion as it is, without practice (practice=0, the "
+        "method before) + contingency"
     ),
     "keymotion, 10 idle windows per round (`--idle 10`, the method before)": (
         "keymotion, 10 idle windows per round (n_baseline=10, the method before) + contingency"

@@ -4,8 +4,8 @@
     python benchmarks/diagnose_judged.py --vocabulary alternative --seeds 20
 
 For every seed: run the experiment as ``keymotion demo`` does
-(``METHODS["keymotion-positions"]``, the confirmed contingency filter, as the
-main row of ``bench_demo.py``), and for every meaningful motion take the
+(``METHODS["keymotion-positions"]``, the confirmed contingency filter and the
+practised robot, as the main row of ``bench_demo.py``), and for every meaningful motion take the
 keyword the motif score matched to it. Two questions tell apart the two ways
 the robot can fail to perform the motion:
 
@@ -14,8 +14,8 @@ the robot can fail to perform the motion:
   since ``perform="exemplar"``; before, the AR rollout) that motion? If not,
   the robot cannot earn the answer, whatever the filter does.
 - ``own``: the share of the keyword's training occurrences whose *recorded*
-  movement (the person's own hand over the occurrence's frames, executed by the
-  same robot) the person deems that motion. A low share means the
+  movement (the person's own hand over the occurrence's frames, practised and
+  executed by the same robot) the person deems that motion. A low share means the
   occurrences themselves cover too little of the motion (discovery); a high
   share with ``judged`` false means the performed motion loses it (generation).
 
@@ -29,17 +29,21 @@ import argparse
 
 import numpy as np
 
-from bench_demo import CONFIRMED, DEMO, VOCABULARIES
+from bench_demo import DEMO, LOOP, PRACTICE, VOCABULARIES
 from keymotion.experiment import run_experiment
-from keymotion.interaction import SmoothingRobot
+from keymotion.interaction import SmoothingRobot, practise
 from keymotion.tutor import SimulatedTutor
 
 
 def diagnose(vocabulary: str, seed: int) -> list[tuple[str, str, float, bool, float]]:
     """``(motion, keyword, motif F1, judged, own share)`` per meaningful motion."""
     tutor = SimulatedTutor(vocabulary=VOCABULARIES[vocabulary]())
-    res = run_experiment(seed=seed, tutor=tutor, **DEMO, **CONFIRMED)
+    res = run_experiment(seed=seed, tutor=tutor, **DEMO, **LOOP)
     robot = SmoothingRobot(rate=tutor.rate)
+
+    def practised(frames: np.ndarray) -> np.ndarray:  # as the robot performs a key motion
+        return practise(robot, frames, PRACTICE["practice"]) if len(frames) >= 2 else frames
+
     rows = []
     for name, (kw, _, _, f1) in res.motif.per_class.items():
         if kw is None:
@@ -49,7 +53,8 @@ def diagnose(vocabulary: str, seed: int) -> list[tuple[str, str, float, bool, fl
         # an occurrence of one frame (a trimmed stroke) is no motion the robot can perform
         own = [
             o.n_frames >= 2
-            and tutor.judge(robot.execute(res.recordings[o.session].X[o.start : o.stop])) == name
+            and tutor.judge(robot.execute(practised(res.recordings[o.session].X[o.start : o.stop])))
+            == name
             for o in occ
         ]
         rows.append((name, " ".join(map(str, kw)), f1, res.judged[kw] == name, float(np.mean(own))))

@@ -26,7 +26,7 @@ from collections import Counter
 
 import numpy as np
 
-from bench_demo import CONFIRMED, DEMO, VOCABULARIES
+from bench_demo import DEMO, LOOP, VOCABULARIES
 from keymotion.evaluation import _dtw_matrix
 from keymotion.experiment import run_experiment
 from keymotion.merging import _centred, mean_silhouette, two_medoids
@@ -39,7 +39,7 @@ MAX_OCCURRENCES = 60
 def key_motions(vocabulary: str, seed: int, person: dict) -> list[dict]:
     """One row per key motion of one seed: its gestures, silhouette and verdict."""
     tutor = SimulatedTutor(vocabulary=VOCABULARIES[vocabulary](), **person)
-    res = run_experiment(seed=seed, tutor=tutor, **DEMO, **CONFIRMED)
+    res = run_experiment(seed=seed, tutor=tutor, **DEMO, **LOOP)
     rows = []
     for kw, occurrences in res.learner.occurrences_.items():
         if len(occurrences) < MIN_OCCURRENCES:

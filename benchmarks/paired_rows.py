@@ -8,9 +8,11 @@
 For every file: the mean F1 of row ``--a`` and of row ``--b`` over the seeds
 both ran, the mean paired difference a - b with its standard error, and how
 many seeds are more than 0.02 higher and lower. By default ``a`` is the main
-row and ``b`` the row of the method before the latest change, key motions of
-two shapes split (``split``: ``split_shapes=None``; docs/demo.md, "Key motions
-of two shapes, split"); ``--before`` names another row (``bout-rest``: bouts
+row and ``b`` the row of the method before the latest change, the noise floor
+under the states (``noise-floor``: ``noise_floor=None``; docs/demo.md, "A noise
+floor under the states"); ``--before`` names another row (``practice``: the
+robot performs without practice, ``split``: key motions of two shapes kept
+one, ``bout-rest``: bouts
 that choose their own rest, ``bouts``: no bouts, ``merge``: bouts without the
 merge, ``chained``: spelling groups by chains, ``floor``: the rest floor);
 ``--a`` and ``--b`` name any two rows. Beside F1: in how many seeds
@@ -39,6 +41,8 @@ BEFORE = {
     "floor": "a rest chosen from 2 frames up",
     "hysteresis": "(no hysteresis",
     "exemplar": "occurrences as recorded, not of their shapes",
+    "noise-floor": "no noise floor under the SARM's states",
+    "practice": "without practice (practice=0",
 }
 
 
@@ -48,7 +52,7 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--a", default=MAIN, help="setting name (default: the main row)")
     parser.add_argument("--b", help="setting name (default: the row of --before)")
     parser.add_argument(
-        "--before", choices=tuple(BEFORE), default="split", help="which change --b is before"
+        "--before", choices=tuple(BEFORE), default="noise-floor", help="which change --b is before"
     )
     args = parser.parse_args(argv)
     if args.b is None:

@@ -75,6 +75,16 @@ def test_movement_bout_matches_a_plain_reference_on_random_speeds():
         assert not [r for r in runs if r[1] - r[0] >= rest and stop <= r[0] and r[1] <= b]
 
 
+def _as_found(**settings) -> KeyMotionLearner:
+    """``keymotion-positions`` without the noise floor under its states.
+
+    The cases these tests read (a merge, a split, a keyword of rest letters) were
+    found with the method before the floor; with it (the default since
+    2026-12-25) several of these sessions read cleanly enough not to show them.
+    """
+    return KeyMotionLearner.from_method("keymotion-positions", **{"noise_floor": None, **settings})
+
+
 @pytest.fixture(scope="module")
 def fourth():
     from keymotion.tutor import SimulatedTutor, fourth_vocabulary
@@ -90,8 +100,8 @@ def test_the_learner_extends_its_occurrences_to_whole_movements(
 
     # the bouts as read and merged, nothing split (tests below)
     kwargs = dict(random_state=0, n_init=1, verify_shape=None, split_shapes=None)
-    plain = KeyMotionLearner.from_method("keymotion-positions", **kwargs, bouts=False).fit(fourth)
-    whole = KeyMotionLearner.from_method("keymotion-positions", **kwargs).fit(fourth)
+    plain = _as_found(**kwargs, bouts=False).fit(fourth)
+    whole = _as_found(**kwargs).fit(fourth)
     assert whole.bouts and not plain.bouts and whole.split_rest_ == plain.split_rest_
     assert plain.merged_ == {kw: (kw,) for kw in plain.keywords_}
     # every keyword is in exactly one key motion, which is one of the keywords
@@ -140,14 +150,14 @@ def test_bouts_need_a_rest_and_a_bool(fourth):
         KeyMotionLearner(bouts=True, trim=0.05, join_repeats=True).fit(fourth[:2])
     untrimmed = dict(trim=None, join_repeats=False, joined_motions=False, bouts=True)
     with pytest.raises(InvalidInputError, match="--no-bouts"):
-        KeyMotionLearner.from_method("keymotion-positions", **untrimmed).fit(fourth[:2])
+        _as_found(**untrimmed).fit(fourth[:2])
 
 
 def test_a_saved_merge_that_does_not_fit_is_refused(fourth, tmp_path, forge_model):
     from keymotion.io import ModelFileError, load_model, save_learner
 
     kwargs = dict(random_state=0, n_init=1, bouts=True)
-    whole = KeyMotionLearner.from_method("keymotion-positions", **kwargs).fit(fourth)
+    whole = _as_found(**kwargs).fit(fourth)
     motion_of = {g: i for i, kw in enumerate(whole.keywords_) for g in whole.merged_[kw]}
     into = np.array([motion_of[g] for g in whole.variants_])
     assert len(into) == len(whole.variants_) > len(whole.keywords_)
@@ -169,19 +179,19 @@ def test_the_learner_chooses_the_bouts_rest_and_keeps_it(fourth, tmp_path):
     from keymotion.io import ModelFileError, load_model, save_learner
 
     kwargs = dict(random_state=0, n_init=1)
-    learner = KeyMotionLearner.from_method("keymotion-positions", **kwargs).fit(fourth)
+    learner = _as_found(**kwargs).fit(fourth)
     assert learner.bout_rest_ >= learner.split_rest_ > 0
     assert learner.bout_rest_ == int(
         learner.bout_rest_curve_[np.nanargmin(learner.bout_rest_curve_[:, 1]), 0]
     )
     with pytest.MonkeyPatch.context() as mp:
         mp.setattr(pipeline, "BOUT_REST_CHOSEN", False)
-        before = KeyMotionLearner.from_method("keymotion-positions", **kwargs).fit(fourth)
+        before = _as_found(**kwargs).fit(fourth)
     assert before.bout_rest_ == before.split_rest_ and before.bout_rest_curve_ is None
-    fixed = KeyMotionLearner.from_method("keymotion-positions", **kwargs, split_rest=12)
+    fixed = _as_found(**kwargs, split_rest=12)
     fixed.fit(fourth)
     assert fixed.bout_rest_ == 12 and fixed.bout_rest_curve_ is None
-    plain = KeyMotionLearner.from_method("keymotion-positions", **kwargs, bouts=False).fit(fourth)
+    plain = _as_found(**kwargs, bouts=False).fit(fourth)
     assert plain.bout_rest_ == 0 and plain.bout_rest_curve_ is None
 
     folder = save_learner(learner, tmp_path / "m", data=fourth)
@@ -204,7 +214,7 @@ def test_the_bouts_rest_is_no_shorter_than_the_gap_between_pauses_and_rests(four
     from keymotion import pipeline, rests
     from keymotion.movement import movement_speed
 
-    learner = KeyMotionLearner.from_method("keymotion-positions", random_state=0, n_init=1)
+    learner = _as_found(random_state=0, n_init=1)
     learner.fit(fourth)
     speeds = [movement_speed(X, learner.trim_window) for X in fourth]
     gap = rests.still_gap(speeds, learner.trim, learner.trim_floor_)
@@ -213,7 +223,7 @@ def test_the_bouts_rest_is_no_shorter_than_the_gap_between_pauses_and_rests(four
     assert learner.bout_rest_curve_[0, 0] == max(gap, learner.split_rest_)
     with pytest.MonkeyPatch.context() as mp:
         mp.setattr(pipeline, "REST_FROM_STILLS", False)  # the method before
-        before = KeyMotionLearner.from_method("keymotion-positions", random_state=0, n_init=1)
+        before = _as_found(random_state=0, n_init=1)
         before.fit(fourth)
     assert before.bout_rest_curve_[0, 0] == before.split_rest_
 
@@ -227,9 +237,9 @@ def test_a_keyword_of_rest_letters_alone_is_no_key_motion(
     kwargs = dict(random_state=0, n_init=1)
     with pytest.MonkeyPatch.context() as mp:
         mp.setattr(pipeline, "MOVING_KEYWORDS", False)  # the method before
-        every = KeyMotionLearner.from_method("keymotion-positions", **kwargs).fit(fourth)
+        every = _as_found(**kwargs).fit(fourth)
         save_learner(every, tmp_path / "every")
-    moving = KeyMotionLearner.from_method("keymotion-positions", **kwargs).fit(fourth)
+    moving = _as_found(**kwargs).fit(fourth)
     rest = set(moving.rest_letters_)
     assert rest and moving.rest_letters_ == every.rest_letters_
     assert moving.documents_ == every.documents_
@@ -255,9 +265,9 @@ def test_the_learner_merges_key_motions_of_one_shape(fourth, tmp_path, assert_re
     from keymotion.io import load_model, save_learner
 
     kwargs = dict(random_state=0, n_init=1)
-    plain = KeyMotionLearner.from_method("keymotion-positions", **kwargs, merge_shapes=False)
+    plain = _as_found(**kwargs, merge_shapes=False)
     plain.fit(fourth)
-    merged = KeyMotionLearner.from_method("keymotion-positions", **kwargs).fit(fourth)
+    merged = _as_found(**kwargs).fit(fourth)
     assert merged.merge_shapes  # the method's default since 2026-12-24
     assert set(merged.keywords_) <= set(plain.keywords_)
     assert len(merged.keywords_) < len(plain.keywords_), "some key motions are one shape here"
@@ -283,18 +293,16 @@ def test_the_learner_merges_key_motions_of_one_shape(fourth, tmp_path, assert_re
     assert back.occurrences_ == merged.occurrences_
     assert_recognizes_training(back, fourth)
     with pytest.raises(InvalidTypeError, match="merge_shapes must be True or False, got 1"):
-        KeyMotionLearner.from_method("keymotion-positions", merge_shapes=1).fit(fourth[:2])
+        _as_found(merge_shapes=1).fit(fourth[:2])
     with pytest.raises(InvalidInputError, match="merge_shapes=True compares whole movements"):
-        KeyMotionLearner.from_method("keymotion-positions", merge_shapes=True, bouts=False).fit(
-            fourth[:2]
-        )
+        _as_found(merge_shapes=True, bouts=False).fit(fourth[:2])
 
 
 def test_saved_movements_that_do_not_fit_are_refused(fourth, tmp_path, forge_model):
     from keymotion.io import ModelFileError, load_model, save_learner
 
     kwargs = dict(random_state=0, n_init=1, merge_shapes=True)
-    merged = KeyMotionLearner.from_method("keymotion-positions", **kwargs).fit(fourth)
+    merged = _as_found(**kwargs).fit(fourth)
     groups = list(merged.variants_)
     index = {g: i for i, g in enumerate(groups)}
     of = np.array([index[m] for g in groups for m, gs in merged.movements_.items() if g in gs])
@@ -317,9 +325,9 @@ def test_members_are_read_on_their_own_where_their_movements_are(fourth):
     # read from the letters alone: with verify_shape a member is checked against the shape
     # it was merged into, and without the merge against its own
     kwargs = dict(random_state=0, n_init=1, verify_shape=None)
-    plain = KeyMotionLearner.from_method("keymotion-positions", **kwargs, merge_shapes=False)
+    plain = _as_found(**kwargs, merge_shapes=False)
     plain.fit(fourth)
-    merged = KeyMotionLearner.from_method("keymotion-positions", **kwargs).fit(fourth)
+    merged = _as_found(**kwargs).fit(fourth)
     assert merged.merge_shapes  # the method's default since 2026-12-24
     members = [m for m in merged.movements_ if m not in merged.keywords_]
     assert members, "some key motion is merged into another here"
@@ -390,8 +398,8 @@ def test_the_shape_merge_measures_the_spread_over_all_occurrences(monkeypatch):
 def checked_and_read(fourth):
     """The method's learner on ``fourth`` and the same with occurrences read from the letters."""
     kwargs = dict(random_state=0, n_init=1)
-    checked = KeyMotionLearner.from_method("keymotion-positions", **kwargs).fit(fourth)
-    read = KeyMotionLearner.from_method("keymotion-positions", **kwargs, verify_shape=None)
+    checked = _as_found(**kwargs).fit(fourth)
+    read = _as_found(**kwargs, verify_shape=None)
     return checked, read.fit(fourth)
 
 
@@ -461,7 +469,7 @@ def test_recognition_keeps_only_occurrences_that_look_like_their_key_motion(
     from keymotion.io import ModelFileError, load_model, save_learner
     from keymotion.tutor import SimulatedTutor, fourth_vocabulary
 
-    learner = KeyMotionLearner.from_method("keymotion-positions", random_state=0, n_init=1)
+    learner = _as_found(random_state=0, n_init=1)
     learner.fit(fourth)
     assert learner.verify_shape == 2.0  # the method's default since 2026-12-24
     tutor = SimulatedTutor(vocabulary=fourth_vocabulary())
@@ -503,15 +511,15 @@ def test_recognition_keeps_only_occurrences_that_look_like_their_key_motion(
 
 def test_verify_shape_is_checked_and_needs_the_exemplar(fourth):
     for bad in (0, -1.0, float("nan"), float("inf"), "2", True):
-        learner = KeyMotionLearner.from_method("keymotion-positions", verify_shape=bad)
+        learner = _as_found(verify_shape=bad)
         with pytest.raises(InvalidInputError, match="verify_shape must be None or a positive"):
             learner.fit(fourth[:2])
-    rolled = KeyMotionLearner.from_method("keymotion-positions", perform="rollout")
+    rolled = _as_found(perform="rollout")
     assert rolled.verify_shape is None  # it compares with the exemplar
-    forced = KeyMotionLearner.from_method("keymotion-positions", perform="rollout", verify_shape=2)
+    forced = _as_found(perform="rollout", verify_shape=2)
     with pytest.raises(InvalidInputError, match="needs perform='exemplar'"):
         forced.fit(fourth[:2])
-    plain = KeyMotionLearner.from_method("keymotion-positions", verify_shape=None)
+    plain = _as_found(verify_shape=None)
     plain.fit(fourth[:3])
     assert plain.shape_spreads_ == {}
 
@@ -523,8 +531,8 @@ def test_checked_occurrences_as_the_letters_give_them_are_saved_and_loaded(
 
     # no alignment, no bouts: the occurrences are the letters' spans, cut and joined
     kwargs = dict(random_state=0, n_init=1, align=False, bouts=False, merge_shapes=False)
-    learner = KeyMotionLearner.from_method("keymotion-positions", **kwargs).fit(fourth)
-    letters = KeyMotionLearner.from_method("keymotion-positions", **kwargs, verify_shape=None)
+    learner = _as_found(**kwargs).fit(fourth)
+    letters = _as_found(**kwargs, verify_shape=None)
     letters.fit(fourth)
     n, n_letters = (sum(map(len, m.occurrences_.values())) for m in (learner, letters))
     assert n < n_letters, "some readings here do not look like their key motion"
@@ -571,9 +579,9 @@ def test_a_key_motion_of_two_motions_is_split_by_their_shapes(
         return {n: names.count(n) / len(names) for n in set(names)}
 
     kwargs = dict(random_state=11)
-    plain = KeyMotionLearner.from_method("keymotion-positions", split_shapes=None, **kwargs)
+    plain = _as_found(split_shapes=None, **kwargs)
     plain.fit(sessions)
-    split = KeyMotionLearner.from_method("keymotion-positions", **kwargs)
+    split = _as_found(**kwargs)
     assert split.split_shapes == 0.5  # the method's default since 2026-12-25
     split.fit(sessions)
     assert plain.split_from_ == {}
@@ -627,7 +635,7 @@ def test_a_key_motion_of_two_motions_is_split_by_their_shapes(
         load_model(tmp_path / "m")
     for bad in (0.0, 1.0, "0.5", True):
         with pytest.raises(InvalidInputError, match="split_shapes must be None or the silhouette"):
-            KeyMotionLearner.from_method("keymotion-positions", split_shapes=bad).fit(sessions[:2])
+            _as_found(split_shapes=bad).fit(sessions[:2])
     with pytest.raises(InvalidInputError, match="needs perform='exemplar'"):
         KeyMotionLearner.from_method(
             "keymotion-positions", split_shapes=0.5, perform="rollout", verify_shape=None
@@ -647,9 +655,9 @@ def test_a_split_side_of_another_key_motions_movements_is_given_to_it(
     tutor = SimulatedTutor(vocabulary=alternative_vocabulary())
     sessions = [r.X for r in tutor.record_sessions(np.random.default_rng(5))]
     kwargs = dict(random_state=5, verify_shape=None)  # the occurrences before the check
-    plain = KeyMotionLearner.from_method("keymotion-positions", split_shapes=None, **kwargs)
+    plain = _as_found(split_shapes=None, **kwargs)
     plain.fit(sessions)
-    split = KeyMotionLearner.from_method("keymotion-positions", **kwargs)
+    split = _as_found(**kwargs)
     assert split.split_shapes == 0.5  # the method's default since 2026-12-25
     split.fit(sessions)
     assert split.misread_ and not split.split_from_

@@ -902,11 +902,12 @@ def test_learn_trim_none_switches_the_positions_presets_trim_off(tmp_path, capsy
                        "--method", "keymotion-positions", "--trim", "None")  # fmt: skip
     assert code == 0, err
     saved = load_model(tmp_path / "p").learner
-    # joining needs trimmed spans, and a bout rests
-    assert (saved.trim, saved.join_repeats, saved.bouts) == (None, False, False)
+    # joining needs trimmed spans, a bout rests, and the noise floor is what the trim calls still
+    assert (saved.trim, saved.join_repeats, saved.bouts, saved.noise_floor) == (
+        None, False, False, None)  # fmt: skip
     ref = KeyMotionLearner.from_method(
         "keymotion-positions", n_states=4, n_iter=3, n_init=1, random_state=0,
-        trim=None, join_repeats=False, bouts=False,
+        trim=None, join_repeats=False, bouts=False, noise_floor=None,
     ).fit(motif)  # fmt: skip
     assert saved.occurrences_ == ref.occurrences_
     trimmed = KeyMotionLearner.from_method(
@@ -1172,7 +1173,14 @@ def test_noise_floor_flag_and_config_are_checked(tmp_path, capsys, motif):
     assert code == 0, err
     code, _, err = run(capsys, "learn", *files, "--out", tmp_path / "t", *args,
                        "--trim", "none", "--noise-floor", "auto")  # fmt: skip
-    assert code == 2 and "needs trim" in err
+    assert code == 2 and "--noise-floor auto measures the noise from what --trim calls" in err
+    # The preset's floor (keymotion-positions: 'auto') is the default, and goes with the trim.
+    code, _, err = run(capsys, "learn", *files, "--out", tmp_path / "p", *args)
+    assert code == 0, err
+    assert load_model(tmp_path / "p").learner.noise_floor == "auto"
+    code, _, err = run(capsys, "learn", *files, "--out", tmp_path / "u", *args, "--trim", "none")
+    assert code == 0, err
+    assert load_model(tmp_path / "u").learner.noise_floor is None
     cfg = tmp_path / "c.toml"
     cfg.write_text('noise-floor = "auto"\n')
     code, _, err = run(capsys, "learn", *files, "--out", tmp_path / "c", *args, "--config", cfg)
@@ -1185,7 +1193,8 @@ def test_noise_floor_flag_and_config_are_checked(tmp_path, capsys, motif):
 
 def test_learn_writes_a_key_motion_split_off_another(tmp_path, capsys, monkeypatch):
     """The sixth vocabulary, seed 11 (tests/test_bouts.py): a key motion split off another is
-    listed, saved, reported and recognised like any other."""
+    listed, saved, reported and recognised like any other. Without the noise floor, as the
+    split was found (with it, this seed needs no split)."""
     import json
 
     from keymotion.tutor import SimulatedTutor, sixth_vocabulary
@@ -1200,7 +1209,7 @@ def test_learn_writes_a_key_motion_split_off_another(tmp_path, capsys, monkeypat
     monkeypatch.setenv("COLUMNS", "200")  # the table's rows on one line each
     code, stdout, err = run(capsys, "learn", *files, "--out", out, "--method",
                             "keymotion-positions", "--rate", "25", "--seed", "11",
-                            "--split-shapes", "0.5")  # fmt: skip
+                            "--split-shapes", "0.5", "--noise-floor", "none")  # fmt: skip
     assert code == 0, err
     learner = load_model(out).learner
     assert learner.split_from_, "a key motion is split off another here"

@@ -125,6 +125,12 @@ def test_demo_command_writes_the_result_files(tmp_path, capsys):
     for action, response in inter["responses"].items():
         assert [int(a) for a in action.split(",")] in inter["kept"]
         assert response in letters
+    # keymotion's robot practises every key motion first; the commands it sent are saved.
+    assert "each practised first (2 updates)" in " ".join(out.split())
+    assert inter["practice"]["updates"] == 2
+    commands = inter["practice"]["commands"]
+    assert sorted(commands) == sorted(",".join(map(str, k)) for k in letters)
+    assert all(np.asarray(u).ndim == 2 and np.asarray(u).shape[1] == 3 for u in commands.values())
 
 
 def test_demo_runs_every_named_vocabulary_and_names_the_choices_when_wrong(tmp_path, capsys):
@@ -142,6 +148,19 @@ def test_demo_runs_every_named_vocabulary_and_names_the_choices_when_wrong(tmp_p
     err = capsys.readouterr().err
     names = "'alternative', 'fifth', 'fourth', 'held-out', 'paper', 'sixth'"
     assert names in err and "'eights'" in err
+
+
+def test_demo_practice_is_the_robots_rehearsals(tmp_path, capsys):
+    argv = ["demo", "--quiet", "--no-report", "--method", "paper"]
+    assert main([*argv, "--out", str(tmp_path / "paper")]) == 0
+    assert "practice" not in json.loads((tmp_path / "paper" / "interaction.json").read_text())
+    assert "practised" not in capsys.readouterr().out
+    assert main([*argv, "--out", str(tmp_path / "p1"), "--practice", "1"]) == 0
+    inter = json.loads((tmp_path / "p1" / "interaction.json").read_text())
+    assert inter["practice"]["updates"] == 1
+    capsys.readouterr()
+    assert main(["demo", "--out", str(tmp_path / "x"), "--practice", "-1"]) == 2
+    assert "--practice must be 0 or more (0: no rehearsal), got -1" in capsys.readouterr().err
 
 
 def test_demo_idle_sets_the_filters_baseline_windows_per_round(tmp_path, capsys):

@@ -8,7 +8,7 @@ import pytest
 from keymotion import KeyMotionLearner
 from keymotion.datasets import make_motif_sessions
 from keymotion.errors import InvalidInputError, InvalidTypeError
-from keymotion.interaction import SmoothingRobot, role_reversal
+from keymotion.interaction import SmoothingRobot, practise, role_reversal
 from keymotion.reactions import BetaBernoulliRule, ContingencyRule
 
 
@@ -229,6 +229,103 @@ def test_smoothing_robot_removes_outliers_and_keeps_length():
     assert np.linalg.norm(np.diff(slow, axis=0), axis=1).max() <= 1.0 + 1e-9
     with pytest.raises(InvalidInputError, match="rate"):
         SmoothingRobot(rate=0)
+
+
+def _tracking_error(robot, command, target):
+    return float(np.sqrt(np.mean((robot.execute(command) - target) ** 2)))
+
+
+def test_practice_is_iterative_learning_control_of_the_robots_tracking():
+    """Against the update written out by hand, on a robot that flattens quick strokes."""
+    robot = SmoothingRobot()
+    rng = np.random.default_rng(0)
+    t = np.arange(40) / 25.0
+    # strokes of 0.2 s, 80 mm from side to side, with 1 mm of sensor noise
+    rock = np.c_[40 * np.sin(2 * np.pi * 2.5 * t), np.zeros(40), rng.normal(size=40)]
+    u = rock.copy()
+    commands, errors = [], []
+    for _ in range(4):
+        commands.append(u)
+        errors.append(_tracking_error(robot, u, rock))
+        u = u + (rock - robot.execute(u))
+    commands.append(u)
+    errors.append(_tracking_error(robot, u, rock))
+    for n in range(5):
+        practised = practise(robot, rock, n)
+        best = int(np.argmin(errors[: n + 1]))
+        np.testing.assert_array_equal(practised, commands[best])
+    assert np.all(np.diff(errors) < 0)
+    # The robot flattens the strokes to a third of their size; practised twice, two thirds.
+    sizes = [np.ptp(robot.execute(u)[5:-5, 0]) for u in (rock, practise(robot, rock, 2))]
+    assert sizes[0] < 30 < 50 < sizes[1]
+
+    # A robot that goes through its targets needs no practice: the target comes back.
+    class Exact:
+        def execute(self, trajectory):
+            return np.array(trajectory)
+
+    np.testing.assert_array_equal(practise(Exact(), rock, 3), rock)
+
+
+def test_practice_never_makes_a_lagging_robot_worse():
+    """P-type learning control diverges on a robot that lags; the target is kept then."""
+
+    class Lagging:
+        def execute(self, trajectory):
+            X = np.asarray(trajectory)
+            return np.vstack([X[:1].repeat(3, axis=0), X[:-3]])
+
+    robot = Lagging()
+    t = np.arange(60) / 25.0
+    wave = np.c_[40 * np.sin(2 * np.pi * 2 * t), 40 * np.cos(2 * np.pi * 2 * t)]
+    out = practise(robot, wave, 6)
+    assert _tracking_error(robot, out, wave) <= _tracking_error(robot, wave, wave)
+
+
+def test_practice_rejects_bad_input():
+    wave = np.c_[np.sin(np.arange(20.0)), np.cos(np.arange(20.0))]
+    for bad in (-1, 1.5, True, "2"):
+        with pytest.raises(InvalidInputError, match=r"n_trials must be an integer >= 0 .*, got"):
+            practise(SmoothingRobot(), wave, bad)
+    for bad in (0.0, 2.0, "1"):
+        with pytest.raises(InvalidInputError, match=r"gain must be a number in \(0, 2\)"):
+            practise(SmoothingRobot(), wave, 1, gain=bad)
+    with pytest.raises(InvalidInputError, match="target contains NaN"):
+        practise(SmoothingRobot(), np.full((5, 2), np.nan), 1)
+
+    class Shorter:
+        def execute(self, trajectory):
+            return np.asarray(trajectory)[:-1]
+
+    with pytest.raises(InvalidInputError, match=r"one frame per frame commanded.*\(19, 2\)"):
+        practise(Shorter(), wave, 1)
+
+
+def test_loop_performs_the_practised_command(setup):
+    learner, positive, rest, _ = setup
+    n = len(learner.keywords_)
+    first = learner.keywords_[0]
+    script = [positive, positive, rest, positive, rest] + [rest] * 5 * (n - 1)
+    robot = SmoothingRobot()
+    plain = role_reversal(learner, ScriptedTutor(script), robot, random_state=0)
+    tutor = ScriptedTutor(script)
+    result = role_reversal(learner, tutor, robot, practice=2, random_state=0)
+    assert plain.commands == {} and set(result.commands) == set(learner.keywords_)
+    for kw in learner.keywords_:
+        np.testing.assert_array_equal(
+            result.command(kw), practise(robot, learner.motion(kw).trajectory, 2)
+        )
+        np.testing.assert_array_equal(plain.command(kw), learner.motion(kw).trajectory)
+    # What the person saw is the practised command as the robot executes it.
+    np.testing.assert_array_equal(tutor.seen[0], robot.execute(result.command(first)))
+    assert result.kept == plain.kept == (first,)
+    answers = result.respond(positive)
+    assert answers and all(
+        a.command is result.commands[result.responses[a.trigger.keyword]] for a in answers
+    )
+    for bad in (-1, True, 0.5):
+        with pytest.raises(InvalidInputError, match="practice must be an integer >= 0"):
+            role_reversal(learner, ScriptedTutor([]), practice=bad)
 
 
 class SpellingLearner:

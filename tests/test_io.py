@@ -387,7 +387,10 @@ def test_joined_motions_round_trip(tmp_path, forge_model):
 
     tutor = SimulatedTutor(vocabulary=held_out_vocabulary())
     data = [r.X for r in tutor.record_sessions(np.random.default_rng(0), n_per_topic=4)]
-    a = KeyMotionLearner.from_method("keymotion-positions", random_state=0, n_init=1).fit(data)
+    # as found, before the noise floor (the default since 2026-12-25 reads the circle whole)
+    a = KeyMotionLearner.from_method(
+        "keymotion-positions", random_state=0, n_init=1, noise_floor=None
+    ).fit(data)
     changed = [k for k, m in a.motions_.items() if m.letters != k]
     assert changed, "the data must have a keyword performed twice in one go"
     save_learner(a, tmp_path / "m", data=data)

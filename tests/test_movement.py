@@ -263,6 +263,7 @@ def test_learner_with_a_join_gap_recognizes_its_training_and_round_trips(
     # joining alone: no rest chosen, occurrences as the letters give them (no alignment)
     kwargs = dict(random_state=1, n_init=1, split_rest=0, align=False, bouts=False)
     kwargs["verify_shape"] = None  # every reading of the letters (tests/test_bouts.py)
+    kwargs["noise_floor"] = None  # as found, before the noise floor
     touching = KeyMotionLearner.from_method("keymotion-positions", **kwargs).fit(sessions)
     paused = KeyMotionLearner.from_method("keymotion-positions", **kwargs, join_gap=10)
     paused.fit(sessions)
@@ -369,6 +370,7 @@ def test_learner_cut_at_rests_finds_each_repetition_recognizes_and_round_trips(
     sessions = [r.X for r in tutor.record_sessions(np.random.default_rng(0), n_per_topic=3)]
     kwargs = dict(random_state=0, n_init=1, join_gap=11, align=False, bouts=False)
     kwargs["verify_shape"] = None  # every reading of the letters (tests/test_bouts.py)
+    kwargs["noise_floor"] = None  # as found, before the noise floor
     whole = KeyMotionLearner.from_method("keymotion-positions", **kwargs, split_rest=0)
     whole.fit(sessions)
     cut = KeyMotionLearner.from_method("keymotion-positions", **kwargs, split_rest=12)
@@ -419,6 +421,7 @@ def test_joined_occurrences_are_runs_of_trimmed_ones_and_round_trip(
     # for positions, never cut at rests; occurrences as the letters give them
     kwargs = dict(random_state=1, n_init=1, split_rest=0, align=False, bouts=False)
     kwargs["verify_shape"] = None  # every reading of the letters (tests/test_bouts.py)
+    kwargs["noise_floor"] = None  # as found, before the noise floor
     cut = KeyMotionLearner.from_method("keymotion-positions", **kwargs, join_repeats=False)
     cut.fit(sessions)
     joined = KeyMotionLearner.from_method("keymotion-positions", **kwargs).fit(sessions)
@@ -650,7 +653,8 @@ def test_learner_noise_floor_auto_is_fitted_passed_on_and_saved(tmp_path):
     assert auto.model_.noise_floor == auto.noise_floor_
     # the model reckons with it: no state's noise below the floor's variance
     assert np.linalg.eigvalsh(auto.model_.params_.Q).min() >= auto.noise_floor_**2 - 1e-9
-    plain = KeyMotionLearner(**settings).fit(sessions)
+    assert settings["noise_floor"] == "auto"  # keymotion-positions' default since 2026-12-25
+    plain = KeyMotionLearner(**{**settings, "noise_floor": None}).fit(sessions)
     assert plain.noise_floor_ is None and plain.model_.noise_floor is None
     assert not np.allclose(plain.model_.params_.Q, auto.model_.params_.Q)
     given = KeyMotionLearner(**{**settings, "noise_floor": 0.8}).fit(sessions)

@@ -206,6 +206,11 @@ def test_named_methods():
     rolled = KeyMotionLearner.from_method("keymotion-positions", perform="rollout")
     assert rolled.split_shapes is None and rolled.verify_shape is None
     assert pos.pop("perform") == "exemplar"  # the robot performs a recorded occurrence
+    assert pos.pop("noise_floor") == "auto"  # a noise floor under the states (docs/demo.md)
+    assert METHODS["keymotion"]["noise_floor"] is METHODS["paper"]["noise_floor"] is None
+    # measured from what the trim calls still: without the trim, no floor
+    untrimmed = KeyMotionLearner.from_method("keymotion-positions", trim=None, join_repeats=False)
+    assert untrimmed.noise_floor is None
     assert METHODS["keymotion"]["perform"] == METHODS["paper"]["perform"] == "rollout"
     assert METHODS["keymotion"]["min_state"] == 0.5
     apart = KeyMotionLearner.from_method("keymotion-positions", join_repeats=False)
@@ -397,13 +402,15 @@ def test_joined_motions_perform_what_the_person_does_in_one_go():
     from keymotion.motion import keyword_motion
     from keymotion.tutor import SimulatedTutor, held_out_vocabulary
 
-    # Here a keyword is mostly performed twice without a rest (found by trying seeds).
+    # Here a keyword is mostly performed twice without a rest (found by trying seeds,
+    # before the noise floor: with it the circle reads whole here).
     tutor = SimulatedTutor(vocabulary=held_out_vocabulary())
     sessions = [r.X for r in tutor.record_sessions(np.random.default_rng(0), n_per_topic=4)]
     # joined, never cut at rests; the parts by hand are the letters' (no alignment)
     kwargs = dict(
-        random_state=0, n_init=1, split_rest=0, align=False, bouts=False, perform="rollout"
-    )
+        random_state=0, n_init=1, split_rest=0, align=False, bouts=False, perform="rollout",
+        noise_floor=None,
+    )  # fmt: skip
     whole = KeyMotionLearner.from_method("keymotion-positions", **kwargs).fit(sessions)
     own = KeyMotionLearner.from_method("keymotion-positions", **kwargs, joined_motions=False)
     own.fit(sessions)

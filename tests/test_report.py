@@ -132,7 +132,10 @@ def test_report_says_what_a_joined_motion_performs(tmp_path):
 
     tutor = SimulatedTutor(vocabulary=held_out_vocabulary())
     data = [r.X for r in tutor.record_sessions(np.random.default_rng(0), n_per_topic=4)]
-    learner = KeyMotionLearner.from_method("keymotion-positions", random_state=0, n_init=1)
+    # as found, before the noise floor (the default since 2026-12-25 reads the circle whole)
+    learner = KeyMotionLearner.from_method(
+        "keymotion-positions", random_state=0, n_init=1, noise_floor=None
+    )
     learner.fit(data)
     changed = [k for k in learner.keywords_ if learner.motions_[k].letters != k]
     assert changed, "the data must have a keyword performed twice in one go"

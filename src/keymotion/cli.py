@@ -1173,6 +1173,15 @@ def learn(
         _apply_min_state(s, recs[0].rate, given)
     if s["rest"] is not None:
         _apply_rest(s, recs[0].rate, given)
+    if s["noise-floor"] == "auto" and s["trim"] is None:
+        if "noise-floor" not in given:
+            s["noise-floor"] = None  # the preset's floor is measured with the trim
+        else:
+            raise InvalidInputError(
+                "--noise-floor auto measures the noise from what --trim calls still, and --trim "
+                "is off; give --trim (e.g. 0.05), or --noise-floor none or a number in the "
+                "data's units."
+            )
     if "bouts" not in given and (s["trim"] is None or s["split-rest"] == 0):
         s["bouts"] = False  # a bout runs from rest to rest; without a rest the preset's is off
     if not s["bouts"] and "merge-shapes" not in given:
@@ -1755,6 +1764,14 @@ def demo(
         "the baseline keymotion's filter compares reactions with. (default: 20; none with "
         "--method paper, whose filter does not use them)",
     ),
+    practice: int | None = typer.Option(
+        None,
+        "--practice",
+        help="Rehearsals of each keyword's motion before its first demonstration: the robot "
+        "corrects its command by what its execution missed (iterative learning control), so "
+        "quick strokes its smoothing flattens come out. 0: the motion as it is, as the paper. "
+        "(default: 2; 0 with --method paper)",
+    ),
     vocabulary: str = typer.Option(
         "paper",
         help="Simulated person's motions: 'paper' (up-down, square), 'alternative' (wave, "
@@ -1810,6 +1827,10 @@ def demo(
             "filter, --method paper, uses none)."
         )
     n_idle = (20 if idle is None else idle) if rule is not None else 0
+    if practice is None:
+        practice = 2 if method == "keymotion" else 0
+    if practice < 0:
+        raise InvalidInputError(f"--practice must be 0 or more (0: no rehearsal), got {practice}.")
     t0 = time.perf_counter()
     res = run_experiment(
         seed=seed,
@@ -1818,6 +1839,7 @@ def demo(
         rule=rule,
         n_baseline=n_idle,
         n_confirm=confirm,
+        practice=practice,
         progress=not quiet,
         ub=ub,
         ma=ma,
@@ -1859,7 +1881,8 @@ def demo(
         f"[bold]keymotion demo[/] (seed {seed}): {len(res.recordings)} sessions, {n_frames} "
         f"frames at {tutor.rate:g} Hz; {states} states, {iters} EM iterations; "
         f"{len(res.learner.keywords_)} keywords; {demos} demonstrations each"
-        f"{f', {confirm} more for each kept one' if confirm else ''}; {elapsed:.1f} s"
+        f"{f', {confirm} more for each kept one' if confirm else ''}"
+        f"{f', each practised first ({practice} updates)' if practice else ''}; {elapsed:.1f} s"
     )
     _rest_line(console, res.learner, tutor.rate)
     table = Table(title="Keywords and the person's reactions")

@@ -79,6 +79,7 @@ def run_experiment(
     rule: FilterRule | None = None,
     n_baseline: int = 0,
     n_confirm: int = 0,
+    practice: int = 0,
     progress: bool = False,
     **learner_kwargs: Any,
 ) -> ExperimentResult:
@@ -96,6 +97,8 @@ def run_experiment(
     n_baseline : idle windows recorded for the rule (per round)
     n_confirm : demonstrations per kept keyword in a confirmation round (0: none); see
         :func:`keymotion.interaction.role_reversal`
+    practice : rehearsals (iterative learning control) before a keyword's first
+        demonstration (0: none, the paper); see :func:`keymotion.interaction.practise`
     **learner_kwargs : passed to :class:`KeyMotionLearner` (paper defaults otherwise)
     """
     tutor = SimulatedTutor() if tutor is None else tutor
@@ -113,11 +116,11 @@ def run_experiment(
         rule=rule,
         n_baseline=n_baseline,
         n_confirm=n_confirm,
+        practice=practice,
         random_state=rng,
     )
-    judged = {
-        k: tutor.judge(robot.execute(learner.motion(k).trajectory)) for k in learner.keywords_
-    }
+    # The ground truth of the filter: what the person makes of what the robot performs.
+    judged = {k: tutor.judge(robot.execute(interaction.command(k))) for k in learner.keywords_}
     predicted = {
         k: [(o.session, o.start, o.stop) for o in occ] for k, occ in learner.occurrences_.items()
     }

@@ -64,6 +64,7 @@ __all__ = [
     "Robot",
     "SmoothingRobot",
     "Tutor",
+    "practise",
     "recognize_reaction",
     "role_reversal",
 ]
@@ -141,6 +142,86 @@ class SmoothingRobot:
         return X
 
 
+def practise(robot: Robot, target: FloatArray, n_trials: int, gain: float = 1.0) -> FloatArray:
+    """The command whose execution follows ``target``: iterative learning control.
+
+    A robot that smooths what it is sent (the paper's, :class:`SmoothingRobot`)
+    flattens quick strokes: a stroke of a few frames comes out smaller, or not
+    at all, and the person may no longer see the motion in it. Iterative
+    learning control (P-type, Arimoto, Kawamura & Miyazaki 1984) rehearses the
+    motion and corrects the command by what the execution missed:
+
+        ``u_0 = target``,  ``u_{k+1} = u_k + gain * (target - execute(u_k))``.
+
+    For a robot that follows smoothed targets (a linear filter whose gain lies
+    in ``(0, 1]`` at every frequency) the tracking error shrinks at every
+    frequency the robot passes at all. ``n_trials`` updates are made and each
+    command is executed once (``n_trials + 1`` rehearsals); the command
+    whose execution had the smallest RMS tracking error is returned (``u_0``,
+    the target itself, with ``n_trials=0`` or if no update helped: a robot
+    whose errors grow under the update, e.g. one that lags behind its
+    targets, is never made worse).
+
+    Parameters
+    ----------
+    robot : Robot
+        Rehearsed with ``robot.execute``; it must return one frame per frame
+        commanded. For hardware, every rehearsal is a real execution.
+    target : ndarray, shape (T, D)
+        What the robot should go through (a key motion's trajectory).
+    n_trials : int
+        Updates of the command, ``>= 0``.
+    gain : float, default 1.0
+        Learning gain, in ``(0, 2)``.
+
+    Returns
+    -------
+    ndarray, shape (T, D)
+        The command to send.
+
+    Raises
+    ------
+    InvalidInputError
+        ``n_trials`` or ``gain`` out of range, ``target`` not a finite
+        ``(T, D)`` array, or an execution with another number of frames.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> robot = SmoothingRobot(median_frames=1)
+    >>> t = np.linspace(0.0, 1.0, 50)
+    >>> rock = np.c_[40.0 * np.sin(2 * np.pi * 3 * t), np.zeros(50)]
+    >>> def error(u):
+    ...     return float(np.sqrt(np.mean((robot.execute(u) - rock) ** 2)))
+    >>> round(error(rock), 1), round(error(practise(robot, rock, 3)), 1)
+    (5.1, 0.4)
+    """
+    if isinstance(n_trials, bool) or not isinstance(n_trials, int | np.integer) or n_trials < 0:
+        raise InvalidInputError(
+            f"n_trials must be an integer >= 0 (0: perform the target as it is), got {n_trials!r}."
+        )
+    if not (isinstance(gain, int | float) and 0.0 < gain < 2.0):
+        raise InvalidInputError(f"gain must be a number in (0, 2), got {gain!r}.")
+    target = _check_motion(target, "target")
+    best, best_error = target, np.inf
+    command = target
+    for trial in range(n_trials + 1):
+        executed = _check_motion(robot.execute(command), "robot.execute() result")
+        if executed.shape != target.shape:
+            raise InvalidInputError(
+                f"practise needs a robot that returns one frame per frame commanded; "
+                f"robot.execute() returned shape {executed.shape} for a command of shape "
+                f"{target.shape}. Perform without practice (practice=0)."
+            )
+        miss = target - executed
+        error = float(np.sqrt(np.mean(miss**2)))
+        if error < best_error:
+            best, best_error = command, error
+        if trial < n_trials:
+            command = command + gain * miss
+    return best
+
+
 @dataclass(frozen=True)
 class Demonstration:
     """One demonstration: what the robot performed and what it saw in return.
@@ -162,11 +243,25 @@ class Demonstration:
 
 @dataclass(frozen=True)
 class Response:
-    """The robot's answer to a key motion it recognised in the person's motion (SPEC R4)."""
+    """The robot's answer to a key motion it recognised in the person's motion (SPEC R4).
+
+    Attributes
+    ----------
+    trigger : Occurrence
+        The person's key motion, as recognised.
+    response : tuple of int
+        The keyword that answers it.
+    motion : KeyMotion
+        The key motion that performs the answer.
+    command : ndarray, shape (T, D)
+        What to send to the robot: ``motion.trajectory``, or with
+        ``role_reversal(..., practice=...)`` the practised command (:func:`practise`).
+    """
 
     trigger: Occurrence
     response: Letters
     motion: KeyMotion
+    command: FloatArray = field(repr=False)
 
 
 @dataclass
@@ -196,6 +291,12 @@ class RoleReversalResult:
         without a confirmation round).
     confirmation_baseline : list of tuple of Occurrence
         The confirmation round's own idle windows.
+    practice : int
+        Updates of each command in rehearsal (:func:`practise`; 0: none).
+    commands : dict keyword -> ndarray, shape (T, D)
+        With ``practice``: the command sent for each demonstrated keyword and
+        each key motion that performs a response (:func:`practise`); empty
+        without practice.
     """
 
     demonstrations: list[Demonstration]
@@ -209,6 +310,15 @@ class RoleReversalResult:
     screened: tuple[Letters, ...] = ()
     confirmation_evidence: dict[Letters, Evidence] = field(default_factory=dict)
     confirmation_baseline: list[tuple[Occurrence, ...]] = field(default_factory=list)
+    practice: int = 0
+    commands: dict[Letters, FloatArray] = field(default_factory=dict, repr=False)
+
+    def command(self, keyword: Sequence[int]) -> FloatArray:
+        """What the robot is sent to perform ``keyword``: its practised command, or its motion."""
+        kw = tuple(int(k) for k in keyword)
+        if kw in self.commands:
+            return self.commands[kw]
+        return self.learner.motion(kw).trajectory
 
     def respond(self, observed_motion: FloatArray) -> list[Response]:
         """Answer the person's motion as the person answered the robot (role reversal).
@@ -221,7 +331,10 @@ class RoleReversalResult:
         for occ in self.learner.recognize(observed_motion):
             if occ.keyword in self.responses:
                 r = self.responses[occ.keyword]
-                out.append(Response(occ, r, self.learner.motion(_key_motion(self.learner, r))))
+                performs = _key_motion(self.learner, r)
+                motion = self.learner.motion(performs)
+                command = self.commands.get(performs, motion.trajectory)
+                out.append(Response(occ, r, motion, command))
         return out
 
 
@@ -255,6 +368,7 @@ def role_reversal(
     keywords: Sequence[Sequence[int]] | None = None,
     n_baseline: int = 0,
     n_confirm: int = 0,
+    practice: int = 0,
     random_state: int | np.random.Generator | None = None,
 ) -> RoleReversalResult:
     """Run the paper's phase 3: demonstrate each keyword, observe, filter, learn responses.
@@ -281,6 +395,13 @@ def role_reversal(
         ten meaningless keywords tested at level 0.05 a single round keeps
         one of them about every other run; a meaningless keyword passes two
         independent rounds with chance about 0.05². 0 (the paper): one round.
+    practice : int, default 0
+        Before its first demonstration the robot rehearses each keyword's
+        motion ``practice + 1`` times and corrects its command by what the
+        execution missed (:func:`practise`, iterative learning control); the
+        person then sees the practised command executed, and responses are
+        performed the same way. 0 (the paper): the trajectory is sent as it
+        is. The rehearsals are executions the person does not react to.
     random_state : seed or Generator, passed to the tutor.
         The confirmation round draws from a stream spawned from it
         (``Generator.spawn``), so its idle windows are the same whichever and
@@ -306,6 +427,10 @@ def role_reversal(
         raise InvalidInputError(
             f"n_confirm must be an integer >= 0 (0: no confirmation round), got {n_confirm!r}."
         )
+    if isinstance(practice, bool) or not isinstance(practice, int) or practice < 0:
+        raise InvalidInputError(
+            f"practice must be an integer >= 0 (0: no rehearsal), got {practice!r}."
+        )
     rule = MajorityRule() if rule is None else rule
     rng = np.random.default_rng(random_state)
     # The confirmation round draws from a stream of its own (spawning leaves ``rng`` as it
@@ -329,13 +454,20 @@ def role_reversal(
             return []
         return [recognize_reaction(learner, idle(rng)) for _ in range(n_baseline)]
 
+    commands: dict[Letters, FloatArray] = {}
+
+    def command(action: Letters) -> FloatArray:
+        if action not in commands:
+            commands[action] = practise(robot, learner.motion(action).trajectory, practice)
+        return commands[action]
+
     def demonstrate(
         action: Letters, n: int, confirming: bool, rng: np.random.Generator
     ) -> list[Demonstration]:
-        motion = learner.motion(action)
+        sent = command(action) if practice else learner.motion(action).trajectory
         out = []
         for _ in range(n):
-            executed = _check_motion(robot.execute(motion.trajectory), "robot.execute() result")
+            executed = _check_motion(robot.execute(sent), "robot.execute() result")
             reaction = _check_motion(tutor.react(executed, rng), "tutor.react() result")
             recognized = recognize_reaction(learner, reaction)
             out.append(Demonstration(action, executed, reaction, recognized, confirming))
@@ -366,18 +498,24 @@ def role_reversal(
         demos += again
     dropped = tuple(a for a in evidence if a not in kept)
     both = collect_evidence(d.trial for d in demos)
+    responses = response_table(both, kept, _baseline(baseline + confirmation_baseline))
+    if practice:  # the answers are performed as the demonstrations were
+        for answer in responses.values():
+            command(_key_motion(learner, answer))
     return RoleReversalResult(
         demonstrations=demos,
         baseline=baseline,
         evidence=evidence,
         kept=kept,
         dropped=dropped,
-        responses=response_table(both, kept, _baseline(baseline + confirmation_baseline)),
+        responses=responses,
         rule=rule,
         learner=learner,
         screened=screened,
         confirmation_evidence=confirmation_evidence,
         confirmation_baseline=confirmation_baseline,
+        practice=practice,
+        commands=commands,
     )
 
 

@@ -262,7 +262,9 @@ def interaction_record(result: RoleReversalResult) -> dict[str, Any]:
     With a confirmation round (``role_reversal(..., n_confirm=...)``),
     ``screened`` lists the keywords the first round kept and ``confirmation``
     holds that round's evidence and idle windows; ``evidence`` and
-    ``baseline`` are the first round's.
+    ``baseline`` are the first round's. With practice (``role_reversal(...,
+    practice=...)``), ``practice`` holds the number of updates and the command
+    sent for every key motion, ``(T, D)`` as nested lists.
     """
 
     def evidence(items: Mapping[Letters, Evidence]) -> list[dict[str, Any]]:
@@ -289,6 +291,13 @@ def interaction_record(result: RoleReversalResult) -> dict[str, Any]:
         "responses": {letters_key(a): list(r) for a, r in result.responses.items()},
         "baseline": windows(result.baseline),
     }
+    if result.practice:
+        record["practice"] = {
+            "updates": result.practice,
+            "commands": {
+                letters_key(k): np.round(u, 4).tolist() for k, u in result.commands.items()
+            },
+        }
     if result.confirmation_evidence:
         record["screened"] = [list(k) for k in result.screened]
         record["confirmation"] = {

@@ -267,7 +267,11 @@ def method_constants() -> dict[str, float | bool]:
 #: like the key motion"), and a key motion whose occurrences fall in two shapes split in
 #: two (``split_shapes`` 0.5, since 2026-12-25: over 960 tutor runs F1 higher by more than
 #: 0.02 in 41, lower in 6, the slower person's fourth vocabulary 0.897 -> 0.947, the
-#: filter exact in one run fewer; docs/demo.md, "Key motions of two shapes, split").
+#: filter exact in one run fewer; docs/demo.md, "Key motions of two shapes, split"),
+#: and a noise floor under the SARM's states (``noise_floor="auto"``, since 2026-12-25:
+#: over 1,200 tutor runs F1 higher by more than 0.02 in 350 and lower in 180, every
+#: vocabulary 0.94 or more at 0 and 0.3 mm of sensor noise where three were at 0.91, the
+#: filter exact in 1,180 against 1,181; docs/demo.md, "A noise floor under the states").
 
 METHODS: Mapping[str, Mapping[str, Any]] = {
     "paper": {
@@ -342,7 +346,7 @@ METHODS: Mapping[str, Mapping[str, Any]] = {
         "merge_shapes": True,
         "verify_shape": 2.0,
         "split_shapes": 0.5,
-        "noise_floor": None,
+        "noise_floor": "auto",
         "perform": "exemplar",
     },
 }
@@ -392,6 +396,7 @@ class KeyMotionLearner:
         EM with deterministic annealing from this inverse temperature (see
         :class:`SARM`); None: plain EM.
     noise_floor : float, "auto" or None, default None
+        (``"auto"`` in ``method="keymotion-positions"`` since 2026-12-25)
         :class:`SARM`'s ``noise_floor``: every state's noise gets the variance of
         a white noise of this standard deviation per channel (data units) on top
         of its own, so no state predicts a frame better. ``"auto"`` (needs ``trim``)
@@ -831,8 +836,9 @@ class KeyMotionLearner:
             replace the method's shortest state. A ``transition_prior``
             (pseudo-counts) replaces the method's ``transition_weight`` unless
             that is given too; ``extractor="umemura"`` sets
-            ``restart_criterion="likelihood"`` and ``join_repeats=False`` sets
-            ``joined_motions=False`` unless those are given too.
+            ``restart_criterion="likelihood"``, ``join_repeats=False`` sets
+            ``joined_motions=False`` and ``trim=None`` a method's
+            ``noise_floor="auto"`` to None unless those are given too.
 
         Raises
         ------
@@ -1566,6 +1572,9 @@ def method_settings(
         settings["verify_shape"] = None  # compares with the exemplar
     if overrides.get("perform") == "rollout" and "split_shapes" not in overrides:
         settings["split_shapes"] = None  # each side performs its own exemplar
+    if "trim" in overrides and overrides["trim"] is None and "noise_floor" not in overrides:
+        if settings["noise_floor"] == "auto":
+            settings["noise_floor"] = None  # measured from what the trim calls still
     min_state = settings.pop("min_state", None)
     whose = f"method {method!r} keeps every state at least {min_state} s (min_state), which"
     if "min_state" in overrides:
