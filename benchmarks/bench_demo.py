@@ -160,6 +160,8 @@ SETTINGS: dict[str, dict] = {
     "contingency": dict(**{**DEMO, "noise_floor": None}, **LOOP),
     "keymotion, the robot performs each key motion as it is, without practice (practice=0, the "
     "method before) + contingency": dict(**DEMO, **CONFIRMED),
+    "keymotion, neither the noise floor nor practice (the method before 2026-12-25) + "
+    "contingency": dict(**{**DEMO, "noise_floor": None}, **CONFIRMED),
     "keymotion, 10 idle windows per round (n_baseline=10, the method before) + contingency": dict(
         **DEMO, **{**LOOP, "n_baseline": 10}
     ),

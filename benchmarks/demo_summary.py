@@ -111,6 +111,10 @@ ROWS = {
         "keymotion, the robot performs each key motion as it is, without practice (practice=0, the "
         "method before) + contingency"
     ),
+    "keymotion, neither the noise floor nor practice (the method before 2026-12-25)": (
+        "keymotion, neither the noise floor nor practice (the method before 2026-12-25) + "
+        "contingency"
+    ),
     "keymotion, 10 idle windows per round (`--idle 10`, the method before)": (
         "keymotion, 10 idle windows per round (n_baseline=10, the method before) + contingency"
     ),

@@ -11,8 +11,8 @@ many seeds are more than 0.02 higher and lower. By default ``a`` is the main
 row and ``b`` the row of the method before the latest change, the noise floor
 under the states (``noise-floor``: ``noise_floor=None``; docs/demo.md, "A noise
 floor under the states"); ``--before`` names another row (``practice``: the
-robot performs without practice, ``split``: key motions of two shapes kept
-one, ``bout-rest``: bouts
+robot performs without practice, ``both``: neither, ``split``: key motions of
+two shapes kept one, ``bout-rest``: bouts
 that choose their own rest, ``bouts``: no bouts, ``merge``: bouts without the
 merge, ``chained``: spelling groups by chains, ``floor``: the rest floor);
 ``--a`` and ``--b`` name any two rows. Beside F1: in how many seeds
@@ -43,6 +43,7 @@ BEFORE = {
     "exemplar": "occurrences as recorded, not of their shapes",
     "noise-floor": "no noise floor under the SARM's states",
     "practice": "without practice (practice=0",
+    "both": "neither the noise floor nor practice",
 }
 
 

@@ -1175,9 +1175,12 @@ def test_noise_floor_flag_and_config_are_checked(tmp_path, capsys, motif):
                        "--trim", "none", "--noise-floor", "auto")  # fmt: skip
     assert code == 2 and "--noise-floor auto measures the noise from what --trim calls" in err
     # The preset's floor (keymotion-positions: 'auto') is the default, and goes with the trim.
-    code, _, err = run(capsys, "learn", *files, "--out", tmp_path / "p", *args)
+    loud = [a for a in args if a != "--quiet"]
+    code, out, err = run(capsys, "learn", *files, "--out", tmp_path / "p", *loud)
     assert code == 0, err
     assert load_model(tmp_path / "p").learner.noise_floor == "auto"
+    floor = load_model(tmp_path / "p").learner.noise_floor_
+    assert f"noise floor under the states: {floor:.3g} per channel" in out
     code, _, err = run(capsys, "learn", *files, "--out", tmp_path / "u", *args, "--trim", "none")
     assert code == 0, err
     assert load_model(tmp_path / "u").learner.noise_floor is None

@@ -477,6 +477,60 @@ def test_tables_change_compares_every_keymotion_row_seed_set(tmp_path, capsys, m
     assert "the filter exact in 10 → 10, both motions kept in 10 → 8" in out
 
 
+def test_persons_table_counts_both_kept_and_exact_per_person(tmp_path, capsys, monkeypatch):
+    """benchmarks/persons_table.py: per person and row, both kept; exact before -> default."""
+    import json
+    from pathlib import Path
+
+    monkeypatch.syspath_prepend(str(Path(__file__).resolve().parents[1] / "benchmarks"))
+    table = _script("persons_table")
+    main_row, before = table.MAIN, next(k for k in table.SETTINGS if table.BEFORE["both"] in k)
+    floorless = next(k for k in table.SETTINGS if table.BEFORE["noise-floor"] in k)
+
+    def runs(exact, both):
+        return [
+            dict(seed=i, motif_f1=1.0, exact=e, all_motions_kept=b)
+            for i, (e, b) in enumerate(zip(exact, both, strict=True))
+        ]
+
+    for person, k in (("a", 0), ("b", 1)):
+        (tmp_path / person).mkdir()
+        for v in table.VOCABULARIES:
+            rows = [  # the sixth: none kept before; the default keeps both in A's 2 runs, B's 1
+                dict(setting=before, runs=runs([1, 1], [0, 0] if v == "sixth" else [1, 1])),
+                dict(setting=floorless, runs=runs([1, 0], [1, 0])),
+                dict(setting=main_row, runs=runs([1, k], [1, 1 - k])),
+            ]
+            (tmp_path / person / f"demo_{v}.json").write_text(json.dumps(rows))
+    argv = [f"A={tmp_path / 'a'}", f"B={tmp_path / 'b'}", "--rows", "noise-floor"]
+    assert table.main(argv) == 0
+    out = capsys.readouterr().out.splitlines()
+    assert out[0].startswith("| person | both kept: before | without noise-floor | the default |")
+    assert out[2] == "| A | 10/12 | 6 | 12 | 12 → 6 | 0 → 2 of 2 |"
+    assert out[3] == "| B | 10/12 | 6 | 6 | 12 → 12 | 0 → 1 of 2 |"
+    assert out[4] == "| all | 20/24 | 12/24 | 18/24 | 24 → 18 | |"
+    with pytest.raises(SystemExit):
+        table.main([str(tmp_path / "a")])  # no NAME=
+
+
+def test_practice_benchmark_judges_each_key_motion_with_and_without_practice(
+    capsys, monkeypatch, tmp_path
+):
+    from pathlib import Path
+
+    monkeypatch.syspath_prepend(str(Path(__file__).resolve().parents[1] / "benchmarks"))
+    bench = _script("bench_practice")
+    row = bench.run_seed("paper", 0, ["paper"], [0, 1], "auto")
+    assert set(row["matched"].values()) == {"up-down", "square"}
+    for n in (0, 1):
+        assert set(row["judged"]["paper"][n]) == set(row["executed"]["paper"][n])
+    lines = bench.report([row], "paper", ["paper"], [0, 1])
+    right = [
+        sum(row["judged"]["paper"][n][k] == m for k, m in row["matched"].items()) for n in (0, 1)
+    ]
+    assert lines[0].startswith(f"| paper | paper | {right[0]}/2 | {right[1]}/2 | ")
+
+
 @pytest.fixture
 def fitted_sarms(monkeypatch):
     """Every ``(SARM, groups)`` that ``SARM.fit`` fits while the test runs, in order."""

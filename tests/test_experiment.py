@@ -127,6 +127,8 @@ def test_demo_command_writes_the_result_files(tmp_path, capsys):
         assert response in letters
     # keymotion's robot practises every key motion first; the commands it sent are saved.
     assert "each practised first (2 updates)" in " ".join(out.split())
+    assert "noise floor under the states: " in out  # keymotion-positions' 'auto'
+    assert "measured from what the trim calls still" in " ".join(out.split())
     assert inter["practice"]["updates"] == 2
     commands = inter["practice"]["commands"]
     assert sorted(commands) == sorted(",".join(map(str, k)) for k in letters)

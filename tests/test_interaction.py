@@ -285,9 +285,9 @@ def test_practice_never_makes_a_lagging_robot_worse():
 def test_practice_rejects_bad_input():
     wave = np.c_[np.sin(np.arange(20.0)), np.cos(np.arange(20.0))]
     for bad in (-1, 1.5, True, "2"):
-        with pytest.raises(InvalidInputError, match=r"n_trials must be an integer >= 0 .*, got"):
+        with pytest.raises(InvalidInputError, match=r"n_updates must be an integer >= 0 .*, got"):
             practise(SmoothingRobot(), wave, bad)
-    for bad in (0.0, 2.0, "1"):
+    for bad in (0.0, 2.0, "1", True):
         with pytest.raises(InvalidInputError, match=r"gain must be a number in \(0, 2\)"):
             practise(SmoothingRobot(), wave, 1, gain=bad)
     with pytest.raises(InvalidInputError, match="target contains NaN"):

@@ -1254,6 +1254,7 @@ def learn(
         f"log-likelihood {learner.model_.loglik_history_[-1]:.6g}; "
         f"{len(learner.keywords_)} keywords"
     )
+    _noise_floor_line(console, learner)
     _rest_line(console, learner, rate_used)
     _keyword_table(console, learner, rate_used)
     if s["report"]:
@@ -1415,6 +1416,21 @@ def _rest_line(console: Console, learner: KeyMotionLearner, rate: float | None) 
             f"movements end at rests of {m} frames{secs} or more, the most alike whole "
             f"movements of {len(learner.bout_rest_curve_)} candidates."
         )
+
+
+def _noise_floor_line(console: Console, learner: KeyMotionLearner) -> None:
+    """With a noise floor: how large it was, and where ``auto`` took it from."""
+    floor = getattr(learner, "noise_floor_", None)
+    if floor is None:
+        return
+    how = (
+        "measured from what the trim calls still (--noise-floor auto)"
+        if learner.noise_floor == "auto"
+        else "as given (--noise-floor)"
+    )
+    console.print(
+        f"noise floor under the states: {floor:.3g} per channel, in the data's units; {how}."
+    )
 
 
 def _keyword_table(console: Console, learner: KeyMotionLearner, rate: float | None) -> None:
@@ -1884,6 +1900,7 @@ def demo(
         f"{f', {confirm} more for each kept one' if confirm else ''}"
         f"{f', each practised first ({practice} updates)' if practice else ''}; {elapsed:.1f} s"
     )
+    _noise_floor_line(console, res.learner)
     _rest_line(console, res.learner, tutor.rate)
     table = Table(title="Keywords and the person's reactions")
     for col in (

@@ -142,7 +142,7 @@ class SmoothingRobot:
         return X
 
 
-def practise(robot: Robot, target: FloatArray, n_trials: int, gain: float = 1.0) -> FloatArray:
+def practise(robot: Robot, target: FloatArray, n_updates: int, gain: float = 1.0) -> FloatArray:
     """The command whose execution follows ``target``: iterative learning control.
 
     A robot that smooths what it is sent (the paper's, :class:`SmoothingRobot`)
@@ -155,10 +155,10 @@ def practise(robot: Robot, target: FloatArray, n_trials: int, gain: float = 1.0)
 
     For a robot that follows smoothed targets (a linear filter whose gain lies
     in ``(0, 1]`` at every frequency) the tracking error shrinks at every
-    frequency the robot passes at all. ``n_trials`` updates are made and each
-    command is executed once (``n_trials + 1`` rehearsals); the command
+    frequency the robot passes at all. ``n_updates`` updates are made and each
+    command is executed once (``n_updates + 1`` rehearsals); the command
     whose execution had the smallest RMS tracking error is returned (``u_0``,
-    the target itself, with ``n_trials=0`` or if no update helped: a robot
+    the target itself, with ``n_updates=0`` or if no update helped: a robot
     whose errors grow under the update, e.g. one that lags behind its
     targets, is never made worse).
 
@@ -169,7 +169,7 @@ def practise(robot: Robot, target: FloatArray, n_trials: int, gain: float = 1.0)
         commanded. For hardware, every rehearsal is a real execution.
     target : ndarray, shape (T, D)
         What the robot should go through (a key motion's trajectory).
-    n_trials : int
+    n_updates : int
         Updates of the command, ``>= 0``.
     gain : float, default 1.0
         Learning gain, in ``(0, 2)``.
@@ -182,7 +182,7 @@ def practise(robot: Robot, target: FloatArray, n_trials: int, gain: float = 1.0)
     Raises
     ------
     InvalidInputError
-        ``n_trials`` or ``gain`` out of range, ``target`` not a finite
+        ``n_updates`` or ``gain`` out of range, ``target`` not a finite
         ``(T, D)`` array, or an execution with another number of frames.
 
     Examples
@@ -196,16 +196,16 @@ def practise(robot: Robot, target: FloatArray, n_trials: int, gain: float = 1.0)
     >>> round(error(rock), 1), round(error(practise(robot, rock, 3)), 1)
     (5.1, 0.4)
     """
-    if isinstance(n_trials, bool) or not isinstance(n_trials, int | np.integer) or n_trials < 0:
+    if isinstance(n_updates, bool) or not isinstance(n_updates, int | np.integer) or n_updates < 0:
         raise InvalidInputError(
-            f"n_trials must be an integer >= 0 (0: perform the target as it is), got {n_trials!r}."
+            f"n_updates must be an integer >= 0 (0: the target as it is), got {n_updates!r}."
         )
-    if not (isinstance(gain, int | float) and 0.0 < gain < 2.0):
+    if isinstance(gain, bool) or not (isinstance(gain, int | float) and 0.0 < gain < 2.0):
         raise InvalidInputError(f"gain must be a number in (0, 2), got {gain!r}.")
     target = _check_motion(target, "target")
     best, best_error = target, np.inf
     command = target
-    for trial in range(n_trials + 1):
+    for trial in range(n_updates + 1):
         executed = _check_motion(robot.execute(command), "robot.execute() result")
         if executed.shape != target.shape:
             raise InvalidInputError(
@@ -217,7 +217,7 @@ def practise(robot: Robot, target: FloatArray, n_trials: int, gain: float = 1.0)
         error = float(np.sqrt(np.mean(miss**2)))
         if error < best_error:
             best, best_error = command, error
-        if trial < n_trials:
+        if trial < n_updates:
             command = command + gain * miss
     return best
 
