@@ -552,7 +552,8 @@ METHODS: list[Method] = [
         "(``align``) and extended to their movement between rests, keywords of the same "
         "movements one key motion (``bouts``), key motions of one shape one "
         "(``merge_shapes``), key motions of two shapes two (``split_shapes``), occurrences "
-        "only where they look like their key motion (``verify_shape``)",
+        "only where they look like their key motion (``verify_shape``), a noise floor under "
+        "the states (``noise_floor='auto'``)",
         "motif",
         "nothing (unsupervised)",
         lambda unit, seed: _keymotion_motifs(unit, seed, "keymotion-positions"),
