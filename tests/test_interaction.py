@@ -8,7 +8,7 @@ import pytest
 from keymotion import KeyMotionLearner
 from keymotion.datasets import make_motif_sessions
 from keymotion.errors import InvalidInputError, InvalidTypeError
-from keymotion.interaction import SmoothingRobot, practise, role_reversal
+from keymotion.interaction import SmoothingRobot, practise, role_reversal, tracking_error
 from keymotion.reactions import BetaBernoulliRule, ContingencyRule
 
 
@@ -233,6 +233,18 @@ def test_smoothing_robot_removes_outliers_and_keeps_length():
 
 def _tracking_error(robot, command, target):
     return float(np.sqrt(np.mean((robot.execute(command) - target) ** 2)))
+
+
+def test_tracking_error_is_the_rms_miss_of_one_execution():
+    robot = SmoothingRobot()
+    rng = np.random.default_rng(1)
+    target = rng.normal(size=(30, 3)).cumsum(axis=0)
+    command = target + rng.normal(size=(30, 3))
+    assert tracking_error(robot, command, target) == pytest.approx(
+        _tracking_error(robot, command, target)
+    )
+    with pytest.raises(InvalidInputError, match=r"same shape, got \(29, 3\) and \(30, 3\)"):
+        tracking_error(robot, command[:-1], target)
 
 
 def test_practice_is_iterative_learning_control_of_the_robots_tracking():

@@ -13,7 +13,11 @@ plug in by implementing them:
 * :class:`Robot` — ``execute(trajectory) -> executed``: send the target
   positions to the robot and return the positions it actually went through
   (what the person saw). :class:`SmoothingRobot` simulates the paper's robot,
-  which followed target positions and smoothed them.
+  which followed target positions and smoothed them. With
+  ``role_reversal(..., practice=N)`` the robot rehearses every key motion
+  ``N + 1`` times before showing it and sends the command that its execution
+  followed best (:func:`practise`, iterative learning control); with hardware
+  the rehearsals are real executions, with no person to react.
 
 Example with real hardware (sketch)::
 
@@ -67,6 +71,7 @@ __all__ = [
     "practise",
     "recognize_reaction",
     "role_reversal",
+    "tracking_error",
 ]
 
 
@@ -142,6 +147,50 @@ class SmoothingRobot:
         return X
 
 
+def tracking_error(robot: Robot, command: FloatArray, target: FloatArray) -> float:
+    """RMS distance between what ``robot`` goes through for ``command`` and ``target``.
+
+    One execution (``robot.execute(command)``), compared frame by frame with
+    ``target``; the measure :func:`practise` keeps the best command by. With
+    hardware it is a real execution.
+
+    Parameters
+    ----------
+    robot : Robot
+    command, target : ndarray, shape (T, D)
+
+    Returns
+    -------
+    float
+        ``sqrt(mean over frames and channels of (executed - target)^2)``, in the
+        data's units.
+
+    Raises
+    ------
+    InvalidInputError
+        Not finite ``(T, D)`` arrays of the same shape, or an execution with
+        another number of frames.
+    """
+    return _miss(robot, _check_motion(command, "command"), _check_motion(target, "target"))[1]
+
+
+def _miss(robot: Robot, command: FloatArray, target: FloatArray) -> tuple[FloatArray, float]:
+    """``target - executed`` and its RMS, for checked arrays."""
+    if command.shape != target.shape:
+        raise InvalidInputError(
+            f"command and target must have the same shape, got {command.shape} and {target.shape}."
+        )
+    executed = _check_motion(robot.execute(command), "robot.execute() result")
+    if executed.shape != target.shape:
+        raise InvalidInputError(
+            f"practice needs a robot that returns one frame per frame commanded; "
+            f"robot.execute() returned shape {executed.shape} for a command of shape "
+            f"{target.shape}. Perform without practice (practice=0)."
+        )
+    miss = target - executed
+    return miss, float(np.sqrt(np.mean(miss**2)))
+
+
 def practise(robot: Robot, target: FloatArray, n_updates: int, gain: float = 1.0) -> FloatArray:
     """The command whose execution follows ``target``: iterative learning control.
 
@@ -157,7 +206,8 @@ def practise(robot: Robot, target: FloatArray, n_updates: int, gain: float = 1.0
     in ``(0, 1]`` at every frequency) the tracking error shrinks at every
     frequency the robot passes at all. ``n_updates`` updates are made and each
     command is executed once (``n_updates + 1`` rehearsals); the command
-    whose execution had the smallest RMS tracking error is returned (``u_0``,
+    whose execution had the smallest RMS tracking error (:func:`tracking_error`)
+    is returned (``u_0``,
     the target itself, with ``n_updates=0`` or if no update helped: a robot
     whose errors grow under the update, e.g. one that lags behind its
     targets, is never made worse).
@@ -206,15 +256,7 @@ def practise(robot: Robot, target: FloatArray, n_updates: int, gain: float = 1.0
     best, best_error = target, np.inf
     command = target
     for trial in range(n_updates + 1):
-        executed = _check_motion(robot.execute(command), "robot.execute() result")
-        if executed.shape != target.shape:
-            raise InvalidInputError(
-                f"practise needs a robot that returns one frame per frame commanded; "
-                f"robot.execute() returned shape {executed.shape} for a command of shape "
-                f"{target.shape}. Perform without practice (practice=0)."
-            )
-        miss = target - executed
-        error = float(np.sqrt(np.mean(miss**2)))
+        miss, error = _miss(robot, command, target)
         if error < best_error:
             best, best_error = command, error
         if trial < n_updates:
