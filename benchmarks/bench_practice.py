@@ -36,8 +36,7 @@ from pathlib import Path
 
 import numpy as np
 
-from bench_demo import PRACTICE as LOOP_PRACTICE  # sibling scripts, on sys.path
-from bench_demo import VOCABULARIES, save_figure
+from bench_demo import PRACTICE, VOCABULARIES, save_figure  # sibling scripts, on sys.path
 from keymotion.evaluation import motif_set_score
 from keymotion.experiment import true_spans
 from keymotion.interaction import SmoothingRobot, practise
@@ -45,7 +44,7 @@ from keymotion.pipeline import KeyMotionLearner, method_settings
 from keymotion.tutor import SimulatedTutor
 
 #: The updates ``keymotion demo``'s robot makes (drawn by ``--figure`` when run).
-PRACTICE = LOOP_PRACTICE["practice"]
+DEMO_UPDATES = PRACTICE["practice"]
 #: Robots the practice is tried on: SmoothingRobot settings.
 ROBOTS = {
     "paper": {},
@@ -119,7 +118,7 @@ def figure(rows: list[dict], robot: str, updates: list[int], vocabulary: str, ou
     import matplotlib.pyplot as plt
 
     first = updates[0]
-    shown = PRACTICE if PRACTICE in updates else updates[-1]
+    shown = DEMO_UPDATES if DEMO_UPDATES in updates else updates[-1]
 
     def mended(row: dict) -> int:
         j = row["judged"][robot]

@@ -25,7 +25,29 @@ FAST = {"n_states": 6, "n_iter": 10, "random_state": 0}
 FLAGS = ["--method", "paper", "--states", "6", "--iters", "10", "--seed", "0", "--quiet"]
 NO_REPORT = [*FLAGS, "--no-report"]
 
+#: A small positions fit, for the tests of the positions method's flags.
+POSITIONS = ["--states", "4", "--iters", "3", "--n-init", "1", "--quiet", "--no-report",
+             "--method", "keymotion-positions"]  # fmt: skip
+
 _REFS: dict[bytes, KeyMotionLearner] = {}
+
+
+def _refused(capsys, files, flag, bad_values, expected):
+    """``learn`` of a small positions fit refuses each of ``bad_values`` for ``flag``:
+    "``flag`` must be ``expected``..., got ``value``"."""
+    out = files[0].parent / "refused"
+    for bad in bad_values:
+        code, _, err = run(capsys, "learn", *files, "--out", out, *POSITIONS, flag, bad)
+        assert code == 2 and f"{flag} must be {expected}" in err
+        assert f"got {bad!r}" in err
+
+
+def _npy_files(folder, arrays):
+    """``arrays`` saved as ``folder/s0.npy``, ``s1.npy``, ...: their paths."""
+    paths = [folder / f"s{i}.npy" for i in range(len(arrays))]
+    for path, X in zip(paths, arrays, strict=True):
+        np.save(path, X)
+    return paths
 
 
 def reference(arrays):
@@ -155,8 +177,7 @@ def test_learn_bvh_joint_positions(tmp_path, capsys, motif, writers):
 
 def test_learn_picks_the_positions_preset_for_point_formats(tmp_path, capsys, motif, writers):
     bvh = [writers.bvh(tmp_path / f"s{i}.bvh", X) for i, X in enumerate(motif)]
-    npy = [np.save(tmp_path / f"s{i}.npy", X) or tmp_path / f"s{i}.npy" for i, X in
-           enumerate(motif)]  # fmt: skip
+    npy = _npy_files(tmp_path, motif)
     args = ["--states", "4", "--iters", "3", "--n-init", "1", "--seed", "0", "--quiet",
             "--no-report"]  # fmt: skip
     stored, notes = {}, {}
@@ -645,8 +666,7 @@ def test_evaluate_help_names_every_method(capsys):
 def test_states_auto_picks_the_selection_best_and_shows_the_curve(tmp_path, capsys, motif):
     from keymotion.selection import select_n_states
 
-    files = [np.save(tmp_path / f"s{i}.npy", X) or tmp_path / f"s{i}.npy" for i, X in
-             enumerate(motif[:4])]  # fmt: skip
+    files = _npy_files(tmp_path, motif[:4])
     out = tmp_path / "out"
     code, stdout, err = run(
         capsys, "learn", *files, "--out", out, "--states", "auto", "--state-candidates",
@@ -687,8 +707,7 @@ def test_states_auto_bad_values(tmp_path, capsys, motif, args, message):
 
 
 def test_default_method_is_the_keymotion_preset_and_flags_override_it(tmp_path, capsys, motif):
-    files = [np.save(tmp_path / f"s{i}.npy", X) or tmp_path / f"s{i}.npy" for i, X in
-             enumerate(motif)]  # fmt: skip
+    files = _npy_files(tmp_path, motif)
     out = tmp_path / "km"
     code, _, err = run(capsys, "learn", *files, "--out", out, "--states", "6", "--iters", "10",
                        "--seed", "0", "--quiet", "--no-report")  # fmt: skip
@@ -715,8 +734,7 @@ def test_default_method_is_the_keymotion_preset_and_flags_override_it(tmp_path, 
 def test_mean_duration_and_transition_prior_reach_the_model(tmp_path, capsys, motif):
     from keymotion.sarm import self_transition_for
 
-    files = [np.save(tmp_path / f"s{i}.npy", X) or tmp_path / f"s{i}.npy" for i, X in
-             enumerate(motif[:4])]  # fmt: skip
+    files = _npy_files(tmp_path, motif[:4])
     args = ["--states", "4", "--iters", "5", "--quiet", "--no-report", "--mean-duration", "0.5",
             "--transition-prior", "200"]  # fmt: skip
     code, _, err = run(capsys, "learn", *files, "--out", tmp_path / "m", "--rate", "25", *args)
@@ -735,8 +753,7 @@ def test_mean_duration_and_transition_prior_reach_the_model(tmp_path, capsys, mo
 
 
 def test_method_presets_and_transition_weight_reach_the_model(tmp_path, capsys, motif):
-    files = [np.save(tmp_path / f"s{i}.npy", X) or tmp_path / f"s{i}.npy" for i, X in
-             enumerate(motif[:4])]  # fmt: skip
+    files = _npy_files(tmp_path, motif[:4])
     args = ["--states", "4", "--iters", "3", "--n-init", "1", "--quiet", "--no-report"]
 
     def reference(**kwargs):  # the library with the flags above; .npy files give no rate
@@ -894,8 +911,7 @@ def test_sort_states_flag_numbers_the_letters_like_the_library(tmp_path, capsys,
 
 
 def test_learn_trim_none_switches_the_positions_presets_trim_off(tmp_path, capsys, motif):
-    files = [np.save(tmp_path / f"s{i}.npy", X) or tmp_path / f"s{i}.npy" for i, X in
-             enumerate(motif)]  # fmt: skip
+    files = _npy_files(tmp_path, motif)
     args = ["--states", "4", "--iters", "3", "--n-init", "1", "--seed", "0", "--quiet",
             "--no-report"]  # fmt: skip
     code, _, err = run(capsys, "learn", *files, "--out", tmp_path / "p", *args,
@@ -931,8 +947,7 @@ def test_learn_trim_none_switches_the_positions_presets_trim_off(tmp_path, capsy
 
 
 def test_min_state_sets_viterbi_and_the_shortest_run_in_frames(tmp_path, capsys, motif):
-    files = [np.save(tmp_path / f"s{i}.npy", X) or tmp_path / f"s{i}.npy" for i, X in
-             enumerate(motif[:4])]  # fmt: skip
+    files = _npy_files(tmp_path, motif[:4])
     args = ["--states", "4", "--iters", "3", "--n-init", "1", "--quiet", "--no-report"]
     code, _, err = run(capsys, "learn", *files, "--out", tmp_path / "m", "--rate", "25",
                        "--min-state", "0.3", *args)  # fmt: skip
@@ -955,8 +970,7 @@ def test_min_state_sets_viterbi_and_the_shortest_run_in_frames(tmp_path, capsys,
 def test_the_keymotion_presets_shortest_state_needs_the_rate_and_yields_to_frames(
     tmp_path, capsys, motif
 ):
-    files = [np.save(tmp_path / f"s{i}.npy", X) or tmp_path / f"s{i}.npy" for i, X in
-             enumerate(motif[:4])]  # fmt: skip
+    files = _npy_files(tmp_path, motif[:4])
     args = ["--states", "4", "--iters", "3", "--n-init", "1", "--quiet", "--no-report"]
     decoded = {}
     for name, extra in (("default", ["--rate", "25"]), ("slow", ["--rate", "10"]),
@@ -989,8 +1003,7 @@ def test_the_keymotion_presets_shortest_state_needs_the_rate_and_yields_to_frame
 
 
 def test_rest_sets_the_cut_and_the_join_in_frames(tmp_path, capsys, motif):
-    files = [np.save(tmp_path / f"s{i}.npy", X) or tmp_path / f"s{i}.npy" for i, X in
-             enumerate(motif[:4])]  # fmt: skip
+    files = _npy_files(tmp_path, motif[:4])
     args = ["--states", "4", "--iters", "3", "--n-init", "1", "--quiet", "--no-report"]
     pos = ["--method", "keymotion-positions", *args]
     code, _, err = run(capsys, "learn", *files, "--out", tmp_path / "r", "--rate", "25",
@@ -1083,15 +1096,9 @@ def test_group_by_gives_files_with_one_name_one_version_like_the_library(tmp_pat
 
 
 def test_verify_shape_flag_and_config_are_checked(tmp_path, capsys, motif):
-    files = [np.save(tmp_path / f"s{i}.npy", X) or tmp_path / f"s{i}.npy" for i, X in
-             enumerate(motif)]  # fmt: skip
-    args = ["--states", "4", "--iters", "3", "--n-init", "1", "--quiet", "--no-report",
-            "--method", "keymotion-positions"]  # fmt: skip
-    for bad in ("0", "-2", "inf", "wide"):
-        code, _, err = run(capsys, "learn", *files, "--out", tmp_path / "v", *args,
-                           "--verify-shape", bad)  # fmt: skip
-        assert code == 2 and "--verify-shape must be a positive number" in err
-        assert f"got {bad!r}" in err
+    files = _npy_files(tmp_path, motif)
+    args = POSITIONS
+    _refused(capsys, files, "--verify-shape", ("0", "-2", "inf", "wide"), "a positive number")
     code, _, err = run(capsys, "learn", *files, "--out", tmp_path / "r", *args,
                        "--perform", "rollout", "--verify-shape", "2")  # fmt: skip
     assert code == 2 and "needs perform='exemplar'" in err
@@ -1111,15 +1118,9 @@ def test_verify_shape_flag_and_config_are_checked(tmp_path, capsys, motif):
 
 
 def test_split_shapes_flag_and_config_are_checked(tmp_path, capsys, motif):
-    files = [np.save(tmp_path / f"s{i}.npy", X) or tmp_path / f"s{i}.npy" for i, X in
-             enumerate(motif)]  # fmt: skip
-    args = ["--states", "4", "--iters", "3", "--n-init", "1", "--quiet", "--no-report",
-            "--method", "keymotion-positions"]  # fmt: skip
-    for bad in ("0", "1", "-0.5", "inf", "wide"):
-        code, _, err = run(capsys, "learn", *files, "--out", tmp_path / "v", *args,
-                           "--split-shapes", bad)  # fmt: skip
-        assert code == 2 and "--split-shapes must be the silhouette" in err
-        assert f"got {bad!r}" in err
+    files = _npy_files(tmp_path, motif)
+    args = POSITIONS
+    _refused(capsys, files, "--split-shapes", ("0", "1", "-0.5", "inf", "wide"), "the silhouette")
     code, _, err = run(capsys, "learn", *files, "--out", tmp_path / "r", *args,
                        "--perform", "rollout", "--split-shapes", "0.5")  # fmt: skip
     assert code == 2 and "needs perform='exemplar'" in err
@@ -1144,15 +1145,11 @@ def test_split_shapes_flag_and_config_are_checked(tmp_path, capsys, motif):
 
 
 def test_noise_floor_flag_and_config_are_checked(tmp_path, capsys, motif):
-    files = [np.save(tmp_path / f"s{i}.npy", X) or tmp_path / f"s{i}.npy" for i, X in
-             enumerate(motif)]  # fmt: skip
-    args = ["--states", "4", "--iters", "3", "--n-init", "1", "--quiet", "--no-report",
-            "--method", "keymotion-positions"]  # fmt: skip
-    for bad in ("-1", "inf", "nan", "loud"):
-        code, _, err = run(capsys, "learn", *files, "--out", tmp_path / "v", *args,
-                           "--noise-floor", bad)  # fmt: skip
-        assert code == 2 and "--noise-floor must be 'auto', a noise level >= 0" in err
-        assert f"got {bad!r}" in err
+    files = _npy_files(tmp_path, motif)
+    args = POSITIONS
+    _refused(
+        capsys, files, "--noise-floor", ("-1", "inf", "nan", "loud"), "'auto', a noise level >= 0"
+    )
     for given, expected in (("auto", "auto"), ("0.4", 0.4), ("none", None)):
         code, _, err = run(capsys, "learn", *files, "--out", tmp_path / given, *args,
                            "--noise-floor", given)  # fmt: skip

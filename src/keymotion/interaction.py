@@ -183,7 +183,7 @@ def _miss(robot: Robot, command: FloatArray, target: FloatArray) -> tuple[FloatA
     executed = _check_motion(robot.execute(command), "robot.execute() result")
     if executed.shape != target.shape:
         raise InvalidInputError(
-            f"practice needs a robot that returns one frame per frame commanded; "
+            f"following a target needs a robot that returns one frame per frame commanded; "
             f"robot.execute() returned shape {executed.shape} for a command of shape "
             f"{target.shape}. Perform without practice (practice=0)."
         )
@@ -207,10 +207,9 @@ def practise(robot: Robot, target: FloatArray, n_updates: int, gain: float = 1.0
     frequency the robot passes at all. ``n_updates`` updates are made and each
     command is executed once (``n_updates + 1`` rehearsals); the command
     whose execution had the smallest RMS tracking error (:func:`tracking_error`)
-    is returned (``u_0``,
-    the target itself, with ``n_updates=0`` or if no update helped: a robot
-    whose errors grow under the update, e.g. one that lags behind its
-    targets, is never made worse).
+    is returned (``u_0``, the target itself, with ``n_updates=0`` or if no
+    update helped: a robot whose errors grow under the update, e.g. one that
+    lags behind its targets, is never made worse).
 
     Parameters
     ----------
@@ -241,9 +240,9 @@ def practise(robot: Robot, target: FloatArray, n_updates: int, gain: float = 1.0
     >>> robot = SmoothingRobot(median_frames=1)
     >>> t = np.linspace(0.0, 1.0, 50)
     >>> rock = np.c_[40.0 * np.sin(2 * np.pi * 3 * t), np.zeros(50)]
-    >>> def error(u):
-    ...     return float(np.sqrt(np.mean((robot.execute(u) - rock) ** 2)))
-    >>> round(error(rock), 1), round(error(practise(robot, rock, 3)), 1)
+    >>> before = tracking_error(robot, rock, rock)
+    >>> after = tracking_error(robot, practise(robot, rock, 3), rock)
+    >>> round(before, 1), round(after, 1)
     (5.1, 0.4)
     """
     if isinstance(n_updates, bool) or not isinstance(n_updates, int | np.integer) or n_updates < 0:
@@ -374,9 +373,7 @@ class RoleReversalResult:
             if occ.keyword in self.responses:
                 r = self.responses[occ.keyword]
                 performs = _key_motion(self.learner, r)
-                motion = self.learner.motion(performs)
-                command = self.commands.get(performs, motion.trajectory)
-                out.append(Response(occ, r, motion, command))
+                out.append(Response(occ, r, self.learner.motion(performs), self.command(performs)))
         return out
 
 
