@@ -138,7 +138,7 @@ def test_demo_command_writes_the_result_files(tmp_path, capsys):
 def test_demo_runs_every_named_vocabulary_and_names_the_choices_when_wrong(tmp_path, capsys):
     from keymotion.tutor import VOCABULARIES, fifth_vocabulary
 
-    assert set(VOCABULARIES) == {"paper", "alternative", "held-out", "fourth", "fifth", "sixth"}
+    assert set(VOCABULARIES) == {"paper", "alternative", "held-out", "fourth", "fifth", "sixth", "seventh"}
     out = tmp_path / "fifth"
     argv = ["demo", "--out", str(out), "--vocabulary", "fifth", "--quiet", "--no-report"]
     assert main(argv) == 0
@@ -148,7 +148,7 @@ def test_demo_runs_every_named_vocabulary_and_names_the_choices_when_wrong(tmp_p
     capsys.readouterr()
     assert main(["demo", "--out", str(tmp_path / "x"), "--vocabulary", "eights"]) == 2
     err = capsys.readouterr().err
-    names = "'alternative', 'fifth', 'fourth', 'held-out', 'paper', 'sixth'"
+    names = "'alternative', 'fifth', 'fourth', 'held-out', 'paper', 'seventh', 'sixth'"
     assert names in err and "'eights'" in err
 
 

@@ -1792,7 +1792,7 @@ def demo(
         "paper",
         help="Simulated person's motions: 'paper' (up-down, square), 'alternative' (wave, "
         "triangle), 'held-out' (beckon, circle), 'fourth' (zigzag, figure-eight), 'fifth' "
-        "(chop, stir) or 'sixth' (ell, rock).",
+        "(chop, stir), 'sixth' (ell, rock) or 'seventh' (push, zed).",
     ),
     report: bool = typer.Option(
         True, "--report/--no-report", help="Write report.html (needs matplotlib)."

@@ -615,6 +615,38 @@ def sixth_vocabulary() -> Vocabulary:
     )
 
 
+def seventh_vocabulary() -> Vocabulary:
+    """A seventh repertoire, written after the noise floor and the robot's practice (2026-12-25).
+
+    A check of everything before it, evaluated once as it is (docs/demo.md,
+    "A seventh vocabulary"). It poses what the others do not: a meaningful
+    motion along the depth axis whose opposite is a meaningless one, and a
+    meaningful motion whose first stroke is a whole meaningless one, beside a
+    small quick meaningless shake. Meaningful: ``"push"`` (150 mm forward,
+    0.3 s, and a slow return, 0.6 s) and ``"zed"`` (a Z of 120 mm in the x-z
+    plane: right, diagonally down and left, right, then straight back to the
+    start). Meaningless: ``"pull"`` (80 mm back towards the body and out
+    again), ``"bar"`` (120 mm right and back: the zed's first stroke) and
+    ``"shake"`` (two quick 25 mm shakes up and down). The person answers with
+    ``"push"``.
+
+    Returns
+    -------
+    Vocabulary
+    """
+    zed = [[120, 0, 0], [0, 0, -120], [120, 0, -120], [0, 0, 0]]
+    shake = [[0, 0, 25], [0, 0, -25]] * 2 + [[0, 0, 0]]
+    return Vocabulary(
+        (
+            Gesture("push", [[0, 150, 0], [0, 0, 0]], [0.3, 0.6], meaningful=True),
+            Gesture("zed", zed, [0.35, 0.45, 0.35, 0.8], meaningful=True),
+            Gesture("pull", [[0, -80, 0], [0, 0, 0]], 0.4),
+            Gesture("bar", [[120, 0, 0], [0, 0, 0]], 0.35),
+            Gesture("shake", shake, 0.15),
+        )
+    )
+
+
 #: Every repertoire by the name ``keymotion demo --vocabulary`` and the benchmarks use.
 VOCABULARIES: Mapping[str, Callable[[], Vocabulary]] = {
     "paper": paper_vocabulary,
@@ -623,6 +655,7 @@ VOCABULARIES: Mapping[str, Callable[[], Vocabulary]] = {
     "fourth": fourth_vocabulary,
     "fifth": fifth_vocabulary,
     "sixth": sixth_vocabulary,
+    "seventh": seventh_vocabulary,
 }
 
 
