@@ -3,7 +3,7 @@
     python benchmarks/demo_summary.py                # print it
     python benchmarks/demo_summary.py --write docs/demo.md
 
-Reads ``docs/demo_{paper,alternative,held-out,fourth,fifth,sixth}.json`` (written by
+Reads ``docs/demo_{paper,alternative,held-out,fourth,fifth,sixth,seventh}.json`` (written by
 ``bench_demo.py``) and prints one row per vocabulary and chosen setting:
 motif-set F1 (mean ± sd over seeds), in how many seeds the filter kept exactly
 the meaningful keywords, and in how many both meaningful motions were kept.
@@ -19,7 +19,7 @@ from pathlib import Path
 
 import numpy as np
 
-VOCABULARIES = ("paper", "alternative", "held-out", "fourth", "fifth", "sixth")
+VOCABULARIES = ("paper", "alternative", "held-out", "fourth", "fifth", "sixth", "seventh")
 #: Short name in the summary -> setting of bench_demo.SETTINGS, in display order.
 ROWS = {
     "paper (SPEC)": "paper",

@@ -4,8 +4,8 @@
         "fresh seeds 100-139=/tmp/p/fresh" --before both --rows practice noise-floor
 
 Every ``NAME=DIR`` is a person (or seed set) whose ``DIR/demo_*.json`` hold
-bench_demo.py's runs of the six vocabularies (``--out DIR`` with that person's
-options). For the row of the method before (``--before``, as in
+bench_demo.py's runs of the vocabularies (``--vocabulary``, the first six by
+default; ``--out DIR`` with that person's options). For the row of the method before (``--before``, as in
 paired_rows.py), each row of ``--rows`` (paired_rows.py's names of the rows of
 the method before one change, i.e. the default without it) and the main row,
 it prints in how many runs both meaningful motions were kept, the filter's
@@ -24,11 +24,17 @@ from bench_demo import SETTINGS  # sibling scripts, on sys.path
 from demo_summary import VOCABULARIES
 from paired_rows import BEFORE, MAIN
 
+#: The vocabularies the persons table of docs/demo.md counts: the six there were when it was
+#: measured (the seventh, written after, has its own table, "A seventh vocabulary").
+FIRST_SIX = VOCABULARIES[:6]
 
-def counts(folder: Path, setting: str) -> tuple[int, int, int, int, int]:
-    """``(both kept, exact, runs, sixth both kept, sixth runs)`` of one row, all vocabularies."""
+
+def counts(
+    folder: Path, setting: str, vocabularies: tuple[str, ...] = FIRST_SIX
+) -> tuple[int, int, int, int, int]:
+    """``(both kept, exact, runs, sixth both kept, sixth runs)`` of one row, summed."""
     both = exact = n = six = n6 = 0
-    for vocabulary in VOCABULARIES:
+    for vocabulary in vocabularies:
         path = folder / f"demo_{vocabulary}.json"
         rows = {r["setting"]: r["runs"] for r in json.loads(path.read_text())}
         if setting not in rows:
@@ -47,7 +53,15 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("persons", nargs="+", help="NAME=DIR")
     parser.add_argument("--before", choices=tuple(BEFORE), default="both")
     parser.add_argument("--rows", nargs="*", choices=tuple(BEFORE), default=[])
+    parser.add_argument(
+        "--vocabulary",
+        nargs="+",
+        choices=VOCABULARIES,
+        default=list(FIRST_SIX),
+        help="the vocabularies counted (default: the first six)",
+    )
     args = parser.parse_args(argv)
+    vocabularies = tuple(args.vocabulary)
 
     def setting(key: str) -> str:
         return next(k for k in SETTINGS if BEFORE[key] in k)
@@ -66,7 +80,7 @@ def main(argv: list[str] | None = None) -> int:
         name, _, folder = item.partition("=")
         if not folder:
             parser.error(f"give every person as NAME=DIR, got {item!r}")
-        got = [counts(Path(folder), c) for c in columns]
+        got = [counts(Path(folder), c, vocabularies) for c in columns]
         for t, (b, e, n, _, _) in zip(total, got, strict=True):
             t[0], t[1], t[2] = t[0] + b, t[1] + e, t[2] + n
         first, last = got[0], got[-1]

@@ -29,16 +29,24 @@ SHORT = {setting: short for short, setting in ROWS.items()}
 LEVEL = 0.005
 
 
-def _tables(where: str, vocabulary: str) -> dict[str, dict]:
+def _tables(where: str, vocabulary: str) -> dict[str, dict] | None:
+    """The rows of ``where``'s ``demo_<vocabulary>.json`` by setting; None if it has none."""
     if Path(where).is_dir():
-        text = (Path(where) / f"demo_{vocabulary}.json").read_text()
+        path = Path(where) / f"demo_{vocabulary}.json"
+        if not path.exists():
+            return None
+        text = path.read_text()
     else:
-        text = subprocess.run(
+        shown = subprocess.run(
             ["git", "show", f"{where}:docs/demo_{vocabulary}.json"],
-            check=True,
             capture_output=True,
             text=True,
-        ).stdout
+        )
+        if shown.returncode:
+            if "does not exist" in shown.stderr or "exists on disk, but not in" in shown.stderr:
+                return None
+            raise SystemExit(f"git show {where}:docs/demo_{vocabulary}.json: {shown.stderr}")
+        text = shown.stdout
     return {r["setting"]: r for r in json.loads(text)}
 
 
@@ -59,10 +67,22 @@ def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("old", help="a commit, or a folder of demo_V.json files")
     parser.add_argument("--new", default="docs", help="a commit or folder (default: docs)")
-    parser.add_argument("--vocabulary", nargs="+", choices=VOCABULARIES, default=VOCABULARIES)
+    parser.add_argument(
+        "--vocabulary",
+        nargs="+",
+        choices=VOCABULARIES,
+        help="default: every vocabulary both sides have tables of",
+    )
     args = parser.parse_args(argv)
-    old = {v: _tables(args.old, v) for v in args.vocabulary}
-    new = {v: _tables(args.new, v) for v in args.vocabulary}
+    asked = args.vocabulary or list(VOCABULARIES)
+    old = {v: _tables(args.old, v) for v in asked}
+    new = {v: _tables(args.new, v) for v in asked}
+    missing = [v for v in asked if old[v] is None or new[v] is None]
+    if missing and args.vocabulary:
+        parser.error(f"no tables of {missing} in {args.old} or {args.new}")
+    if missing:  # e.g. a vocabulary written after the old commit
+        print(f"(left out: {', '.join(missing)}, not in both {args.old} and {args.new})\n")
+    args.vocabulary = [v for v in asked if v not in missing]
     names = [s for s in new[args.vocabulary[0]] if all(s in old[v] for v in args.vocabulary)]
     print("| row | " + " | ".join(args.vocabulary) + " |")
     print("|---" * (len(args.vocabulary) + 1) + "|")

@@ -475,6 +475,15 @@ def test_tables_change_compares_every_keymotion_row_seed_set(tmp_path, capsys, m
     assert lines["keymotion, down"].count("0.90 → 0.80; 2 → 1; 2 → 1") == 2
     assert "cells: 2 higher, 2 lower, 2 level (within 0.005); of 12 runs" in out
     assert "the filter exact in 10 → 10, both motions kept in 10 → 8" in out
+    # a vocabulary one side has no tables of (written after the old commit) is left out, and
+    # said so; asked for by name, it is an error
+    (tmp_path / "old" / "demo_sixth.json").unlink()
+    assert change.main([str(tmp_path / "old"), "--new", str(tmp_path / "new")]) == 0
+    out = capsys.readouterr().out
+    assert out.startswith("(left out: alternative, held-out, fourth, fifth, sixth, seventh,")
+    assert "| row | paper |\n" in out and "of 6 runs" in out
+    with pytest.raises(SystemExit):
+        change.main([*argv[:3], "--vocabulary", "sixth"])
 
 
 def test_persons_table_counts_both_kept_and_exact_per_person(tmp_path, capsys, monkeypatch):
@@ -495,7 +504,7 @@ def test_persons_table_counts_both_kept_and_exact_per_person(tmp_path, capsys, m
 
     for person, k in (("a", 0), ("b", 1)):
         (tmp_path / person).mkdir()
-        for v in table.VOCABULARIES:
+        for v in table.FIRST_SIX:
             rows = [  # the sixth: none kept before; the default keeps both in A's 2 runs, B's 1
                 dict(setting=before, runs=runs([1, 1], [0, 0] if v == "sixth" else [1, 1])),
                 dict(setting=floorless, runs=runs([1, 0], [1, 0])),

@@ -138,7 +138,15 @@ def test_demo_command_writes_the_result_files(tmp_path, capsys):
 def test_demo_runs_every_named_vocabulary_and_names_the_choices_when_wrong(tmp_path, capsys):
     from keymotion.tutor import VOCABULARIES, fifth_vocabulary
 
-    assert set(VOCABULARIES) == {"paper", "alternative", "held-out", "fourth", "fifth", "sixth", "seventh"}
+    assert set(VOCABULARIES) == {
+        "paper",
+        "alternative",
+        "held-out",
+        "fourth",
+        "fifth",
+        "sixth",
+        "seventh",
+    }
     out = tmp_path / "fifth"
     argv = ["demo", "--out", str(out), "--vocabulary", "fifth", "--quiet", "--no-report"]
     assert main(argv) == 0
