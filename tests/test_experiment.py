@@ -186,3 +186,125 @@ def test_demo_idle_sets_the_filters_baseline_windows_per_round(tmp_path, capsys)
         assert main(["demo", "--out", str(tmp_path / "x"), *bad]) == 2
         err = capsys.readouterr().err
         assert f"--idle {bad[1]}" in err and "--method keymotion" in err
+
+
+# ------------------------------------------------------- a simulated person of one's own
+
+SIXTH_TOML = """
+# the sixth vocabulary, written out by hand
+[[gestures]]
+name = "ell"
+via_points = [[0, 0, 150], [150, 0, 150], [0, 0, 0]]
+durations = [0.5, 0.5, 0.7]
+meaningful = true
+
+[[gestures]]
+name = "rock"
+via_points = [[40, 0, 0], [-40, 0, 0], [40, 0, 0], [-40, 0, 0], [40, 0, 0], [-40, 0, 0],
+              [0, 0, 0]]
+durations = 0.2
+meaningful = true
+
+[[gestures]]
+name = "reach-up"
+via_points = [[0, 0, 150], [0, 0, 0]]
+durations = 0.5
+
+[[gestures]]
+name = "drift"
+via_points = [[-50, 0, 0], [0, 0, 0]]
+durations = 1.0
+
+[[gestures]]
+name = "flick"
+via_points = [[0, 40, 30], [0, 0, 0]]
+durations = 0.15
+"""
+
+
+def test_a_vocabulary_file_runs_the_demo_as_the_built_in_vocabulary(tmp_path, capsys):
+    """--vocabulary FILE: the sixth vocabulary written out gives the built-in one's results."""
+    (tmp_path / "sixth.toml").write_text(SIXTH_TOML)
+    argv = ["demo", "--quiet", "--no-report", "--vocabulary"]
+    assert main([*argv, "sixth", "--out", str(tmp_path / "named")]) == 0
+    assert main([*argv, str(tmp_path / "sixth.toml"), "--out", str(tmp_path / "file")]) == 0
+    named, filed = (
+        json.loads((tmp_path / d / "interaction.json").read_text()) for d in ("named", "file")
+    )
+    assert (tmp_path / "named" / "keywords.json").read_text() == (
+        tmp_path / "file" / "keywords.json"
+    ).read_text()
+    # the person is recorded: where it came from, its gestures and its response
+    assert named.pop("person")["vocabulary"] == "sixth"
+    person = filed.pop("person")
+    assert person["vocabulary"] == str(tmp_path / "sixth.toml")
+    assert [g["name"] for g in person["gestures"]] == ["ell", "rock", "reach-up", "drift", "flick"]
+    assert person["response"] == "ell" and "person" not in person  # default settings
+    assert named == filed
+
+
+def test_a_person_from_plain_data_moves_as_the_settings_say():
+    from keymotion.tutor import person_from_mapping, person_mapping, sixth_vocabulary
+
+    tutor = SimulatedTutor(vocabulary=sixth_vocabulary(), noise_mm=3.0, rest_s=(1.0, 4.0))
+    record = person_mapping(tutor)
+    assert record["person"] == {"noise_mm": 3.0, "rest_s": [1.0, 4.0]}
+    again = person_from_mapping(json.loads(json.dumps(record)))  # as read back from a file
+    assert again.noise_mm == 3.0 and again.rest_s == (1.0, 4.0) and again.response == "ell"
+    for a, b in zip(
+        tutor.record_sessions(np.random.default_rng(4), n_per_topic=1),
+        again.record_sessions(np.random.default_rng(4), n_per_topic=1),
+        strict=True,
+    ):
+        assert np.array_equal(a.X, b.X) and a.spans == b.spans
+    quieter = person_from_mapping({**record, "person": {"noise_mm": 0.5}})
+    assert quieter.noise_mm == 0.5 and quieter.rest_s == SimulatedTutor().rest_s
+    assert person_from_mapping({**record, "response": "rock"}).response == "rock"
+
+
+GESTURE = '{"name": "nod", "via_points": [[0, 0, -40], [0, 0, 0]], "durations": 0.3%s}'
+
+
+@pytest.mark.parametrize(
+    ("text", "expected"),
+    [
+        (
+            '{"gestures": [%s], "persons": {}}' % (GESTURE % ', "meaningful": true'),
+            "unknown key 'persons'",
+        ),  # fmt: skip
+        ('{"gestures": []}', "'gestures' must be a non-empty list"),
+        ('{"gestures": [{"name": "nod", "via_points": [[0, 0, 1]]}]}', "gesture 1: no 'durations'"),
+        ('{"gestures": [%s]}' % (GESTURE % ', "speed": 2'), "gesture 1: unknown key 'speed'"),
+        ('{"gestures": [%s]}' % (GESTURE % ""), "no meaningful gesture"),
+        (
+            '{"gestures": [%s], "person": {"noise": 3}}' % (GESTURE % ', "meaningful": true'),
+            "unknown person setting 'noise'",
+        ),  # fmt: skip
+        (
+            '{"gestures": [%s], "person": {"noise_mm": -1}}' % (GESTURE % ', "meaningful": true'),
+            "person.json: noise_mm must be a finite number >= 0",
+        ),  # fmt: skip
+        (
+            '{"gestures": [%s], "response": "wave"}' % (GESTURE % ', "meaningful": true'),
+            "response 'wave' is none of the gestures ['nod']",
+        ),  # fmt: skip
+        ('{"gestures": [%s]' % (GESTURE % ""), "is not valid JSON"),
+    ],
+)
+def test_a_bad_vocabulary_file_is_one_clear_line(tmp_path, capsys, text, expected):
+    path = tmp_path / "person.json"
+    path.write_text(text)
+    argv = ["demo", "--quiet", "--no-report", "--out", str(tmp_path / "out")]
+    assert main([*argv, "--vocabulary", str(path)]) == 2
+    err = capsys.readouterr().err
+    assert err.startswith(f"keymotion: error: {path}") and expected in err, err
+    assert err.count("\n") == 1 and not (tmp_path / "out").exists()
+
+
+def test_a_vocabulary_that_is_neither_a_name_nor_a_file_of_gestures(tmp_path, capsys):
+    argv = ["demo", "--quiet", "--no-report", "--out", str(tmp_path / "out"), "--vocabulary"]
+    assert main([*argv, str(tmp_path / "gone.toml")]) == 2
+    assert "gone.toml: no such vocabulary file" in capsys.readouterr().err
+    (tmp_path / "person.txt").write_text("name = nod")
+    assert main([*argv, str(tmp_path / "person.txt")]) == 2
+    assert "or a file of gestures ending in .toml, .json, .yaml, .yml" in capsys.readouterr().err

@@ -9,6 +9,7 @@ with one line on stderr and exit code 2, never a traceback.
 from __future__ import annotations
 
 import enum
+import json
 import math
 import re
 import sys
@@ -17,7 +18,7 @@ import tomllib
 from collections import Counter
 from collections.abc import Sequence
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 import typer
@@ -38,6 +39,9 @@ from .pipeline import (
     noise_floor_for,
 )
 from .sarm import INITS
+
+if TYPE_CHECKING:
+    from .tutor import SimulatedTutor
 
 app = typer.Typer(
     name="keymotion",
@@ -293,6 +297,40 @@ def _coerce(key: str, value: Any, kind: str, where: str) -> Any:
     raise AssertionError(kind)  # pragma: no cover - the table above is exhaustive
 
 
+def _read_table(path: Path, what: str, suffixes: tuple[str, ...]) -> Any:
+    """The contents of a TOML, YAML or JSON file (whichever of ``suffixes`` it ends in)."""
+    if not path.is_file():
+        raise InvalidInputError(f"{path}: no such {what}.")
+    suffix = path.suffix.lower()
+    if suffix not in suffixes:
+        raise InvalidInputError(
+            f"{path}: {what}s must end in {', '.join(suffixes[:-1])} or {suffixes[-1]}, not "
+            f"{suffix or '(none)'}."
+        )
+    text = path.read_text(encoding="utf-8")
+    if suffix == ".toml":
+        try:
+            return tomllib.loads(text)
+        except tomllib.TOMLDecodeError as exc:
+            raise InvalidInputError(f"{path}: is not valid TOML ({exc}).") from exc
+    if suffix == ".json":
+        try:
+            return json.loads(text)
+        except json.JSONDecodeError as exc:
+            raise InvalidInputError(f"{path}: is not valid JSON ({exc}).") from exc
+    try:
+        import yaml
+    except ImportError as exc:
+        raise InvalidInputError(
+            f"{path}: reading YAML needs PyYAML (pip install pyyaml); or use TOML."
+        ) from exc
+    try:
+        raw = yaml.safe_load(text)
+    except yaml.YAMLError as exc:
+        raise InvalidInputError(f"{path}: is not valid YAML ({exc}).") from exc
+    return {} if raw is None else raw
+
+
 def read_config(path: Path) -> dict[str, Any]:
     """Settings from a TOML (``.toml``) or YAML (``.yaml``/``.yml``) file, keys as the flags.
 
@@ -300,31 +338,7 @@ def read_config(path: Path) -> dict[str, Any]:
     ``score-min`` or ``score_min``, ...) plus ``files``. Unknown keys and
     values of the wrong type are errors.
     """
-    if not path.is_file():
-        raise InvalidInputError(f"{path}: no such config file.")
-    text = path.read_text(encoding="utf-8")
-    suffix = path.suffix.lower()
-    if suffix == ".toml":
-        try:
-            raw: Any = tomllib.loads(text)
-        except tomllib.TOMLDecodeError as exc:
-            raise InvalidInputError(f"{path}: is not valid TOML ({exc}).") from exc
-    elif suffix in (".yaml", ".yml"):
-        try:
-            import yaml
-        except ImportError as exc:
-            raise InvalidInputError(
-                f"{path}: reading YAML needs PyYAML (pip install pyyaml); or use TOML."
-            ) from exc
-        try:
-            raw = yaml.safe_load(text)
-        except yaml.YAMLError as exc:
-            raise InvalidInputError(f"{path}: is not valid YAML ({exc}).") from exc
-        raw = {} if raw is None else raw
-    else:
-        raise InvalidInputError(
-            f"{path}: config files must end in .toml, .yaml or .yml, not {suffix or '(none)'}."
-        )
+    raw = _read_table(path, "config file", (".toml", ".yaml", ".yml"))
     if not isinstance(raw, dict):
         raise InvalidInputError(f"{path}: must hold key = value settings, not a list or value.")
     out: dict[str, Any] = {}
@@ -1792,7 +1806,9 @@ def demo(
         "paper",
         help="Simulated person's motions: 'paper' (up-down, square), 'alternative' (wave, "
         "triangle), 'held-out' (beckon, circle), 'fourth' (zigzag, figure-eight), 'fifth' "
-        "(chop, stir), 'sixth' (ell, rock) or 'seventh' (push, zed).",
+        "(chop, stir), 'sixth' (ell, rock) or 'seventh' (push, zed); or a TOML, JSON or YAML "
+        "file of gestures of your own, with how the person moves (docs/cli.md, 'A simulated "
+        "person of your own').",
     ),
     report: bool = typer.Option(
         True, "--report/--no-report", help="Write report.html (needs matplotlib)."
@@ -1812,12 +1828,9 @@ def demo(
     from .experiment import run_experiment
     from .io import SessionInfo, interaction_record, write_json
     from .reactions import ContingencyRule
-    from .tutor import VOCABULARIES, SimulatedTutor
+    from .tutor import person_mapping
 
-    if vocabulary not in VOCABULARIES:
-        raise InvalidInputError(
-            f"--vocabulary must be one of {sorted(VOCABULARIES)}, got {vocabulary!r}."
-        )
+    tutor = _simulated_person(vocabulary)
     if method not in ("keymotion", "paper"):
         raise InvalidInputError(
             f"--method must be 'keymotion' or 'paper', got {method!r}; the demo's data are "
@@ -1830,7 +1843,6 @@ def demo(
     settings.update({k: v for k, v in given.items() if v is not None})
     states, iters = settings["n_states"], settings["n_iter"]
     console = Console()
-    tutor = SimulatedTutor(vocabulary=VOCABULARIES[vocabulary]())
     # The paper keeps a keyword when any keyword is recognised in most reactions (SPEC R3);
     # keymotion compares reactions with what the person does when nothing is shown.
     rule = ContingencyRule() if method == "keymotion" else None
@@ -1883,6 +1895,7 @@ def demo(
     )
     kw_path = out / "keywords.json"
     record = interaction_record(inter)
+    record["person"] = {"vocabulary": vocabulary, **person_mapping(tutor)}
     record["ground_truth"] = {
         "judged": {letters_key(k): v for k, v in res.judged.items()},
         "kept_exactly_meaningful": res.kept_exactly_meaningful,
@@ -1945,6 +1958,25 @@ def demo(
         f"({len(inter.kept)} kept, {len(res.meaningful)} meaningful)."
     )
     console.print(f"Wrote {kw_path}, {in_path} and the model folder {out}.")
+
+
+#: The suffixes of a vocabulary file (``keymotion demo --vocabulary FILE``).
+VOCABULARY_FILES = (".toml", ".json", ".yaml", ".yml")
+
+
+def _simulated_person(vocabulary: str) -> SimulatedTutor:
+    """The demo's person: a built-in vocabulary by name, or one from a file of gestures."""
+    from .tutor import VOCABULARIES, SimulatedTutor, person_from_mapping
+
+    if vocabulary in VOCABULARIES:
+        return SimulatedTutor(vocabulary=VOCABULARIES[vocabulary]())
+    path = Path(vocabulary)
+    if path.suffix.lower() not in VOCABULARY_FILES:
+        raise InvalidInputError(
+            f"--vocabulary must be one of {sorted(VOCABULARIES)} or a file of gestures "
+            f"ending in {', '.join(VOCABULARY_FILES)}, got {vocabulary!r}."
+        )
+    return person_from_mapping(_read_table(path, "vocabulary file", VOCABULARY_FILES), str(path))
 
 
 def _confirmation(result: RoleReversalResult, keyword: tuple[int, ...]) -> str:

@@ -25,9 +25,11 @@ Every random choice comes from the ``rng`` passed in.
 
 from __future__ import annotations
 
+import inspect
 import math
 from collections.abc import Callable, Iterator, Mapping, Sequence
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 import numpy.typing as npt
@@ -50,6 +52,9 @@ __all__ = [
     "held_out_vocabulary",
     "minimum_jerk",
     "paper_vocabulary",
+    "person_from_mapping",
+    "person_mapping",
+    "seventh_vocabulary",
 ]
 
 BoolArray = npt.NDArray[np.bool_]
@@ -1463,3 +1468,149 @@ class SimulatedTutor:
     def idle(self, rng: np.random.Generator, start: npt.ArrayLike | None = None) -> FloatArray:
         """The hand motion of :meth:`idle_recording`, shape ``(reaction_frames, 3)``."""
         return self.idle_recording(rng, start).X
+
+
+# ------------------------------------------------------------- a person from plain data
+
+#: The keys of one gesture in :func:`person_from_mapping`'s ``gestures``.
+_GESTURE_KEYS = ("name", "via_points", "durations", "meaningful")
+
+
+def _person_settings() -> dict[str, Any]:
+    """:class:`SimulatedTutor`'s settings besides the vocabulary and response, with defaults."""
+    parameters = inspect.signature(SimulatedTutor).parameters
+    return {k: p.default for k, p in parameters.items() if k not in ("vocabulary", "response")}
+
+
+def person_from_mapping(mapping: Mapping[str, Any], where: str = "person") -> SimulatedTutor:
+    """A simulated person from plain data: a study's own gestures, and how the person moves.
+
+    What ``keymotion demo --vocabulary FILE`` reads from a TOML or JSON file,
+    so the paper's experiment can be run on motions like one's own before
+    recording them (docs/cli.md, "A simulated person of your own").
+
+    Parameters
+    ----------
+    mapping : mapping
+        ``gestures``: a list of gestures, each with ``name``, ``via_points``
+        (displacements in mm from where the gesture starts, x right, y forward,
+        z up, as :class:`Gesture`), ``durations`` (seconds per segment, or one
+        number for all) and ``meaningful`` (default false; at least one must be
+        true). Optional ``response``: the gesture the person answers a
+        meaningful motion with (default: the first meaningful one). Optional
+        ``person``: :class:`SimulatedTutor` settings by name (``noise_mm``,
+        ``rest_s``, ``dwell_s``, ...).
+    where : str
+        Names the source (e.g. the file) in error messages.
+
+    Returns
+    -------
+    SimulatedTutor
+
+    Examples
+    --------
+    >>> tutor = person_from_mapping({
+    ...     "gestures": [
+    ...         {"name": "nod", "via_points": [[0, 0, -40], [0, 0, 0]], "durations": 0.3,
+    ...          "meaningful": True},
+    ...         {"name": "reach", "via_points": [[80, 60, 0], [0, 0, 0]], "durations": 0.5},
+    ...     ],
+    ...     "person": {"noise_mm": 3.0},
+    ... })
+    >>> tutor.vocabulary.meaningful_names, tutor.response, tutor.noise_mm
+    (('nod',), 'nod', 3.0)
+    """
+    if not isinstance(mapping, Mapping):
+        raise InvalidInputError(
+            f"{where}: expected a table with 'gestures' (and optionally 'response' and "
+            f"'person'); got {type(mapping).__name__}."
+        )
+    unknown = sorted(set(map(str, mapping)) - {"gestures", "response", "person"})
+    if unknown:
+        raise InvalidInputError(
+            f"{where}: unknown key {unknown[0]!r}; the keys are 'gestures', 'response' and "
+            "'person'."
+        )
+    gestures = mapping.get("gestures")
+    if not isinstance(gestures, Sequence) or isinstance(gestures, str) or not gestures:
+        raise InvalidInputError(
+            f"{where}: 'gestures' must be a non-empty list of gestures (name, via_points, "
+            f"durations, meaningful); got {gestures!r}."
+        )
+    try:  # a gesture's or the vocabulary's own checks, said of the source
+        vocabulary = Vocabulary(
+            tuple(_gesture(g, f"gesture {i + 1}") for i, g in enumerate(gestures))
+        )
+    except (InvalidInputError, InvalidTypeError) as exc:
+        raise type(exc)(f"{where}: {exc}") from None
+    settings = mapping.get("person", {})
+    if not isinstance(settings, Mapping):
+        raise InvalidInputError(
+            f"{where}: 'person' must be a table of SimulatedTutor settings (e.g. noise_mm = 3); "
+            f"got {settings!r}."
+        )
+    known = _person_settings()
+    for key in settings:
+        if key not in known:
+            raise InvalidInputError(
+                f"{where}: unknown person setting {key!r}; the settings are "
+                f"{', '.join(sorted(known))}."
+            )
+    response = mapping.get("response")
+    if response is not None and (not isinstance(response, str) or response not in
+                                 vocabulary.names):  # fmt: skip
+        raise InvalidInputError(
+            f"{where}: response {response!r} is none of the gestures {list(vocabulary.names)}."
+        )
+    values = {k: tuple(v) if isinstance(v, list) else v for k, v in settings.items()}
+    try:
+        return SimulatedTutor(vocabulary=vocabulary, response=response, **values)
+    except (InvalidInputError, InvalidTypeError) as exc:
+        raise type(exc)(f"{where}: {exc}") from None
+
+
+def _gesture(item: object, where: str) -> Gesture:
+    if not isinstance(item, Mapping):
+        raise InvalidInputError(
+            f"{where} must be a table with {', '.join(_GESTURE_KEYS)}; got {item!r}."
+        )
+    unknown = sorted(set(map(str, item)) - set(_GESTURE_KEYS))
+    missing = [k for k in _GESTURE_KEYS[:3] if k not in item]
+    if unknown or missing:
+        bad = f"unknown key {unknown[0]!r}" if unknown else f"no {missing[0]!r}"
+        raise InvalidInputError(
+            f"{where}: {bad}; a gesture has name, via_points, durations and meaningful "
+            "(default false)."
+        )
+    return Gesture(item["name"], item["via_points"], item["durations"],
+                   item.get("meaningful", False))  # fmt: skip
+
+
+def person_mapping(tutor: SimulatedTutor) -> dict[str, Any]:
+    """The plain data :func:`person_from_mapping` reads, of ``tutor``: its gestures and response.
+
+    Settings of the person that differ from :class:`SimulatedTutor`'s defaults
+    go under ``person``, so ``person_from_mapping(person_mapping(t))`` moves as
+    ``t`` does.
+    """
+    changed: dict[str, Any] = {}
+    for key, default in _person_settings().items():
+        value = getattr(tutor, key)
+        plain = np.asarray(value, dtype=np.float64).tolist()
+        if plain != np.asarray(default, dtype=np.float64).tolist():
+            changed[key] = plain
+    record: dict[str, Any] = {
+        "gestures": [
+            {
+                "name": g.name,
+                "via_points": g.via_points.tolist(),
+                "durations": g.segment_durations.tolist(),
+                "meaningful": g.meaningful,
+            }
+            for g in tutor.vocabulary.gestures
+        ],
+        "response": tutor.response,
+    }
+    if changed:
+        record["person"] = changed
+    return record
