@@ -8,6 +8,7 @@ import numpy as np
 import pytest
 
 from keymotion.cli import main
+from keymotion.errors import InvalidInputError
 from keymotion.experiment import run_experiment, true_spans
 from keymotion.interaction import SmoothingRobot
 from keymotion.tutor import SimulatedTutor
@@ -308,3 +309,32 @@ def test_a_vocabulary_that_is_neither_a_name_nor_a_file_of_gestures(tmp_path, ca
     (tmp_path / "person.txt").write_text("name = nod")
     assert main([*argv, str(tmp_path / "person.txt")]) == 2
     assert "or a file of gestures ending in .toml, .json, .yaml, .yml" in capsys.readouterr().err
+
+
+def test_self_recognition_finds_a_gesture_too_small_for_the_persons_judge(tmp_path, capsys):
+    """A 30 mm tap against 5 mm of via-point jitter: the person does not know their own tap."""
+    from keymotion.tutor import person_from_mapping
+
+    tap = {"name": "tap", "via_points": [[0, 0, -30], [0, 0, 0]] * 3, "durations": 0.15}
+    circle = {
+        "name": "circle",
+        "via_points": [[100, 0, 100], [0, 0, 200], [-100, 0, 100], [0, 0, 0]],
+        "durations": 0.3,
+        "meaningful": True,
+    }
+    person = {"gestures": [{**tap, "meaningful": True}, circle]}
+    shares = person_from_mapping(person).self_recognition(np.random.default_rng(0), 20)
+    assert list(shares) == ["tap", "circle"]
+    assert shares["tap"] < 0.5 and shares["circle"] >= 0.95
+    assert min(SimulatedTutor().self_recognition(np.random.default_rng(0), 20).values()) >= 0.95
+    with pytest.raises(InvalidInputError, match="n must be an integer >= 1"):
+        SimulatedTutor().self_recognition(np.random.default_rng(0), 0)
+
+    path = tmp_path / "tap.json"
+    path.write_text(json.dumps(person))
+    argv = ["demo", "--quiet", "--no-report", "--vocabulary", str(path), "--states", "6"]
+    assert main([*argv, "--out", str(tmp_path / "out")]) == 0
+    out = " ".join(capsys.readouterr().out.split())
+    assert "own 'tap' performances a 'tap'" in out and "'circle'" not in out.split("warning")[1]
+    recorded = json.loads((tmp_path / "out" / "interaction.json").read_text())["person"]
+    assert recorded["self_recognition"]["circle"] >= 0.9 > recorded["self_recognition"]["tap"]

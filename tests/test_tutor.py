@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import dataclasses
 import time
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -393,3 +394,26 @@ def test_bad_settings_are_rejected(tutor):
         tutor.record_session({"up-down": -1.0}, rng)
     with pytest.raises(InvalidTypeError, match="default_rng"):
         tutor.perform("up-down", 0)  # type: ignore[arg-type]
+
+
+# ------------------------------------------------------- the vocabulary files in docs/
+
+DOC_VOCABULARIES = sorted(
+    (Path(__file__).resolve().parents[1] / "docs" / "vocabularies").glob("*.toml")
+)
+
+
+@pytest.mark.parametrize("path", DOC_VOCABULARIES, ids=lambda p: p.stem)
+def test_the_documented_vocabulary_files_are_people_who_know_their_own_gestures(path):
+    import tomllib
+
+    from keymotion.tutor import person_from_mapping
+
+    tutor = person_from_mapping(tomllib.loads(path.read_text()), str(path))
+    shares = tutor.self_recognition(np.random.default_rng(11), 50)
+    assert min(shares.values()) >= 0.9, shares
+
+
+def test_the_cli_guides_example_is_the_nod_file():
+    docs = Path(__file__).resolve().parents[1] / "docs"
+    assert (docs / "vocabularies" / "nod.toml").read_text() in (docs / "cli.md").read_text()

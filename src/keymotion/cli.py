@@ -1831,6 +1831,9 @@ def demo(
     from .tutor import person_mapping
 
     tutor = _simulated_person(vocabulary)
+    # How often the person deems their own performances their gestures: the filter's
+    # ground truth means little where the judge cannot recognise a gesture.
+    recognised = tutor.self_recognition(np.random.default_rng(seed), SELF_RECOGNITION_TRIALS)
     if method not in ("keymotion", "paper"):
         raise InvalidInputError(
             f"--method must be 'keymotion' or 'paper', got {method!r}; the demo's data are "
@@ -1895,7 +1898,11 @@ def demo(
     )
     kw_path = out / "keywords.json"
     record = interaction_record(inter)
-    record["person"] = {"vocabulary": vocabulary, **person_mapping(tutor)}
+    record["person"] = {
+        "vocabulary": vocabulary,
+        **person_mapping(tutor),
+        "self_recognition": recognised,
+    }
     record["ground_truth"] = {
         "judged": {letters_key(k): v for k, v in res.judged.items()},
         "kept_exactly_meaningful": res.kept_exactly_meaningful,
@@ -1913,6 +1920,16 @@ def demo(
         f"{f', {confirm} more for each kept one' if confirm else ''}"
         f"{f', each practised first ({practice} updates)' if practice else ''}; {elapsed:.1f} s"
     )
+    for name, share in recognised.items():
+        if share < SELF_RECOGNITION_LOW:
+            console.print(
+                f"[yellow]warning:[/] the simulated person deems only "
+                f"{round(share * SELF_RECOGNITION_TRIALS)} of {SELF_RECOGNITION_TRIALS} of their "
+                f"own {name!r} performances a {name!r}, so the robot can hardly earn an answer "
+                "to it: make the gesture larger, or give the person steadier via-points "
+                "(person.via_jitter_mm, 5 mm) or a more tolerant judge (person.max_distance, "
+                "0.15 of the gesture's size)."
+            )
     _noise_floor_line(console, res.learner)
     _rest_line(console, res.learner, tutor.rate)
     table = Table(title="Keywords and the person's reactions")
@@ -1959,6 +1976,11 @@ def demo(
     )
     console.print(f"Wrote {kw_path}, {in_path} and the model folder {out}.")
 
+
+#: Performances of each meaningful gesture ``keymotion demo`` has the person judge, and the
+#: share under which it warns (:meth:`keymotion.tutor.SimulatedTutor.self_recognition`).
+SELF_RECOGNITION_TRIALS = 50
+SELF_RECOGNITION_LOW = 0.9
 
 #: The suffixes of a vocabulary file (``keymotion demo --vocabulary FILE``).
 VOCABULARY_FILES = (".toml", ".json", ".yaml", ".yml")

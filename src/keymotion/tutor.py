@@ -1356,6 +1356,37 @@ class SimulatedTutor:
             out[name] = Match(name, distance, coverage, ratio, bool(ok))
         return out
 
+    def self_recognition(self, rng: np.random.Generator, n: int = 50) -> dict[str, float]:
+        """How often the person deems their own performance of each meaningful gesture that one.
+
+        The share of ``n`` performances (:meth:`perform`) of every meaningful
+        gesture that :meth:`judge` takes for it. Near 1 for the built-in
+        vocabularies (``tests/test_tutor.py`` asks 95 of 100). Much lower
+        means the judge is too strict for the gesture: a small gesture against
+        the person's own variability (``via_jitter_mm``, tremor, sensor noise),
+        judged within ``max_distance`` of its size. The robot cannot then earn
+        an answer to it, however well it performs it, so the filter's ground
+        truth means little (``keymotion demo`` warns below 0.9).
+
+        Parameters
+        ----------
+        rng : numpy.random.Generator
+        n : int, default 50
+            Performances per gesture.
+
+        Returns
+        -------
+        dict of str to float
+            Per meaningful gesture, in vocabulary order.
+        """
+        rng = _check_rng(rng)
+        if isinstance(n, bool) or not isinstance(n, int | np.integer) or n < 1:
+            raise InvalidInputError(f"n must be an integer >= 1 (performances); got {n!r}.")
+        return {
+            name: sum(self.judge(self.perform(name, rng)) == name for _ in range(int(n))) / n
+            for name in self.vocabulary.meaningful_names
+        }
+
     def judge(self, robot_motion: npt.ArrayLike) -> str | None:
         """Does the robot's motion look like one of the person's meaningful gestures?
 
