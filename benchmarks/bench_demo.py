@@ -7,6 +7,7 @@
     python benchmarks/bench_demo.py --seeds 20 --merge --only "SETTING"  # rerun one row
     python benchmarks/bench_demo.py --dwell-s 0.2 0.8 --rest-s 1 4 --out /tmp/slow  # slower person
     python benchmarks/bench_demo.py --seeds 20 --jobs 2   # runs in 2 processes, the same results
+    python benchmarks/bench_demo.py --vocabulary docs/vocabularies/small-quick.toml --out /tmp/sq
 
 For every setting and seed: record 21 sessions from the simulated tutor, learn,
 demonstrate every keyword 5 times, filter (SPEC R3), and score against the
@@ -14,8 +15,11 @@ ground truth: the number of keywords, motif-set F1 of keyword occurrences
 against the planted meaningful repetitions (Hungarian matching, 50 % overlap),
 whether the filter kept exactly the keywords whose motions the tutor itself
 deems meaningful, and whether both meaningful motions survive among the kept
-keywords. Prints a Markdown table (mean ± sd over seeds) and writes it with the
-per-seed JSON to ``--out`` (default ``docs/``).
+keywords. ``--vocabulary`` is a built-in vocabulary's name or a file of
+gestures (``keymotion demo --vocabulary FILE``, docs/cli.md), whose ``person``
+settings the person options override; its tables are ``demo_<file stem>.*``.
+Prints a Markdown table (mean ± sd over seeds) and writes it with the per-seed
+JSON to ``--out`` (default ``docs/``).
 """
 
 from __future__ import annotations
@@ -27,6 +31,7 @@ import inspect
 import json
 import multiprocessing
 import time
+import tomllib
 from collections.abc import Iterator
 from pathlib import Path
 from unittest import mock
@@ -38,7 +43,7 @@ from keymotion import merging, movement, occurrences, pipeline, variants
 from keymotion.experiment import run_experiment
 from keymotion.pipeline import method_settings
 from keymotion.reactions import ContingencyRule
-from keymotion.tutor import VOCABULARIES, SimulatedTutor
+from keymotion.tutor import VOCABULARIES, SimulatedTutor, person_from_mapping
 
 # "held-out", "fourth", "fifth" and "sixth" were each written after a change to the method
 # (joining and trimming, aligned occurrences, exemplars, the cut's rest bounded) and
@@ -237,8 +242,7 @@ def run(
     # not learner settings: module constants, for the rows of the method before them
     constants = {k: kwargs.pop(k) for k in list(kwargs) if k in CONSTANTS}
     for seed in seeds:
-        vocab = VOCABULARIES[vocabulary]()
-        tutor = SimulatedTutor(vocabulary=vocab, **(person or {}))
+        tutor = simulated_person(vocabulary, person)
         t0 = time.perf_counter()
         with contextlib.ExitStack() as stack:
             for key, value in constants.items():
@@ -259,6 +263,30 @@ def run(
         )
     shown = {k: (type(v).__name__ if k == "rule" else v) for k, v in kwargs.items()} | constants
     return dict(setting=name, kwargs=shown, vocabulary=vocabulary, runs=rows)
+
+
+def simulated_person(vocabulary: str, person: dict | None = None) -> SimulatedTutor:
+    """The tutor of a built-in vocabulary, or of a file of gestures, with ``person``'s options."""
+    if vocabulary in VOCABULARIES:
+        return SimulatedTutor(vocabulary=VOCABULARIES[vocabulary](), **(person or {}))
+    path = Path(vocabulary)
+    mapping = (
+        tomllib.loads(path.read_text()) if path.suffix == ".toml" else json.loads(path.read_text())
+    )
+    settings = {**mapping.get("person", {}), **(person or {})}
+    return person_from_mapping({**mapping, "person": settings}, str(path))
+
+
+def vocabulary_option(value: str) -> str:
+    """``--vocabulary``: a built-in vocabulary's name, or a ``.toml``/``.json`` file of gestures."""
+    if value in VOCABULARIES or (
+        Path(value).suffix in (".toml", ".json") and Path(value).is_file()
+    ):
+        return value
+    raise argparse.ArgumentTypeError(
+        f"{value!r} is neither a vocabulary ({', '.join(VOCABULARIES)}) nor a .toml or .json "
+        "file of gestures"
+    )
 
 
 def _single_threaded() -> None:
@@ -387,7 +415,7 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--seeds", type=int, default=10, help="number of seeds")
     parser.add_argument("--first-seed", type=int, default=0, help="seeds first .. first + N - 1")
     parser.add_argument("--only", nargs="*", help="setting names (default: all)")
-    parser.add_argument("--vocabulary", choices=list(VOCABULARIES), default="paper")
+    parser.add_argument("--vocabulary", type=vocabulary_option, default="paper")
     parser.add_argument("--out", type=Path, default=Path("docs"))
     add_person_options(parser)
     parser.add_argument(
@@ -417,7 +445,7 @@ def main(argv: list[str] | None = None) -> int:
         results.append(result)
         print(summarise(result), flush=True)
     args.out.mkdir(parents=True, exist_ok=True)
-    stem = f"demo_{args.vocabulary}"
+    stem = f"demo_{Path(args.vocabulary).stem}"
     if args.merge and (args.out / f"{stem}.json").exists():
         new = {r["setting"]: r for r in results}
         old = json.loads((args.out / f"{stem}.json").read_text())

@@ -5,13 +5,13 @@
 
 Every ``NAME=DIR`` is a person (or seed set) whose ``DIR/demo_*.json`` hold
 bench_demo.py's runs of the vocabularies (``--vocabulary``, the first six by
-default; ``--out DIR`` with that person's options). For the row of the method before (``--before``, as in
-paired_rows.py), each row of ``--rows`` (paired_rows.py's names of the rows of
-the method before one change, i.e. the default without it) and the main row,
-it prints in how many runs both meaningful motions were kept, the filter's
-exact runs for the row before and the main row, and the sixth vocabulary's
-both-kept count, with a last line over all persons. Nothing is typed by hand
-(docs/demo.md, "The robot practises").
+default; ``--out DIR`` with that person's options). For the row of the method
+before (``--before``, as in paired_rows.py), each row of ``--rows``
+(paired_rows.py's names of the rows of the method before one change, i.e. the
+default without it) and the main row, it prints in how many runs both
+meaningful motions were kept, the filter's exact runs for the row before and
+the main row, and the sixth vocabulary's both-kept count, with a last line over
+all persons. Nothing is typed by hand (docs/demo.md, "The robot practises").
 """
 
 from __future__ import annotations

@@ -615,6 +615,31 @@ def test_bench_demo_gives_the_same_runs_in_several_processes(monkeypatch, tmp_pa
         assert message in capsys.readouterr().err
 
 
+def test_bench_demo_runs_a_file_of_gestures_with_the_person_options(monkeypatch, tmp_path):
+    """--vocabulary FILE: the sixth written out is the built-in sixth; --noise-mm wins."""
+    import json
+    import sys
+    from pathlib import Path
+
+    from keymotion.tutor import SimulatedTutor, person_mapping, sixth_vocabulary
+
+    bench = _script("bench_demo")
+    monkeypatch.setitem(sys.modules, "bench_demo", bench)
+    path = tmp_path / "six.json"
+    written = person_mapping(SimulatedTutor(sixth_vocabulary(), rest_s=(1.0, 4.0)))
+    path.write_text(json.dumps(written))
+    assert bench.vocabulary_option(str(path)) == str(path)
+    tutor = bench.simulated_person(str(path), {"noise_mm": 3.0})
+    assert tutor.vocabulary.names == sixth_vocabulary().names
+    assert (tutor.rest_s, tutor.noise_mm) == ((1.0, 4.0), 3.0)  # the file's, and the option's
+    same = bench.simulated_person("sixth", {"noise_mm": 3.0, "rest_s": (1.0, 4.0)})
+    rng = [np.random.default_rng(2) for _ in range(2)]
+    a, b = (t.record_sessions(r, n_per_topic=1) for t, r in zip((tutor, same), rng, strict=True))
+    assert all(np.array_equal(x.X, y.X) for x, y in zip(a, b, strict=True))
+    with pytest.raises(Exception, match="neither a vocabulary"):
+        bench.vocabulary_option(str(Path(tmp_path) / "none.toml"))
+
+
 def test_bench_rest_rules_helpers(monkeypatch):
     import sys
     from pathlib import Path
