@@ -25,6 +25,7 @@ Every random choice comes from the ``rng`` passed in.
 
 from __future__ import annotations
 
+import copy
 import inspect
 import math
 from collections.abc import Callable, Iterator, Mapping, Sequence
@@ -1359,12 +1360,13 @@ class SimulatedTutor:
     def self_recognition(self, rng: np.random.Generator, n: int = 50) -> dict[str, float]:
         """How often the person deems their own performance of each meaningful gesture that one.
 
-        The share of ``n`` performances (:meth:`perform`) of every meaningful
-        gesture that :meth:`judge` takes for it. Near 1 for the built-in
-        vocabularies (``tests/test_tutor.py`` asks 95 of 100). Much lower
-        means the judge is too strict for the gesture: a small gesture against
-        the person's own variability (``via_jitter_mm``, tremor, sensor noise),
-        judged within ``max_distance`` of its size. The robot cannot then earn
+        The share of ``n`` performances (:meth:`perform`, without the
+        sensor's noise: the person judges what they see, not what the camera
+        records) of every meaningful gesture that :meth:`judge` takes for it.
+        Near 1 for the built-in vocabularies (``tests/test_tutor.py`` asks 95
+        of 100). Much lower means the judge is too strict for the gesture: a
+        small gesture against the person's own variability (``via_jitter_mm``,
+        tremor), judged within ``max_distance`` of its size. The robot cannot then earn
         an answer to it, however well it performs it, so the filter's ground
         truth means little (``keymotion demo`` warns below 0.9).
 
@@ -1382,8 +1384,10 @@ class SimulatedTutor:
         rng = _check_rng(rng)
         if isinstance(n, bool) or not isinstance(n, int | np.integer) or n < 1:
             raise InvalidInputError(f"n must be an integer >= 1 (performances); got {n!r}.")
+        seen = copy.copy(self)
+        seen.noise_mm = 0.0
         return {
-            name: sum(self.judge(self.perform(name, rng)) == name for _ in range(int(n))) / n
+            name: sum(self.judge(seen.perform(name, rng)) == name for _ in range(int(n))) / n
             for name in self.vocabulary.meaningful_names
         }
 
