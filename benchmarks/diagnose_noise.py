@@ -4,6 +4,8 @@
     python benchmarks/diagnose_noise.py --noise-mm 1 --seed 6   # the same seed, default noise
     python benchmarks/diagnose_noise.py --vocabulary held-out --noise-mm 5 --seed 9
     python benchmarks/diagnose_noise.py --vocabulary paper --noise-mm 0 --seed 13 --noise-floor auto
+    python benchmarks/diagnose_noise.py --vocabulary docs/vocabularies/small-quick.toml \\
+        --noise-mm 3 --seed 3 --noise-floor auto
 
 Fits ``keymotion demo``'s learner (``METHODS["keymotion-positions"]``) to the
 simulated person's 21 sessions and prints, for one vocabulary, noise level and
@@ -33,11 +35,11 @@ from collections import Counter
 
 import numpy as np
 
+from bench_demo import simulated_person, vocabulary_option  # sibling script, on sys.path
 from keymotion import KeyMotionLearner
 from keymotion.movement import movement_speed
 from keymotion.occurrences import rest_letters
 from keymotion.pipeline import method_settings
-from keymotion.tutor import VOCABULARIES, SimulatedTutor
 
 
 def spelling(states: np.ndarray) -> tuple[int, ...]:
@@ -48,7 +50,12 @@ def spelling(states: np.ndarray) -> tuple[int, ...]:
 
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--vocabulary", choices=list(VOCABULARIES), default="sixth")
+    parser.add_argument(
+        "--vocabulary",
+        type=vocabulary_option,
+        default="sixth",
+        help="a name, or a file of gestures",
+    )
     parser.add_argument("--noise-mm", type=float, default=4.0)
     parser.add_argument("--seed", type=int, default=6)
     parser.add_argument("--spellings", type=int, default=6, help="commonest spellings shown")
@@ -57,7 +64,7 @@ def main(argv: list[str] | None = None) -> int:
     )
     args = parser.parse_args(argv)
 
-    tutor = SimulatedTutor(vocabulary=VOCABULARIES[args.vocabulary](), noise_mm=args.noise_mm)
+    tutor = simulated_person(args.vocabulary, {"noise_mm": args.noise_mm})
     recordings = tutor.record_sessions(
         np.random.default_rng(args.seed), n_per_topic=7, duration_s=20.0
     )

@@ -661,3 +661,40 @@ def test_bench_rest_rules_helpers(monkeypatch):
     assert scale == pytest.approx(np.std(np.log([12, 20])) / 2)  # the first's MAD is 0
     assert se > 0 and np.isnan(bench.robust_spread_se([[5]])[0])
     assert set(bench.RULES) >= {"default", "se"} and bench.RULES["default"] == {}
+
+
+def test_rest_relative_exploration_anchors_the_rest_posture_at_long_rests(monkeypatch):
+    """benchmarks/explore_rest_relative.py: the rest posture, and the patched SARM's input."""
+    import sys
+    from pathlib import Path
+
+    from keymotion import SARM, sarm
+
+    demo = _script("bench_demo")
+    monkeypatch.setitem(sys.modules, "bench_demo", demo)
+    monkeypatch.syspath_prepend(str(Path(demo.__file__).parent))
+    explore = _script("explore_rest_relative")
+    rng = np.random.default_rng(0)
+    still = lambda at, n: at + rng.normal(0.0, 0.3, (n, 2))  # noqa: E731
+    move = np.linspace([0.0, 0.0], [100.0, 50.0], 20)
+    X = np.vstack([still(np.zeros(2), 50), move, still(np.array([100.0, 50.0]), 50)])
+    posture = explore.rest_posture(X)
+    assert posture.shape == X.shape
+    assert np.allclose(posture[:20], X[:50].mean(axis=0), atol=0.5)  # before the first centre
+    assert np.allclose(posture[-20:], X[-50:].mean(axis=0), atol=0.5)
+    assert np.all(np.diff(posture[25:95, 0]) >= 0)  # interpolated across the movement
+    assert np.array_equal(explore.rest_posture(move), np.tile(np.median(move, 0), (20, 1)))
+    sessions = [X, X[::-1].copy()]
+    plain = SARM(n_states=3, n_iter=3, random_state=0).fit([x - explore.rest_posture(x)
+                                                            for x in sessions])  # fmt: skip
+    states = plain.decode(X - explore.rest_posture(X))
+    for name in ("fit", "decode", "posterior", "score", "frame_loglik", "documents"):
+        monkeypatch.setattr(sarm.SARM, name, getattr(sarm.SARM, name))  # restored after
+    explore.patch_sarm()
+    patched = SARM(n_states=3, n_iter=3, random_state=0).fit(sessions)
+    assert np.allclose(patched.params_.A, plain.params_.A)
+    assert np.array_equal(patched.decode(X), states)
+    # documents -> decode -> posterior: the input is made relative once, not at every call
+    (doc,) = patched.documents([X])
+    expected = sarm.compress(states[plain.order :], offset=plain.order)
+    assert np.array_equal(doc.letters, expected.letters)
