@@ -339,7 +339,13 @@ def _two_people():
     )
 
 
-def test_noise_diagnosis_counts_every_frame_once(capsys):
+def test_noise_diagnosis_counts_every_frame_once(capsys, monkeypatch):
+    import sys
+    from pathlib import Path
+
+    demo = _script("bench_demo")
+    monkeypatch.setitem(sys.modules, "bench_demo", demo)  # diagnose_noise imports its sibling
+    monkeypatch.syspath_prepend(str(Path(demo.__file__).parent))
     diag = _script("diagnose_noise")
     assert diag.spelling(np.array([3, 3, 0, 0, 0, 3, 1])) == (3, 0, 3, 1)
     assert diag.spelling(np.array([2])) == (2,)
