@@ -1597,7 +1597,9 @@ def person_from_mapping(mapping: Mapping[str, Any], where: str = "person") -> Si
         raise InvalidInputError(
             f"{where}: response {response!r} is none of the gestures {list(vocabulary.names)}."
         )
-    values = {k: tuple(v) if isinstance(v, list) else v for k, v in settings.items()}
+    values: dict[str, Any] = {
+        str(k): tuple(v) if isinstance(v, list) else v for k, v in settings.items()
+    }
     try:
         return SimulatedTutor(vocabulary=vocabulary, response=response, **values)
     except (InvalidInputError, InvalidTypeError) as exc:
