@@ -231,6 +231,8 @@ SETTINGS: dict[str, dict] = {
         **{**DEMO, "chunker": {"criterion": "gain", "phrases": True}}, **LOOP
     ),
     "keymotion, annealed EM (anneal=0.1) + contingency": dict(**{**DEMO, "anneal": 0.1}, **LOOP),
+    "keymotion + the SARM on positions relative to the rest posture (rest_anchor=25, 1 s; not a "
+    "default) + contingency": dict(**{**DEMO, "rest_anchor": 25}, **LOOP),
 }
 
 

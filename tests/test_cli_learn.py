@@ -1101,7 +1101,7 @@ def test_verify_shape_flag_and_config_are_checked(tmp_path, capsys, motif):
     _refused(capsys, files, "--verify-shape", ("0", "-2", "inf", "wide"), "a positive number")
     code, _, err = run(capsys, "learn", *files, "--out", tmp_path / "r", *args,
                        "--perform", "rollout", "--verify-shape", "2")  # fmt: skip
-    assert code == 2 and "needs perform='exemplar'" in err
+    assert code == 2 and "rest_anchor=25 models positions relative" in err, err
     cfg = tmp_path / "c.toml"
     cfg.write_text('method = "keymotion-positions"\nverify-shape = 3\n')
     code, _, err = run(capsys, "learn", *files, "--out", tmp_path / "c", *args[:8], "--config",
@@ -1123,7 +1123,7 @@ def test_split_shapes_flag_and_config_are_checked(tmp_path, capsys, motif):
     _refused(capsys, files, "--split-shapes", ("0", "1", "-0.5", "inf", "wide"), "the silhouette")
     code, _, err = run(capsys, "learn", *files, "--out", tmp_path / "r", *args,
                        "--perform", "rollout", "--split-shapes", "0.5")  # fmt: skip
-    assert code == 2 and "needs perform='exemplar'" in err
+    assert code == 2 and "rest_anchor=25 models positions relative" in err, err
     code, _, err = run(capsys, "learn", *files, "--out", tmp_path / "s", *args,
                        "--split-shapes", "0.5")  # fmt: skip
     assert code == 0, err
@@ -1189,6 +1189,30 @@ def test_noise_floor_flag_and_config_are_checked(tmp_path, capsys, motif):
     cfg.write_text("noise-floor = -2\n")
     code, _, err = run(capsys, "learn", *files, "--out", tmp_path / "d", *args, "--config", cfg)
     assert code == 2 and "noise-floor must be 'auto'" in err
+
+
+def test_rest_anchor_flag_is_seconds_of_rest_and_is_checked(tmp_path, capsys, motif):
+    files = _npy_files(tmp_path, motif)
+    code, _, err = run(capsys, "learn", *files, "--out", tmp_path / "r", *POSITIONS,
+                       "--rate", "25", "--rest-anchor", "1")  # fmt: skip
+    assert code == 0, err
+    learned = load_model(tmp_path / "r").learner
+    reference = KeyMotionLearner.from_method(
+        "keymotion-positions", n_states=4, n_iter=3, n_init=1, random_state=0, rest_anchor=25,
+    ).fit(motif)  # fmt: skip
+    assert learned.rest_anchor == 25 and learned.model_.rest_anchor == 25
+    assert learned.keywords_ == reference.keywords_
+    np.testing.assert_allclose(learned.model_.params_.A, reference.model_.params_.A)
+    code, _, err = run(capsys, "learn", *files, "--out", tmp_path / "n", *POSITIONS,
+                       "--rest-anchor", "1")  # fmt: skip
+    assert code == 2 and "--rest-anchor needs the frame rate" in err
+    code, _, err = run(capsys, "learn", *files, "--out", tmp_path / "z", *POSITIONS,
+                       "--rate", "25", "--rest-anchor", "0")  # fmt: skip
+    assert code == 2 and "--rest-anchor must be a time in seconds > 0" in err
+    code, _, err = run(capsys, "learn", *files, "--out", tmp_path / "p", *POSITIONS,
+                       "--rate", "25", "--rest-anchor", "1", "--perform", "rollout",
+                       "--verify-shape", "none")  # fmt: skip
+    assert code == 2 and "rest_anchor=25 models positions relative" in err, err
 
 
 def test_learn_writes_a_key_motion_split_off_another(tmp_path, capsys, monkeypatch):

@@ -484,3 +484,29 @@ def test_method_constants_are_recorded_and_a_change_warns(folder, monkeypatch):
     with warnings.catch_warnings():
         warnings.simplefilter("error")
         load_model(folder)
+
+
+def test_rest_relative_learner_round_trips_and_reads_new_recordings_the_same(tmp_path):
+    """rest_anchor is saved; the loaded SARM takes the rest posture away as the fitted one."""
+    from keymotion.movement import rest_posture
+    from keymotion.pipeline import method_settings
+    from keymotion.tutor import SimulatedTutor
+
+    recs = SimulatedTutor().record_sessions(np.random.default_rng(0), n_per_topic=3)
+    data = [r.X for r in recs]
+    a = KeyMotionLearner(
+        **method_settings("keymotion-positions", n_init=1, n_iter=10), rest_anchor=25,
+        random_state=0,
+    ).fit(data)  # fmt: skip
+    assert a.model_.rest_anchor == 25
+    save_learner(a, tmp_path / "m", data=data)
+    meta = json.loads((tmp_path / "m" / "model.json").read_text())
+    assert meta["learner"]["rest_anchor"] == 25
+    b = load_model(tmp_path / "m").learner
+    assert b.rest_anchor == 25 and b.model_.rest_anchor == 25
+    new = data[2] + np.array([40.0, -30.0, 20.0])  # the same motion, another place
+    np.testing.assert_array_equal(a.model_.decode(new), b.model_.decode(new))
+    assert a.recognize(new) == b.recognize(new)
+    # relative to the rest posture, the place does not matter to the states
+    np.testing.assert_allclose(a.model_.posterior(new), a.model_.posterior(data[2]), atol=1e-6)
+    assert np.allclose(rest_posture(new, 25) - rest_posture(data[2], 25), [40.0, -30.0, 20.0])

@@ -680,3 +680,31 @@ def test_learner_noise_floor_auto_is_fitted_passed_on_and_saved(tmp_path):
         (tmp_path / "m" / "model.json").write_text(json.dumps(meta))
         with pytest.raises(ModelFileError, match="fit.noise_floor"):
             load_model(tmp_path / "m")
+
+
+def test_rest_posture_anchors_at_long_rests_and_interpolates_between():
+    from keymotion.movement import rest_posture
+
+    rng = np.random.default_rng(0)
+
+    def still(at, n):
+        return at + rng.normal(0.0, 0.2, (n, 2))
+
+    pause = np.repeat([[50.0, 25.0]], 8, axis=0)  # a pause inside the movement: no anchor
+    move = np.r_[np.linspace([0.0, 0.0], [50.0, 25.0], 10), pause,
+                 np.linspace([50.0, 25.0], [100.0, 50.0], 10)]  # fmt: skip
+    X = np.vstack([still(np.zeros(2), 40), move, still(np.array([100.0, 50.0]), 40)])
+    posture = rest_posture(X, anchor=25)
+    assert np.abs(posture[:15] - X[:40].mean(axis=0)).max() < 0.3
+    assert np.abs(posture[-15:] - X[-40:].mean(axis=0)).max() < 0.3
+    middle = posture[25:-25, 0]
+    assert np.all(np.diff(middle) >= 0) and np.ptp(np.diff(middle)) < 1e-9  # one straight line
+    # every frame is the interpolation of the anchors: shifting X shifts the posture
+    np.testing.assert_allclose(rest_posture(X + 7.0, 25), posture + 7.0)
+    # no rest long enough: the median position
+    np.testing.assert_array_equal(rest_posture(move, 25), np.tile(np.median(move, 0), (28, 1)))
+    for bad in (0, -3, 2.0, True):
+        with pytest.raises(InvalidInputError, match="anchor must be an integer"):
+            rest_posture(X, bad)
+    with pytest.raises(InvalidInputError, match=r"shape \(T, D\)"):
+        rest_posture(X[:, 0], 25)

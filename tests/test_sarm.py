@@ -1016,3 +1016,28 @@ def test_annealing_tempers_every_groups_e_step(monkeypatch):
     assert [n for n, _ in seen] == [2] * len(expected)
     np.testing.assert_allclose([b for _, b in seen], expected)
     assert hot.loglik_history_[0] != pytest.approx(plain.loglik_history_[0], rel=1e-3)
+
+
+def test_rest_anchor_models_the_sessions_less_their_rest_posture():
+    """SARM(rest_anchor=k) is the plain SARM of X - rest_posture(X, k), in every method."""
+    from keymotion.movement import rest_posture
+    from keymotion.tutor import SimulatedTutor
+
+    recs = SimulatedTutor().record_sessions(np.random.default_rng(1), n_per_topic=1)
+    sessions = [r.X for r in recs]
+    relative = [X - rest_posture(X, 25) for X in sessions]
+    a = SARM(n_states=4, n_iter=4, random_state=0, rest_anchor=25).fit(sessions)
+    b = SARM(n_states=4, n_iter=4, random_state=0).fit(relative)
+    np.testing.assert_allclose(a.params_.A, b.params_.A)
+    np.testing.assert_allclose(a.params_.Q, b.params_.Q)
+    X, R = sessions[0], relative[0]
+    np.testing.assert_allclose(a.posterior(X), b.posterior(R))
+    np.testing.assert_array_equal(
+        a.decode(X, algorithm="viterbi"), b.decode(R, algorithm="viterbi")
+    )
+    np.testing.assert_allclose(a.frame_loglik(X), b.frame_loglik(R))
+    assert a.score(sessions) == pytest.approx(b.score(relative))
+    assert a.documents(sessions) == b.documents(relative)
+    for bad in (0, 2.5, True, "1 s"):
+        with pytest.raises(InvalidInputError, match="rest_anchor must be None or an integer"):
+            SARM(rest_anchor=bad).fit(sessions)

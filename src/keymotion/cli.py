@@ -128,6 +128,7 @@ _LEARN_SETTINGS: dict[str, tuple[Any, str]] = {
     "sort-states": (False, "bool"),
     "adapt-prior": (None, "float"),
     "anneal": (None, "float"),
+    "rest-anchor": (None, "float"),
     "noise-floor": (None, "noise-floor"),
     "group-by": (None, "str"),
     "trim": (None, "trim"),
@@ -640,6 +641,21 @@ def _apply_min_state(s: dict[str, Any], rate: float | None, given: set[str]) -> 
     s["min-duration"] = min_duration_for(float(s["min-state"]), float(rate))
 
 
+def _rest_anchor_frames(seconds: float | None, rate: float | None) -> int | None:
+    """``--rest-anchor SECONDS`` in frames (at least 2); None unset."""
+    if seconds is None:
+        return None
+    if not 0 < seconds < math.inf:
+        raise InvalidInputError(
+            f"--rest-anchor must be a time in seconds > 0 (e.g. 1), got {seconds:g}."
+        )
+    if rate is None:
+        raise InvalidInputError(
+            "--rest-anchor needs the frame rate; the files give none, so pass --rate."
+        )
+    return max(2, int(round(float(seconds) * float(rate))))
+
+
 def _apply_rest(s: dict[str, Any], rate: float | None, given: set[str]) -> None:
     """``--rest SECONDS`` -> ``--split-rest`` frames and ``--join-gap`` one less; or 'auto'."""
     both = [f"--{k}" for k in ("split-rest", "join-gap") if k in given]
@@ -856,6 +872,17 @@ def learn(
         "--iters. With --adapt-prior per person it segments mocap6 better; it hurts keyword "
         "discovery on the simulated person (docs/demo.md, 'Annealing'). (default: unset, "
         "plain EM)",
+    ),
+    rest_anchor: float | None = typer.Option(
+        None,
+        "--rest-anchor",
+        metavar="SECONDS",
+        help="Fit and read the states on the positions relative to where the hand rests, "
+        "anchored at every still run of at least SECONDS (longer than the pauses inside a "
+        "motion, e.g. 1). For small quick gestures, which absolute positions read as jitter "
+        "between a rest state per place; it costs larger motions with sensor noise "
+        "(docs/demo.md, 'Small quick motions'). Needs --perform exemplar (keymotion-positions). "
+        "(default: unset, absolute positions)",
     ),
     noise_floor: str | None = typer.Option(
         None,
@@ -1105,6 +1132,7 @@ def learn(
         "sort-states": sort_states,
         "adapt-prior": adapt_prior,
         "anneal": anneal,
+        "rest-anchor": rest_anchor,
         "noise-floor": noise_floor,
         "group-by": group_by,
         "trim": trim,
@@ -1187,6 +1215,7 @@ def learn(
         _apply_min_state(s, recs[0].rate, given)
     if s["rest"] is not None:
         _apply_rest(s, recs[0].rate, given)
+    s["rest-anchor-frames"] = _rest_anchor_frames(s["rest-anchor"], recs[0].rate)
     if s["noise-floor"] == "auto" and s["trim"] is None:
         if "noise-floor" not in given:
             s["noise-floor"] = None  # the preset's floor is measured with the trim
@@ -1293,6 +1322,7 @@ def _sarm_settings(s: dict[str, Any]) -> dict[str, Any]:
         "n_init": s["n-init"],
         "tol": s["tol"],
         "anneal": s["anneal"],
+        "rest_anchor": s["rest-anchor-frames"],
     }
 
 

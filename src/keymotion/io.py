@@ -522,6 +522,7 @@ def _learner_settings(learner: KeyMotionLearner) -> dict[str, Any]:
         "sort_states": bool(learner.sort_states),
         "adapt_prior": None if learner.adapt_prior is None else float(learner.adapt_prior),
         "anneal": None if learner.anneal is None else float(learner.anneal),
+        "rest_anchor": None if learner.rest_anchor is None else int(learner.rest_anchor),
         "noise_floor": learner.noise_floor
         if learner.noise_floor in (None, "auto")
         else float(learner.noise_floor),

@@ -17,6 +17,9 @@ threshold of a small movement now and then, do not break one rest into many
 short pauses. :func:`movement_bout` goes the other way: it extends an
 occurrence outwards to the rests before and after it, the whole movement from
 rest to rest that the occurrence is part of (a gesture unit).
+:func:`rest_posture` is where the hand rests at every frame, from its long
+rests: positions less it are motion relative to the rest posture, wherever the
+person stands (``SARM(rest_anchor=...)``).
 
 The channels are compared in their own units (the speed is the Euclidean norm
 of the frame-to-frame change over all channels), which is right for
@@ -44,6 +47,7 @@ __all__ = [
     "inner_stills",
     "movement_bout",
     "movement_speed",
+    "rest_posture",
     "split_span",
     "still_frames",
     "trim_span",
@@ -396,6 +400,74 @@ def movement_bout(
     a = min(start, int(before[-1, 1])) if before.size else start
     b = max(stop, int(after[0, 0])) if after.size else stop
     return a, b
+
+
+#: :func:`rest_posture`'s still threshold: at least this many times a session's 10th
+#: percentile of speed (a resting hand's own speed), as a bout's rest
+#: (:data:`keymotion.occurrences.BOUT_NOISE_FACTOR`).
+REST_SPEED_FACTOR = 3.0
+
+
+def rest_posture(
+    X: npt.ArrayLike, anchor: int, fraction: float = POSITION_TRIM, window: int = 5
+) -> FloatArray:
+    """Where the hand rests at every frame: the mean position of every long rest, interpolated.
+
+    A rest is a still run of at least ``anchor`` frames (:func:`still_frames`
+    at ``fraction`` of the session's 99th percentile of :func:`movement_speed`,
+    at least :data:`REST_SPEED_FACTOR` times its 10th percentile, as a bout's
+    rest). Each one anchors the rest posture at its mean position, at its
+    middle frame; between anchors the posture is interpolated linearly, before
+    the first and after the last it is the nearest anchor's. A session without
+    such a rest rests at its median position. ``X - rest_posture(X, anchor)``
+    is motion relative to the rest posture: a rest is near 0 wherever the
+    person stands, and a small gesture reads the same at any place.
+
+    Parameters
+    ----------
+    X : array_like, shape (T, D)
+        Positions, time first.
+    anchor : int >= 1
+        The shortest still run that anchors the posture, in frames: longer than
+        the pauses inside a motion (e.g. 25, 1 s at 25 Hz).
+    fraction : float in (0, 1), default 0.05
+    window : int, default 5
+        :func:`movement_speed`'s moving average.
+
+    Returns
+    -------
+    ndarray, shape (T, D)
+
+    Examples
+    --------
+    >>> X = np.r_[np.zeros((30, 1)), np.linspace(0, 90, 10)[:, None], np.full((30, 1), 90.0)]
+    >>> posture = rest_posture(X, anchor=20)
+    >>> posture[[0, 14, 39, 59, 69], 0].round(1).tolist()  # rests at 0, then at 90
+    [0.0, 0.0, 54.2, 90.0, 90.0]
+    """
+    X = np.asarray(X, dtype=np.float64)
+    if X.ndim != 2:
+        raise InvalidInputError(f"rest_posture needs X of shape (T, D), got shape {X.shape}.")
+    if isinstance(anchor, bool) or not isinstance(anchor, numbers.Integral) or anchor < 1:
+        raise InvalidInputError(
+            f"anchor must be an integer number of frames >= 1, got {anchor!r}; e.g. 25, 1 s at "
+            "25 Hz."
+        )
+    if len(X) < 2:
+        return X.copy()
+    speed = movement_speed(X, window)
+    threshold = max(
+        check_fraction(fraction, "fraction") * float(np.percentile(speed, 99)),  # type: ignore[operator]
+        REST_SPEED_FACTOR * float(np.percentile(speed, 10)),
+    )
+    runs = _runs(still_frames(speed, threshold))
+    runs = runs[runs[:, 1] - runs[:, 0] >= int(anchor)]
+    if not len(runs):
+        return np.tile(np.median(X, axis=0), (len(X), 1))
+    middles = (runs[:, 0] + runs[:, 1] - 1) / 2.0
+    anchors = np.array([X[a:b].mean(axis=0) for a, b in runs])
+    t = np.arange(len(X), dtype=np.float64)
+    return np.column_stack([np.interp(t, middles, anchors[:, d]) for d in range(X.shape[1])])
 
 
 def _runs(mask: npt.NDArray[np.bool_]) -> npt.NDArray[np.intp]:

@@ -395,6 +395,18 @@ class KeyMotionLearner:
     anneal : float in (0, 1] or None, default None
         EM with deterministic annealing from this inverse temperature (see
         :class:`SARM`); None: plain EM.
+    rest_anchor : int or None, default None
+        :class:`SARM`'s ``rest_anchor``: the states model positions relative
+        to where the hand rests, anchored at still runs of at least this many
+        frames (e.g. 25, 1 s at 25 Hz; :func:`keymotion.movement.rest_posture`),
+        in training and in every recording recognised; speeds, trims, bouts,
+        exemplars and the shape checks keep the positions as recorded. For
+        small quick gestures (a few centimetres in a fraction of a second),
+        whose absolute positions split the rest into a state per place and
+        leave the gesture one letter of jitter; it costs larger motions with
+        sensor noise (docs/demo.md, "Small quick motions"). Needs
+        ``perform="exemplar"``: the states' rollout would be relative to the
+        rest posture. None: absolute positions.
     noise_floor : float, "auto" or None, default None
         (``"auto"`` in ``method="keymotion-positions"`` since 2026-12-25)
         :class:`SARM`'s ``noise_floor``: every state's noise gets the variance of
@@ -750,6 +762,7 @@ class KeyMotionLearner:
         sort_states: bool = False,
         adapt_prior: float | None = None,
         anneal: float | None = None,
+        rest_anchor: int | None = None,
         noise_floor: float | Literal["auto"] | None = None,
         trim: float | None = None,
         trim_window: int = 5,
@@ -794,6 +807,7 @@ class KeyMotionLearner:
         self.sort_states = sort_states
         self.adapt_prior = adapt_prior
         self.anneal = anneal
+        self.rest_anchor = rest_anchor
         self.noise_floor = noise_floor
         self.trim = trim
         self.trim_window = trim_window
@@ -877,6 +891,7 @@ class KeyMotionLearner:
             sort_states=self.sort_states,
             adapt_prior=self.adapt_prior,
             anneal=self.anneal,
+            rest_anchor=self.rest_anchor,
             noise_floor=getattr(self, "noise_floor_", None)
             if self.noise_floor == "auto"
             else self.noise_floor,
@@ -1010,6 +1025,12 @@ class KeyMotionLearner:
                     "its key motion's exemplar and needs perform='exemplar'; pass "
                     "verify_shape=None with perform='rollout'."
                 )
+        if self.rest_anchor is not None and self.perform != "exemplar":
+            raise InvalidInputError(
+                f"rest_anchor={self.rest_anchor!r} models positions relative to the rest "
+                "posture, and the AR rollout of such states is relative to it too; it needs "
+                "perform='exemplar' (method 'keymotion-positions'), or rest_anchor=None."
+            )
         if self.split_shapes is not None:
             if not _is_number(self.split_shapes) or not 0.0 < self.split_shapes < 1.0:
                 raise InvalidInputError(

@@ -46,6 +46,7 @@ from . import _kernels
 from ._types import FloatArray, IntArray
 from .documents import Document, compress
 from .errors import ConvergenceWarning, InvalidInputError, InvalidTypeError, NotFittedError
+from .movement import rest_posture
 
 __all__ = [
     "SARM",
@@ -600,6 +601,21 @@ class SARM:
         on where it started. It helps mocap6 with one version of the states per person
         (``adapt_prior``) and hurts keyword discovery on the simulated person:
         docs/demo.md, "Annealing". None: plain EM (the paper's).
+    rest_anchor : int or None, default None
+        Model positions relative to where the hand rests: every session given
+        to :meth:`fit`, :meth:`posterior`, :meth:`decode`, :meth:`score`,
+        :meth:`frame_loglik` and :meth:`documents` first has its rest posture
+        taken away (:func:`keymotion.movement.rest_posture`, anchored at every
+        still run of at least this many frames, longer than the pauses inside
+        a motion: e.g. 25, 1 s at 25 Hz). An AR state of absolute positions
+        with ``A`` below the identity pulls the hand to one place, so a rest
+        splits into a state per place the hand rests at and a small quick
+        gesture becomes jitter between them; relative to the rest posture the
+        rest is one state wherever the person stands. The parameters (and a
+        rollout of them) are then relative to the rest posture too. On small
+        quick gestures it helps and on larger ones with sensor noise it costs:
+        docs/demo.md, "Small quick motions". None: absolute positions (the
+        paper's).
     random_state : int, numpy Generator or None
         Seed of the random initialisation (SPEC 2.7).
     progress : bool, default False
@@ -670,6 +686,7 @@ class SARM:
         sort_states: bool = False,
         adapt_prior: float | None = None,
         anneal: float | None = None,
+        rest_anchor: int | None = None,
         random_state: int | np.random.Generator | None = None,
         progress: bool = False,
     ) -> None:
@@ -692,6 +709,7 @@ class SARM:
         self.sort_states = sort_states
         self.adapt_prior = adapt_prior
         self.anneal = anneal
+        self.rest_anchor = rest_anchor
         self.progress = progress
 
     def __repr__(self) -> str:
@@ -1206,7 +1224,8 @@ class SARM:
     def frame_loglik(self, X: FloatArray) -> FloatArray:
         """``log L_t(j)`` (Eq. 6) for frames ``p .. T-1`` of one session, shape (T - p, M)."""
         self._check_fitted()
-        return frame_loglik(self.params_, _validate_session(X, 0, self.n_features_in_, self.order))
+        X = self._relative(_validate_session(X, 0, self.n_features_in_, self.order))
+        return frame_loglik(self.params_, X)
 
     def documents(
         self,
@@ -1284,6 +1303,12 @@ class SARM:
         arrays = _as_list(X)
         return list(zip(arrays, _labels(group, len(arrays), "group", "array"), strict=True))
 
+    def _relative(self, X: FloatArray) -> FloatArray:
+        """``X`` as the states model it: less the rest posture with ``rest_anchor``."""
+        if self.rest_anchor is None:
+            return X
+        return X - rest_posture(X, int(self.rest_anchor))
+
     def _prepare_inference(self, X) -> tuple[bool, _Data]:
         self._check_fitted()
         single = _one_session(X)
@@ -1298,7 +1323,7 @@ class SARM:
         D = None if fitting else self.n_features_in_
         checked = []
         for i, X in enumerate(arrays):
-            X = _validate_session(X, i, D, self.order)
+            X = self._relative(_validate_session(X, i, D, self.order))
             D = X.shape[1]
             checked.append(X)
         lengths = np.array([len(X) for X in checked], dtype=np.int64)
@@ -1383,6 +1408,9 @@ class SARM:
         if self.tol is not None and not (isinstance(self.tol, int | float) and self.tol >= 0):
             bad("tol", self.tol, "None or a number >= 0")
         _check_anneal(self.anneal)
+        r = self.rest_anchor
+        if r is not None and (isinstance(r, bool) or not isinstance(r, int | np.integer) or r < 1):
+            bad("rest_anchor", r, "None or an integer >= 1 (frames; e.g. 25, 1 s at 25 Hz)")
 
 
 # --------------------------------------------------------------------------- initialisation
