@@ -1202,6 +1202,13 @@ def test_rest_anchor_flag_is_seconds_of_rest_and_is_checked(tmp_path, capsys, mo
     ).fit(motif)  # fmt: skip
     assert learned.rest_anchor == 25 and learned.model_.rest_anchor == 25
     assert learned.keywords_ == reference.keywords_
+    loud = [a for a in POSITIONS if a != "--quiet"]
+    code, out, err = run(capsys, "learn", *files, "--out", tmp_path / "l", *loud, "--rate", "25",
+                         "--rest-anchor", "1")  # fmt: skip
+    assert code == 0, err
+    assert "relative to the rest posture, anchored at rests of 25 frames (1.00 s)" in " ".join(
+        out.split()
+    )
     np.testing.assert_allclose(learned.model_.params_.A, reference.model_.params_.A)
     code, _, err = run(capsys, "learn", *files, "--out", tmp_path / "n", *POSITIONS,
                        "--rest-anchor", "1")  # fmt: skip

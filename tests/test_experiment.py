@@ -338,3 +338,14 @@ def test_self_recognition_finds_a_gesture_too_small_for_the_persons_judge(tmp_pa
     assert "own 'tap' performances a 'tap'" in out and "'circle'" not in out.split("warning")[1]
     recorded = json.loads((tmp_path / "out" / "interaction.json").read_text())["person"]
     assert recorded["self_recognition"]["circle"] >= 0.9 > recorded["self_recognition"]["tap"]
+
+
+def test_demo_rest_anchor_reads_the_states_relative_to_the_rest(tmp_path, capsys):
+    argv = ["demo", "--quiet", "--no-report", "--states", "6", "--rest-anchor", "1"]
+    assert main([*argv, "--out", str(tmp_path / "r")]) == 0
+    assert "anchored at rests of 25 frames (1.00 s)" in " ".join(capsys.readouterr().out.split())
+    meta = json.loads((tmp_path / "r" / "model.json").read_text())
+    assert meta["learner"]["rest_anchor"] == 25
+    # the paper's robot performs the states' rollout, which would be relative to the rest
+    assert main([*argv, "--method", "paper", "--out", str(tmp_path / "p")]) == 2
+    assert "needs perform='exemplar'" in capsys.readouterr().err

@@ -1298,6 +1298,7 @@ def learn(
         f"{len(learner.keywords_)} keywords"
     )
     _noise_floor_line(console, learner)
+    _rest_anchor_line(console, learner, rate_used)
     _rest_line(console, learner, rate_used)
     _keyword_table(console, learner, rate_used)
     if s["report"]:
@@ -1474,6 +1475,17 @@ def _noise_floor_line(console: Console, learner: KeyMotionLearner) -> None:
     )
     console.print(
         f"noise floor under the states: {floor:.3g} per channel, in the data's units; {how}."
+    )
+
+
+def _rest_anchor_line(console: Console, learner: KeyMotionLearner, rate: float | None) -> None:
+    """With ``rest_anchor``: the states read positions relative to the rest posture."""
+    if learner.rest_anchor is None:
+        return
+    seconds = f" ({learner.rest_anchor / rate:.2f} s)" if rate else ""
+    console.print(
+        "states fitted and read on the positions relative to the rest posture, anchored at "
+        f"rests of {learner.rest_anchor} frames{seconds} or more (--rest-anchor)."
     )
 
 
@@ -1832,6 +1844,14 @@ def demo(
         "quick strokes its smoothing flattens come out. 0: the motion as it is, as the paper. "
         "(default: 2; 0 with --method paper)",
     ),
+    rest_anchor: float | None = typer.Option(
+        None,
+        "--rest-anchor",
+        metavar="SECONDS",
+        help="Fit and read the states on the hand's positions relative to where it rests, "
+        "anchored at still runs of at least SECONDS (e.g. 1), as learn --rest-anchor: for "
+        "small quick gestures (docs/demo.md, 'Small quick motions'). (default: unset)",
+    ),
     vocabulary: str = typer.Option(
         "paper",
         help="Simulated person's motions: 'paper' (up-down, square), 'alternative' (wave, "
@@ -1874,6 +1894,7 @@ def demo(
     settings = method_settings("keymotion-positions" if method == "keymotion" else method)
     given = {"n_states": states, "n_iter": iters, "n_init": n_init}
     settings.update({k: v for k, v in given.items() if v is not None})
+    settings["rest_anchor"] = _rest_anchor_frames(rest_anchor, tutor.rate)
     states, iters = settings["n_states"], settings["n_iter"]
     console = Console()
     # The paper keeps a keyword when any keyword is recognised in most reactions (SPEC R3);
@@ -1961,6 +1982,7 @@ def demo(
                 "0.15 of the gesture's size)."
             )
     _noise_floor_line(console, res.learner)
+    _rest_anchor_line(console, res.learner, tutor.rate)
     _rest_line(console, res.learner, tutor.rate)
     table = Table(title="Keywords and the person's reactions")
     for col in (
