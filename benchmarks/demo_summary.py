@@ -149,6 +149,10 @@ ROWS = {
     "keymotion + annealed EM (`anneal=0.1`, not a default)": "keymotion, annealed EM "
     "(anneal=0.1) + contingency",
     "keymotion, MDL topical criterion": "keymotion, MDL topical + contingency",
+    "keymotion + positions relative to the rest posture (`rest_anchor=25`, not a default)": (
+        "keymotion + the SARM on positions relative to the rest posture (rest_anchor=25, 1 s; "
+        "not a default) + contingency"
+    ),
 }
 HEADER = "| vocabulary | method | motif-set F1 | kept = meaningful | both motions kept |"
 
