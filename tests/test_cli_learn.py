@@ -1101,7 +1101,7 @@ def test_verify_shape_flag_and_config_are_checked(tmp_path, capsys, motif):
     _refused(capsys, files, "--verify-shape", ("0", "-2", "inf", "wide"), "a positive number")
     code, _, err = run(capsys, "learn", *files, "--out", tmp_path / "r", *args,
                        "--perform", "rollout", "--verify-shape", "2")  # fmt: skip
-    assert code == 2 and "rest_anchor=25 models positions relative" in err, err
+    assert code == 2 and "needs perform='exemplar'" in err
     cfg = tmp_path / "c.toml"
     cfg.write_text('method = "keymotion-positions"\nverify-shape = 3\n')
     code, _, err = run(capsys, "learn", *files, "--out", tmp_path / "c", *args[:8], "--config",
@@ -1123,7 +1123,7 @@ def test_split_shapes_flag_and_config_are_checked(tmp_path, capsys, motif):
     _refused(capsys, files, "--split-shapes", ("0", "1", "-0.5", "inf", "wide"), "the silhouette")
     code, _, err = run(capsys, "learn", *files, "--out", tmp_path / "r", *args,
                        "--perform", "rollout", "--split-shapes", "0.5")  # fmt: skip
-    assert code == 2 and "rest_anchor=25 models positions relative" in err, err
+    assert code == 2 and "needs perform='exemplar'" in err
     code, _, err = run(capsys, "learn", *files, "--out", tmp_path / "s", *args,
                        "--split-shapes", "0.5")  # fmt: skip
     assert code == 0, err
