@@ -288,3 +288,25 @@ def test_core_never_imports_plotting():
     )
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
     assert out.stdout.strip() == "False"
+
+
+def test_report_draws_a_rest_relative_model_against_what_it_models(tmp_path, motif, monkeypatch):
+    """With rest_anchor the states generate positions less the rest posture: drawn against those."""
+    from keymotion.movement import rest_posture
+    from keymotion.pipeline import method_settings
+
+    learner = KeyMotionLearner(
+        **method_settings("keymotion-positions", n_states=4, n_iter=3, n_init=1), rest_anchor=25,
+        random_state=0,
+    ).fit(motif)  # fmt: skip
+    save_learner(learner, tmp_path / "m", data=motif, rate=25.0)
+    drawn = []
+    plot = plotting.plot_generated
+    monkeypatch.setattr(
+        plotting, "plot_generated", lambda X, G, **k: drawn.append(X) or plot(X, G, **k)
+    )
+    write_report(tmp_path / "m", max_keywords=1)
+    (X,) = drawn
+    shown = [x for x in motif if len(x) == len(X)]
+    assert any(np.allclose(X, x - rest_posture(x, 25)) for x in shown)
+    assert not any(np.allclose(X, x) for x in shown)

@@ -24,6 +24,7 @@ from ._types import FloatArray, Letters
 from .errors import InvalidInputError
 from .io import SavedModel, letters_key, load_model
 from .keywords import ExtractorConfig
+from .movement import rest_posture
 from .sarm import annealing_schedule
 
 __all__ = ["choose_session", "render_report", "write_report"]
@@ -341,10 +342,14 @@ def render_report(
         doc = learner.documents_[i]
         if len(doc):
             params = model.params_
-            G = plotting.generated_series(params, doc, X)
-            R = plotting.generated_series(params, doc, X, restart=True)
+            # With rest_anchor the states model the positions less the rest posture:
+            # they generate those, and are drawn against those.
+            modelled = X if model.rest_anchor is None else X - rest_posture(X, model.rest_anchor)
+            G = plotting.generated_series(params, doc, modelled)
+            R = plotting.generated_series(params, doc, modelled, restart=True)
+            relative = "" if model.rest_anchor is None else " (relative to the rest posture)"
             fig = plotting.plot_generated(
-                X,
+                modelled,
                 G,
                 offset=int(doc.starts[0]) - model.order,
                 restarted=R,
@@ -353,7 +358,7 @@ def render_report(
                 rate=rate,
                 channels=channels,
                 units=units,
-                title=f"{name}: generated from the decoded states vs recorded",
+                title=f"{name}: generated from the decoded states vs recorded{relative}",
             )
             add(_img(fig, "generated versus recorded series"))
 
