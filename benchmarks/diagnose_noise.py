@@ -6,6 +6,8 @@
     python benchmarks/diagnose_noise.py --vocabulary paper --noise-mm 0 --seed 13 --noise-floor auto
     python benchmarks/diagnose_noise.py --vocabulary docs/vocabularies/small-quick.toml \\
         --noise-mm 3 --seed 3 --noise-floor auto
+    python benchmarks/diagnose_noise.py --vocabulary fourth --noise-mm 3 --seed 0 \\
+        --noise-floor auto --rest-anchor 25   # the states relative to the rest posture
 
 Fits ``keymotion demo``'s learner (``METHODS["keymotion-positions"]``) to the
 simulated person's 21 sessions and prints, for one vocabulary, noise level and
@@ -62,6 +64,9 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument(
         "--noise-floor", default=None, help="the learner's noise_floor: 'auto' or a number (mm)"
     )
+    parser.add_argument(
+        "--rest-anchor", type=int, default=None, help="the learner's rest_anchor (frames)"
+    )
     args = parser.parse_args(argv)
 
     tutor = simulated_person(args.vocabulary, {"noise_mm": args.noise_mm})
@@ -72,7 +77,9 @@ def main(argv: list[str] | None = None) -> int:
     floor = args.noise_floor
     floor = float(floor) if floor not in (None, "auto") else floor
     learner = KeyMotionLearner(
-        **method_settings("keymotion-positions", noise_floor=floor), random_state=args.seed
+        **method_settings("keymotion-positions", noise_floor=floor),
+        rest_anchor=args.rest_anchor,
+        random_state=args.seed,
     ).fit(sessions)
     model, names = learner.model_, recordings[0].names
     decoded = [model.decode(X, algorithm=learner.decode) for X in sessions]
