@@ -31,7 +31,6 @@ import inspect
 import json
 import multiprocessing
 import time
-import tomllib
 from collections.abc import Iterator
 from pathlib import Path
 from unittest import mock
@@ -41,9 +40,10 @@ import numpy as np
 import keymotion.motion
 from keymotion import merging, movement, occurrences, pipeline, variants
 from keymotion.experiment import run_experiment
+from keymotion.io import VOCABULARY_FILES, read_person
 from keymotion.pipeline import method_settings
 from keymotion.reactions import ContingencyRule
-from keymotion.tutor import VOCABULARIES, SimulatedTutor, person_from_mapping
+from keymotion.tutor import VOCABULARIES, SimulatedTutor
 
 # "held-out", "fourth", "fifth" and "sixth" were each written after a change to the method
 # (joining and trimming, aligned occurrences, exemplars, the cut's rest bounded) and
@@ -271,23 +271,18 @@ def simulated_person(vocabulary: str, person: dict | None = None) -> SimulatedTu
     """The tutor of a built-in vocabulary, or of a file of gestures, with ``person``'s options."""
     if vocabulary in VOCABULARIES:
         return SimulatedTutor(vocabulary=VOCABULARIES[vocabulary](), **(person or {}))
-    path = Path(vocabulary)
-    mapping = (
-        tomllib.loads(path.read_text()) if path.suffix == ".toml" else json.loads(path.read_text())
-    )
-    settings = {**mapping.get("person", {}), **(person or {})}
-    return person_from_mapping({**mapping, "person": settings}, str(path))
+    return read_person(vocabulary, **(person or {}))
 
 
 def vocabulary_option(value: str) -> str:
-    """``--vocabulary``: a built-in vocabulary's name, or a ``.toml``/``.json`` file of gestures."""
+    """``--vocabulary``: a built-in vocabulary's name, or a file of gestures (TOML, JSON, YAML)."""
     if value in VOCABULARIES or (
-        Path(value).suffix in (".toml", ".json") and Path(value).is_file()
+        Path(value).suffix.lower() in VOCABULARY_FILES and Path(value).is_file()
     ):
         return value
     raise argparse.ArgumentTypeError(
-        f"{value!r} is neither a vocabulary ({', '.join(VOCABULARIES)}) nor a .toml or .json "
-        "file of gestures"
+        f"{value!r} is neither a vocabulary ({', '.join(VOCABULARIES)}) nor a file of gestures "
+        f"({', '.join(VOCABULARY_FILES)})"
     )
 
 

@@ -510,3 +510,26 @@ def test_rest_relative_learner_round_trips_and_reads_new_recordings_the_same(tmp
     # relative to the rest posture, the place does not matter to the states
     np.testing.assert_allclose(a.model_.posterior(new), a.model_.posterior(data[2]), atol=1e-6)
     assert np.allclose(rest_posture(new, 25) - rest_posture(data[2], 25), [40.0, -30.0, 20.0])
+
+
+def test_read_person_reads_a_vocabulary_file_and_the_given_settings_win(tmp_path):
+    from keymotion.io import read_person, read_table
+
+    path = tmp_path / "p.toml"
+    path.write_text(
+        'response = "nod"\n[person]\nnoise_mm = 3.0\nrest_s = [1.0, 4.0]\n'
+        '[[gestures]]\nname = "nod"\nvia_points = [[0, 0, -60], [0, 0, 0]]\ndurations = 0.3\n'
+        "meaningful = true\n"
+    )
+    tutor = read_person(path)
+    assert (tutor.response, tutor.noise_mm, tutor.rest_s) == ("nod", 3.0, (1.0, 4.0))
+    louder = read_person(path, noise_mm=5.0)
+    assert (louder.noise_mm, louder.rest_s) == (5.0, (1.0, 4.0))
+    (tmp_path / "p.json").write_text('{"gestures": [], "person": 3}')
+    with pytest.raises(InvalidInputError, match="'gestures' must be a non-empty list"):
+        read_person(tmp_path / "p.json", noise_mm=5.0)
+    with pytest.raises(InvalidInputError, match="no such vocabulary file"):
+        read_person(tmp_path / "none.toml")
+    (tmp_path / "p.txt").write_text("name = nod")
+    with pytest.raises(InvalidInputError, match="vocabulary files must end in .toml or .json"):
+        read_table(tmp_path / "p.txt", "vocabulary file", (".toml", ".json"))

@@ -9,12 +9,10 @@ with one line on stderr and exit code 2, never a traceback.
 from __future__ import annotations
 
 import enum
-import json
 import math
 import re
 import sys
 import time
-import tomllib
 from collections import Counter
 from collections.abc import Sequence
 from pathlib import Path
@@ -30,7 +28,7 @@ from . import __version__
 from .datasets import make_motif_sessions
 from .errors import InvalidInputError, KeymotionError, MissingDependencyError
 from .interaction import RoleReversalResult
-from .io import letters_key
+from .io import VOCABULARY_FILES, letters_key, read_person, read_table
 from .pipeline import (
     METHODS,
     RESTART_CRITERIA,
@@ -298,40 +296,6 @@ def _coerce(key: str, value: Any, kind: str, where: str) -> Any:
     raise AssertionError(kind)  # pragma: no cover - the table above is exhaustive
 
 
-def _read_table(path: Path, what: str, suffixes: tuple[str, ...]) -> Any:
-    """The contents of a TOML, YAML or JSON file (whichever of ``suffixes`` it ends in)."""
-    if not path.is_file():
-        raise InvalidInputError(f"{path}: no such {what}.")
-    suffix = path.suffix.lower()
-    if suffix not in suffixes:
-        raise InvalidInputError(
-            f"{path}: {what}s must end in {', '.join(suffixes[:-1])} or {suffixes[-1]}, not "
-            f"{suffix or '(none)'}."
-        )
-    text = path.read_text(encoding="utf-8")
-    if suffix == ".toml":
-        try:
-            return tomllib.loads(text)
-        except tomllib.TOMLDecodeError as exc:
-            raise InvalidInputError(f"{path}: is not valid TOML ({exc}).") from exc
-    if suffix == ".json":
-        try:
-            return json.loads(text)
-        except json.JSONDecodeError as exc:
-            raise InvalidInputError(f"{path}: is not valid JSON ({exc}).") from exc
-    try:
-        import yaml
-    except ImportError as exc:
-        raise InvalidInputError(
-            f"{path}: reading YAML needs PyYAML (pip install pyyaml); or use TOML."
-        ) from exc
-    try:
-        raw = yaml.safe_load(text)
-    except yaml.YAMLError as exc:
-        raise InvalidInputError(f"{path}: is not valid YAML ({exc}).") from exc
-    return {} if raw is None else raw
-
-
 def read_config(path: Path) -> dict[str, Any]:
     """Settings from a TOML (``.toml``) or YAML (``.yaml``/``.yml``) file, keys as the flags.
 
@@ -339,7 +303,7 @@ def read_config(path: Path) -> dict[str, Any]:
     ``score-min`` or ``score_min``, ...) plus ``files``. Unknown keys and
     values of the wrong type are errors.
     """
-    raw = _read_table(path, "config file", (".toml", ".yaml", ".yml"))
+    raw = read_table(path, "config file", (".toml", ".yaml", ".yml"))
     if not isinstance(raw, dict):
         raise InvalidInputError(f"{path}: must hold key = value settings, not a list or value.")
     out: dict[str, Any] = {}
@@ -2034,23 +1998,19 @@ def demo(
 SELF_RECOGNITION_TRIALS = 50
 SELF_RECOGNITION_LOW = 0.9
 
-#: The suffixes of a vocabulary file (``keymotion demo --vocabulary FILE``).
-VOCABULARY_FILES = (".toml", ".json", ".yaml", ".yml")
-
 
 def _simulated_person(vocabulary: str) -> SimulatedTutor:
     """The demo's person: a built-in vocabulary by name, or one from a file of gestures."""
-    from .tutor import VOCABULARIES, SimulatedTutor, person_from_mapping
+    from .tutor import VOCABULARIES, SimulatedTutor
 
     if vocabulary in VOCABULARIES:
         return SimulatedTutor(vocabulary=VOCABULARIES[vocabulary]())
-    path = Path(vocabulary)
-    if path.suffix.lower() not in VOCABULARY_FILES:
+    if Path(vocabulary).suffix.lower() not in VOCABULARY_FILES:
         raise InvalidInputError(
             f"--vocabulary must be one of {sorted(VOCABULARIES)} or a file of gestures "
             f"ending in {', '.join(VOCABULARY_FILES)}, got {vocabulary!r}."
         )
-    return person_from_mapping(_read_table(path, "vocabulary file", VOCABULARY_FILES), str(path))
+    return read_person(vocabulary)
 
 
 def _confirmation(result: RoleReversalResult, keyword: tuple[int, ...]) -> str:

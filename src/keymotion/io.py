@@ -28,12 +28,13 @@ import hashlib
 import io
 import json
 import math
+import tomllib
 import warnings
 import zipfile
 from collections.abc import Mapping, Sequence
 from dataclasses import asdict, dataclass, field, is_dataclass
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
@@ -50,6 +51,9 @@ from .pipeline import PERFORM, KeyMotionLearner, method_constants
 from .reactions import Evidence
 from .sarm import SARM, SarmParams
 from .variants import keyword_variants
+
+if TYPE_CHECKING:
+    from .tutor import SimulatedTutor
 
 __all__ = [
     "MODEL_FORMAT",
@@ -1706,3 +1710,66 @@ def _build(root: Path, meta: dict[str, Any]) -> SavedModel:
 def _optional_float(value: float | None) -> float | None:
     """``value`` as a plain float, None kept (JSON's null)."""
     return None if value is None else float(value)
+
+
+# --------------------------------------------------------------------------- tables
+
+
+def read_table(path: str | Path, what: str, suffixes: tuple[str, ...]) -> Any:
+    """The contents of a TOML, YAML or JSON file (whichever of ``suffixes`` it ends in).
+
+    ``what`` names the file in errors ("config file", "vocabulary file"); YAML
+    needs PyYAML. A missing file, another suffix or a file that does not parse
+    is an :class:`~keymotion.errors.InvalidInputError` naming the path.
+    """
+    path = Path(path)
+    if not path.is_file():
+        raise InvalidInputError(f"{path}: no such {what}.")
+    suffix = path.suffix.lower()
+    if suffix not in suffixes:
+        raise InvalidInputError(
+            f"{path}: {what}s must end in {', '.join(suffixes[:-1])} or {suffixes[-1]}, not "
+            f"{suffix or '(none)'}."
+        )
+    text = path.read_text(encoding="utf-8")
+    if suffix == ".toml":
+        try:
+            return tomllib.loads(text)
+        except tomllib.TOMLDecodeError as exc:
+            raise InvalidInputError(f"{path}: is not valid TOML ({exc}).") from exc
+    if suffix == ".json":
+        try:
+            return json.loads(text)
+        except json.JSONDecodeError as exc:
+            raise InvalidInputError(f"{path}: is not valid JSON ({exc}).") from exc
+    try:
+        import yaml
+    except ImportError as exc:
+        raise InvalidInputError(
+            f"{path}: reading YAML needs PyYAML (pip install pyyaml); or use TOML."
+        ) from exc
+    try:
+        raw = yaml.safe_load(text)
+    except yaml.YAMLError as exc:
+        raise InvalidInputError(f"{path}: is not valid YAML ({exc}).") from exc
+    return {} if raw is None else raw
+
+
+#: The suffixes of a vocabulary file (``keymotion demo --vocabulary FILE``).
+VOCABULARY_FILES = (".toml", ".json", ".yaml", ".yml")
+
+
+def read_person(path: str | Path, **settings: Any) -> SimulatedTutor:
+    """The simulated person of a vocabulary file (:func:`keymotion.tutor.person_from_mapping`).
+
+    ``settings`` (``SimulatedTutor``'s, e.g. ``noise_mm=3``) override the
+    file's ``person`` table.
+    """
+    from .tutor import person_from_mapping
+
+    mapping = read_table(path, "vocabulary file", VOCABULARY_FILES)
+    if settings and isinstance(mapping, Mapping):
+        given = mapping.get("person", {})
+        if isinstance(given, Mapping):  # otherwise person_from_mapping says what is wrong
+            mapping = {**mapping, "person": {**given, **settings}}
+    return person_from_mapping(mapping, str(path))
