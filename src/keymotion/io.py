@@ -58,6 +58,7 @@ if TYPE_CHECKING:
 __all__ = [
     "MODEL_FORMAT",
     "MODEL_VERSION",
+    "VOCABULARY_FILES",
     "ModelConstantsWarning",
     "ModelFileError",
     "SavedModel",
@@ -69,6 +70,8 @@ __all__ = [
     "load_learner",
     "load_model",
     "parse_letters",
+    "read_person",
+    "read_table",
     "recognition_record",
     "save_learner",
     "write_frames_csv",
