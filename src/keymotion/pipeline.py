@@ -406,7 +406,9 @@ class KeyMotionLearner:
         leave the gesture one letter of jitter; it costs larger motions with
         sensor noise (docs/demo.md, "Small quick motions"). Needs
         ``perform="exemplar"``: the states' rollout would be relative to the
-        rest posture. None: absolute positions.
+        rest posture (a key motion without any occurrence of two frames or
+        more, which has no exemplar and keeps its rollout, would be so too).
+        None: absolute positions.
     noise_floor : float, "auto" or None, default None
         (``"auto"`` in ``method="keymotion-positions"`` since 2026-12-25)
         :class:`SARM`'s ``noise_floor``: every state's noise gets the variance of
