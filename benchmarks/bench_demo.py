@@ -233,6 +233,8 @@ SETTINGS: dict[str, dict] = {
     "keymotion, annealed EM (anneal=0.1) + contingency": dict(**{**DEMO, "anneal": 0.1}, **LOOP),
     "keymotion + the SARM on positions relative to the rest posture (rest_anchor=25, 1 s; not a "
     "default) + contingency": dict(**{**DEMO, "rest_anchor": 25}, **LOOP),
+    "keymotion + the exemplar averaged over the occurrences (average_exemplar=True, DBA; not a "
+    "default) + contingency": dict(**{**DEMO, "average_exemplar": True}, **LOOP),
 }
 
 

@@ -546,6 +546,7 @@ def _learner_settings(learner: KeyMotionLearner) -> dict[str, Any]:
         "verify_shape": None if learner.verify_shape is None else float(learner.verify_shape),
         "split_shapes": None if learner.split_shapes is None else float(learner.split_shapes),
         "perform": str(learner.perform),
+        "average_exemplar": bool(learner.average_exemplar),
         "restart_criterion": learner.restart_criterion,
         "random_state": int(rs) if isinstance(rs, int | np.integer) else None,
         "extractor": learner.extractor,

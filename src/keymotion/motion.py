@@ -15,7 +15,11 @@ frames minus their mean) has the least summed DTW distance to the others'
 (:func:`keymotion.alignment.medoid_occurrence`), as programming by
 demonstration replays a demonstration. On the simulated tutor
 the person answers the exemplar of both meaningful motions far more often than
-their rollouts (docs/demo.md, "Performed as an exemplar").
+their rollouts (docs/demo.md, "Performed as an exemplar"). Through a noisy
+sensor one recorded occurrence carries the sensor's noise; ``average=True``
+performs instead the DTW barycentre of the occurrences (:func:`dtw_average`,
+Petitjean et al. 2011), the medoid's timing with the noise averaged out
+(docs/demo.md, "The exemplar averaged").
 """
 
 from __future__ import annotations
@@ -24,14 +28,27 @@ from collections.abc import Sequence
 from dataclasses import dataclass, replace
 
 import numpy as np
+import numpy.typing as npt
+from numba import njit
 
 from ._types import FloatArray, IntArray, Letters
-from .alignment import Span, medoid_occurrence
+from .alignment import MAX_TEMPLATE, Span, medoid_occurrence
 from .documents import Document
 from .errors import InvalidInputError
 from .sarm import SarmParams
 
-__all__ = ["CENTRED_EXEMPLAR", "KeyMotion", "exemplar_motion", "keyword_motion", "rollout"]
+__all__ = [
+    "CENTRED_EXEMPLAR",
+    "DTW_AVERAGE_ITERATIONS",
+    "KeyMotion",
+    "dtw_average",
+    "exemplar_motion",
+    "keyword_motion",
+    "rollout",
+]
+
+#: Refinements of :func:`dtw_average` (DBA converges in a few; Petitjean et al. 2011).
+DTW_AVERAGE_ITERATIONS = 5
 
 CENTRED_EXEMPLAR = True
 """Whether :func:`exemplar_motion` compares the occurrences' shapes (each minus its
@@ -202,7 +219,10 @@ def keyword_motion(
 
 
 def exemplar_motion(
-    motion: KeyMotion, sessions: Sequence[FloatArray], occurrences: Sequence[Span]
+    motion: KeyMotion,
+    sessions: Sequence[FloatArray],
+    occurrences: Sequence[Span],
+    average: bool = False,
 ) -> KeyMotion:
     """The key motion performed as its most typical recorded occurrence.
 
@@ -223,6 +243,13 @@ def exemplar_motion(
         The training sessions.
     occurrences : sequence of (session, start, stop)
         The key motion's occurrences in them, ``stop`` exclusive.
+    average : bool, default False
+        Perform the DTW barycentre (:func:`dtw_average`) of the occurrences'
+        shapes (each minus its mean frame; at most
+        :data:`keymotion.alignment.MAX_TEMPLATE`, evenly spaced, of three frames
+        or more), started from the medoid and placed where the medoid was:
+        the medoid's timing, the sensor's noise averaged out. ``exemplar``
+        stays the medoid's span.
 
     Returns
     -------
@@ -245,4 +272,88 @@ def exemplar_motion(
         return motion
     d, a, b = span
     frames = np.array(np.asarray(sessions[d], dtype=np.float64)[a:b])
+    if average:
+        usable = [o for o in occurrences if o[2] - o[1] > 2]
+        step = max(1, -(-len(usable) // MAX_TEMPLATE))  # at most MAX_TEMPLATE, evenly spaced
+        shapes = [np.asarray(sessions[o[0]], dtype=np.float64)[o[1] : o[2]] for o in usable[::step]]
+        centre = frames.mean(axis=0)
+        frames = dtw_average(frames - centre, [x - x.mean(axis=0) for x in shapes]) + centre
     return replace(motion, trajectory=frames, source="exemplar", exemplar=span)
+
+
+def dtw_average(
+    initial: npt.ArrayLike, series: Sequence[npt.ArrayLike], n_iter: int = DTW_AVERAGE_ITERATIONS
+) -> FloatArray:
+    """The DTW barycentre of ``series`` (DBA; Petitjean, Ketterlin and Gancarski 2011).
+
+    Starting from ``initial``, each iteration aligns every series to the
+    current average (DTW, Euclidean frame distance, steps (1, 1), (1, 0),
+    (0, 1)) and moves each average frame to the mean of the series frames
+    aligned to it. The length and timing stay ``initial``'s; what is averaged
+    out is what differs between the series, such as a sensor's white noise
+    (its standard deviation falls about as ``1 / sqrt(len(series))``).
+
+    Parameters
+    ----------
+    initial : array_like, shape (n, D)
+        The starting average (e.g. the medoid).
+    series : sequence of array_like, each shape (m_i, D)
+    n_iter : int, default :data:`DTW_AVERAGE_ITERATIONS`
+
+    Returns
+    -------
+    ndarray, shape (n, D)
+
+    Examples
+    --------
+    >>> ramp = np.linspace(0.0, 1.0, 5)[:, None]
+    >>> dtw_average(ramp, [ramp + 0.1, ramp - 0.1]).ravel().round(6).tolist()
+    [0.0, 0.25, 0.5, 0.75, 1.0]
+    """
+    avg = np.array(initial, dtype=np.float64)
+    if avg.ndim != 2 or not len(avg):
+        raise InvalidInputError(f"initial must have shape (n, D), n >= 1; got {avg.shape}.")
+    arrays = [np.ascontiguousarray(x, dtype=np.float64) for x in series]
+    if not arrays or any(x.ndim != 2 or x.shape[1] != avg.shape[1] or not len(x) for x in arrays):
+        raise InvalidInputError(
+            f"series must be one or more arrays of shape (m, {avg.shape[1]}), m >= 1."
+        )
+    for _ in range(int(n_iter)):
+        total = np.zeros_like(avg)
+        count = np.zeros(len(avg))
+        for x in arrays:
+            i, j = _dtw_path(avg, x)
+            np.add.at(total, i, x[j])
+            np.add.at(count, i, 1.0)
+        avg = total / count[:, None]  # every average frame is on every path
+    return avg
+
+
+@njit(cache=True)
+def _dtw_path(a, b):  # pragma: no cover - compiled
+    """The least-cost DTW path between ``a`` (n, D) and ``b`` (m, D): index arrays."""
+    n, m = a.shape[0], b.shape[0]
+    C = np.full((n + 1, m + 1), np.inf)
+    C[0, 0] = 0.0
+    for i in range(1, n + 1):
+        for j in range(1, m + 1):
+            d = 0.0
+            for k in range(a.shape[1]):
+                d += (a[i - 1, k] - b[j - 1, k]) ** 2
+            C[i, j] = np.sqrt(d) + min(C[i - 1, j - 1], C[i - 1, j], C[i, j - 1])
+    pi = np.empty(n + m, np.int64)
+    pj = np.empty(n + m, np.int64)
+    i, j, k = n, m, 0
+    while i > 0 and j > 0:
+        pi[k] = i - 1
+        pj[k] = j - 1
+        k += 1
+        best = min(C[i - 1, j - 1], C[i - 1, j], C[i, j - 1])
+        if best == C[i - 1, j - 1]:
+            i -= 1
+            j -= 1
+        elif best == C[i - 1, j]:
+            i -= 1
+        else:
+            j -= 1
+    return pi[:k][::-1], pj[:k][::-1]

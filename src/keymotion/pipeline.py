@@ -613,6 +613,13 @@ class KeyMotionLearner:
         "Performed as an exemplar"). Only what is performed changes; letters,
         keywords and occurrences do not. Meant for positions: an exemplar of
         IMU channels is no more a command than their rollout.
+    average_exemplar : bool, default False
+        With ``perform="exemplar"``: perform the DTW barycentre of the key
+        motion's occurrences (:func:`keymotion.motion.dtw_average`) instead of
+        the recorded medoid, its timing kept and the sensor's noise averaged
+        out. The shape checks (``merge_shapes``, ``split_shapes``,
+        ``verify_shape``) compare with it too. docs/demo.md, "The exemplar
+        averaged".
     restart_criterion : {"likelihood", "description_length"}, default "likelihood"
         Which of the ``n_init`` EM restarts the learner keeps. ``"likelihood"``
         is the SARM's own choice, the highest log-likelihood.
@@ -779,6 +786,7 @@ class KeyMotionLearner:
         verify_shape: float | None = None,
         split_shapes: float | None = None,
         perform: Literal["rollout", "exemplar"] = "rollout",
+        average_exemplar: bool = False,
         restart_criterion: Literal["likelihood", "description_length"] = "likelihood",
         random_state: int | np.random.Generator | None = None,
         progress: bool = False,
@@ -824,6 +832,7 @@ class KeyMotionLearner:
         self.verify_shape = verify_shape
         self.split_shapes = split_shapes
         self.perform = perform
+        self.average_exemplar = average_exemplar
         self.restart_criterion = restart_criterion
         self.random_state = random_state
         self.progress = progress
@@ -1027,6 +1036,13 @@ class KeyMotionLearner:
                     "its key motion's exemplar and needs perform='exemplar'; pass "
                     "verify_shape=None with perform='rollout'."
                 )
+        _require_bool(self.average_exemplar, "average_exemplar")
+        if self.average_exemplar and self.perform != "exemplar":
+            raise InvalidInputError(
+                "average_exemplar=True averages a key motion's occurrences into what it "
+                "performs and needs perform='exemplar' (method 'keymotion-positions'), or "
+                "average_exemplar=False."
+            )
         if self.rest_anchor is not None and self.perform != "exemplar":
             raise InvalidInputError(
                 f"rest_anchor={self.rest_anchor!r} models positions relative to the rest "
@@ -1261,8 +1277,12 @@ class KeyMotionLearner:
                     continue  # a motion of its own with no name left: no split
                 taken.add(name)
                 children[kw] = name
-                motions[name] = exemplar_motion(motions[kw], sessions, _spans(rest))
-            motions[kw] = exemplar_motion(motions[kw], sessions, _spans(mine))
+                motions[name] = exemplar_motion(
+                    motions[kw], sessions, _spans(rest), self.average_exemplar
+                )
+            motions[kw] = exemplar_motion(
+                motions[kw], sessions, _spans(mine), self.average_exemplar
+            )
         for kw, target in list(self.misread_.items()):
             if target in self.misread_:  # it was found to misread another after kw chose it
                 del self.misread_[kw]
@@ -1322,7 +1342,7 @@ class KeyMotionLearner:
     ) -> KeyMotion:
         """``motion`` performed as the most typical of ``kw``'s occurrences (``exemplar``)."""
         spans = [(o.session, o.start, o.stop) for o in self.occurrences_[kw]]
-        return exemplar_motion(motion, sessions, spans)
+        return exemplar_motion(motion, sessions, spans, self.average_exemplar)
 
     def _extract(
         self, model: SARM, sessions: list[FloatArray], config: ExtractorConfig | ChunkerConfig
