@@ -254,3 +254,94 @@ def test_the_report_and_figure_show_the_exemplar(tmp_path, held_out, pair):
     labels = [t.get_text() for t in fig.legends[0].get_texts()]
     assert "performed: its most typical occurrence" in labels
     assert not any(t.startswith("generated") for t in labels)
+
+
+# ------------------------------------------------------- the exemplar averaged (DBA)
+
+
+def _dtw_path_by_hand(a, b):
+    """The least-cost DTW path by the full recursion, ties as _dtw_path breaks them."""
+    n, m = len(a), len(b)
+    C = np.full((n + 1, m + 1), np.inf)
+    C[0, 0] = 0.0
+    for i in range(1, n + 1):
+        for j in range(1, m + 1):
+            C[i, j] = np.linalg.norm(a[i - 1] - b[j - 1]) + min(
+                C[i - 1, j - 1], C[i - 1, j], C[i, j - 1]
+            )
+    path, i, j = [], n, m
+    while i > 0 and j > 0:
+        path.append((i - 1, j - 1))
+        best = min(C[i - 1, j - 1], C[i - 1, j], C[i, j - 1])
+        i, j = (
+            (i - 1, j - 1)
+            if best == C[i - 1, j - 1]
+            else (i - 1, j)
+            if best == C[i - 1, j]
+            else (i, j - 1)
+        )
+    return C[n, m], path[::-1]
+
+
+@settings(max_examples=40, deadline=None)
+@given(st.integers(1, 9), st.integers(1, 9), st.integers(0, 2**31 - 1))
+def test_the_dtw_path_is_the_least_cost_path(n, m, seed):
+    from keymotion.motion import _dtw_path
+
+    rng = np.random.default_rng(seed)
+    a, b = rng.normal(size=(n, 2)), rng.normal(size=(m, 2))
+    i, j = _dtw_path(a, b)
+    cost, path = _dtw_path_by_hand(a, b)
+    assert list(zip(i.tolist(), j.tolist(), strict=True)) == path
+    assert (i[0], j[0], i[-1], j[-1]) == (0, 0, n - 1, m - 1)
+    assert np.all(np.diff(i) >= 0) and np.all(np.diff(j) >= 0)
+    assert np.linalg.norm(a[i] - b[j], axis=1).sum() == pytest.approx(cost)
+
+
+def test_dtw_average_averages_out_noise_and_keeps_the_timing():
+    from keymotion.motion import dtw_average
+
+    rng = np.random.default_rng(0)
+    t = np.linspace(0.0, 1.0, 40)
+    shape = np.c_[100 * np.sin(np.pi * t), 50 * t]
+    noisy = [shape + rng.normal(0.0, 4.0, shape.shape) for _ in range(30)]
+    avg = dtw_average(noisy[0], noisy)
+    assert avg.shape == shape.shape
+    error = np.sqrt(np.mean((avg - shape) ** 2))
+    assert error < 0.5 * np.sqrt(np.mean((noisy[0] - shape) ** 2))  # 4 mm -> under 2
+    # identical series are their own average; the length is the start's
+    assert np.allclose(dtw_average(shape, [shape, shape]), shape)
+    assert dtw_average(shape[:25], noisy).shape == (25, 2)
+    with pytest.raises(InvalidInputError, match="series must be one or more arrays"):
+        dtw_average(shape, [np.zeros((5, 3))])
+
+
+def test_the_averaged_exemplar_is_the_medoid_span_with_less_noise(tmp_path):
+    from keymotion.io import load_model, save_learner
+    from keymotion.pipeline import method_settings
+    from keymotion.tutor import SimulatedTutor
+
+    tutor = SimulatedTutor(noise_mm=3.0)
+    recs = tutor.record_sessions(np.random.default_rng(0), n_per_topic=3)
+    data = [r.X for r in recs]
+    settings = method_settings("keymotion-positions", n_init=1, n_iter=10)
+    plain = KeyMotionLearner(**settings, random_state=0).fit(data)
+    averaged = KeyMotionLearner(**settings, average_exemplar=True, random_state=0).fit(data)
+    assert averaged.keywords_
+    for motion in averaged.motions_.values():
+        s, a, b = motion.exemplar
+        assert motion.source == "exemplar" and len(motion.trajectory) == b - a
+        recorded = data[s][a:b]
+        # smoother than the recording: the frame-to-frame jitter of 3 mm noise is averaged out
+        jitter = np.abs(np.diff(motion.trajectory, 2, axis=0)).mean()
+        assert jitter < 0.6 * np.abs(np.diff(recorded, 2, axis=0)).mean()
+        np.testing.assert_allclose(motion.trajectory.mean(0), recorded.mean(0), atol=1e-9)
+    save_learner(averaged, tmp_path / "m", data=data)
+    back = load_model(tmp_path / "m").learner
+    assert back.average_exemplar
+    for key, motion in averaged.motions_.items():
+        np.testing.assert_array_equal(back.motions_[key].trajectory, motion.trajectory)
+    assert back.recognize(data[1]) == averaged.recognize(data[1])
+    assert plain.average_exemplar is False
+    with pytest.raises(InvalidInputError, match="average_exemplar=True averages"):
+        KeyMotionLearner(average_exemplar=True).fit(data)  # perform='rollout'

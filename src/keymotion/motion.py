@@ -277,7 +277,8 @@ def exemplar_motion(
         step = max(1, -(-len(usable) // MAX_TEMPLATE))  # at most MAX_TEMPLATE, evenly spaced
         shapes = [np.asarray(sessions[o[0]], dtype=np.float64)[o[1] : o[2]] for o in usable[::step]]
         centre = frames.mean(axis=0)
-        frames = dtw_average(frames - centre, [x - x.mean(axis=0) for x in shapes]) + centre
+        shape = dtw_average(frames - centre, [x - x.mean(axis=0) for x in shapes])
+        frames = shape - shape.mean(axis=0) + centre  # where the medoid was performed
     return replace(motion, trajectory=frames, source="exemplar", exemplar=span)
 
 
@@ -288,10 +289,14 @@ def dtw_average(
 
     Starting from ``initial``, each iteration aligns every series to the
     current average (DTW, Euclidean frame distance, steps (1, 1), (1, 0),
-    (0, 1)) and moves each average frame to the mean of the series frames
-    aligned to it. The length and timing stay ``initial``'s; what is averaged
-    out is what differs between the series, such as a sensor's white noise
-    (its standard deviation falls about as ``1 / sqrt(len(series))``).
+    (0, 1)) and moves each average frame to the mean over the series of each
+    series' mean frame aligned to it. Each series counts once per frame, so a
+    long one (a movement joined with the next) whose many frames warp onto a
+    few does not pull those few its way, as it does when every aligned frame
+    counts once (the original DBA). The length and timing stay ``initial``'s;
+    what is averaged out is what differs between the series, such as a
+    sensor's white noise (its standard deviation falls about as
+    ``1 / sqrt(len(series))``).
 
     Parameters
     ----------
@@ -320,12 +325,14 @@ def dtw_average(
         )
     for _ in range(int(n_iter)):
         total = np.zeros_like(avg)
-        count = np.zeros(len(avg))
         for x in arrays:
             i, j = _dtw_path(avg, x)
-            np.add.at(total, i, x[j])
+            own = np.zeros_like(avg)
+            count = np.zeros(len(avg))
+            np.add.at(own, i, x[j])
             np.add.at(count, i, 1.0)
-        avg = total / count[:, None]  # every average frame is on every path
+            total += own / count[:, None]  # every average frame is on every path
+        avg = total / len(arrays)
     return avg
 
 
