@@ -1258,3 +1258,22 @@ def test_learn_writes_a_key_motion_split_off_another(tmp_path, capsys, monkeypat
         if o.session == 0
     )  # fmt: skip
     assert sorted((o["start"], o["stop"], o["keyword"]) for o in found) == expected
+
+
+def test_average_exemplar_flag_performs_the_averaged_occurrences(tmp_path, capsys, motif):
+    files = _npy_files(tmp_path, motif)
+    code, _, err = run(capsys, "learn", *files, "--out", tmp_path / "a", *POSITIONS,
+                       "--average-exemplar")  # fmt: skip
+    assert code == 0, err
+    learned = load_model(tmp_path / "a").learner
+    reference = KeyMotionLearner.from_method(
+        "keymotion-positions", n_states=4, n_iter=3, n_init=1, random_state=0,
+        average_exemplar=True,
+    ).fit(motif)  # fmt: skip
+    assert learned.average_exemplar and learned.keywords_ == reference.keywords_
+    for kw, motion in reference.motions_.items():
+        np.testing.assert_allclose(learned.motions_[kw].trajectory, motion.trajectory)
+    code, _, err = run(capsys, "learn", *files, "--out", tmp_path / "r", *POSITIONS,
+                       "--average-exemplar", "--perform", "rollout", "--verify-shape", "none",
+                       "--split-shapes", "none")  # fmt: skip
+    assert code == 2 and "average_exemplar=True averages" in err, err

@@ -142,6 +142,7 @@ _LEARN_SETTINGS: dict[str, tuple[Any, str]] = {
     "verify-shape": (None, "verify"),
     "split-shapes": (None, "split-shapes"),
     "perform": ("rollout", "perform"),
+    "average-exemplar": (False, "bool"),
     "ub": (0.9, "float"),
     "ma": (2, "int"),
     "fmax": (0.4, "float"),
@@ -952,6 +953,14 @@ def learn(
         "different repetitions; docs/demo.md, 'Key motions of one shape'). (default: no; yes "
         "with --method keymotion-positions)",
     ),
+    average_exemplar: bool | None = typer.Option(
+        None,
+        "--average-exemplar/--no-average-exemplar",
+        help="With --perform exemplar: perform the DTW barycentre of a key motion's "
+        "occurrences (its medoid's timing, the sensor's noise averaged out) instead of the "
+        "one recorded medoid; the shape checks compare with it too (docs/demo.md, 'The "
+        "exemplar averaged'). (default: no)",
+    ),
     verify_shape: str | None = typer.Option(
         None,
         "--verify-shape",
@@ -1112,6 +1121,7 @@ def learn(
         "verify-shape": verify_shape,
         "split-shapes": split_shapes,
         "perform": None if perform is None else perform.value,
+        "average-exemplar": average_exemplar,
         "ub": ub,
         "ma": ma,
         "fmax": fmax,
@@ -1224,6 +1234,7 @@ def learn(
         split_shapes=s["split-shapes"],
         noise_floor=s["noise-floor"],
         perform=s["perform"],
+        average_exemplar=s["average-exemplar"],
         extractor=s["extractor"],
         restart_criterion=s["restart-criterion"],
         chunker=_chunker_settings(s),
