@@ -345,3 +345,12 @@ def test_the_averaged_exemplar_is_the_medoid_span_with_less_noise(tmp_path):
     assert plain.average_exemplar is False
     with pytest.raises(InvalidInputError, match="average_exemplar=True averages"):
         KeyMotionLearner(average_exemplar=True).fit(data)  # perform='rollout'
+
+
+def test_an_averaged_exemplar_of_two_frame_occurrences_is_the_medoid():
+    X = np.c_[np.r_[0.0, 1, 0, 2, 0, 1]]
+    m = KeyMotion((0,), np.array([1]), np.zeros((1, 1)), np.zeros((2, 1)), 3)
+    spans = [(0, 0, 2), (0, 2, 4), (0, 4, 6)]
+    plain, averaged = exemplar_motion(m, [X], spans), exemplar_motion(m, [X], spans, average=True)
+    assert averaged.exemplar == plain.exemplar
+    np.testing.assert_array_equal(averaged.trajectory, plain.trajectory)

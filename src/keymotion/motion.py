@@ -272,8 +272,8 @@ def exemplar_motion(
         return motion
     d, a, b = span
     frames = np.array(np.asarray(sessions[d], dtype=np.float64)[a:b])
-    if average:
-        usable = [o for o in occurrences if o[2] - o[1] > 2]
+    usable = [o for o in occurrences if o[2] - o[1] > 2] if average else []
+    if usable:  # an occurrence of two frames or fewer has no shape to average
         step = max(1, -(-len(usable) // MAX_TEMPLATE))  # at most MAX_TEMPLATE, evenly spaced
         shapes = [np.asarray(sessions[o[0]], dtype=np.float64)[o[1] : o[2]] for o in usable[::step]]
         centre = frames.mean(axis=0)
