@@ -235,6 +235,10 @@ SETTINGS: dict[str, dict] = {
     "default) + contingency": dict(**{**DEMO, "rest_anchor": 25}, **LOOP),
     "keymotion + the exemplar averaged over the occurrences (average_exemplar=True, DBA; not a "
     "default) + contingency": dict(**{**DEMO, "average_exemplar": True}, **LOOP),
+    "keymotion + both: positions relative to the rest posture and the exemplar averaged "
+    "(rest_anchor=25, average_exemplar=True; not a default) + contingency": dict(
+        **{**DEMO, "rest_anchor": 25, "average_exemplar": True}, **LOOP
+    ),
 }
 
 

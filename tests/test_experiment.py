@@ -336,6 +336,7 @@ def test_self_recognition_finds_a_gesture_too_small_for_the_persons_judge(tmp_pa
     assert main([*argv, "--out", str(tmp_path / "out")]) == 0
     out = " ".join(capsys.readouterr().out.split())
     assert "own 'tap' performances a 'tap'" in out and "'circle'" not in out.split("warning")[1]
+    assert "person.via_jitter_mm, now 5 mm" in out  # the person's own settings, not a default
     recorded = json.loads((tmp_path / "out" / "interaction.json").read_text())["person"]
     assert recorded["self_recognition"]["circle"] >= 0.9 > recorded["self_recognition"]["tap"]
 

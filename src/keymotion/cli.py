@@ -1855,15 +1855,15 @@ def demo(
     from .reactions import ContingencyRule
     from .tutor import person_mapping
 
-    tutor = _simulated_person(vocabulary)
-    # How often the person deems their own performances their gestures: the filter's
-    # ground truth means little where the judge cannot recognise a gesture.
-    recognised = tutor.self_recognition(np.random.default_rng(seed), SELF_RECOGNITION_TRIALS)
     if method not in ("keymotion", "paper"):
         raise InvalidInputError(
             f"--method must be 'keymotion' or 'paper', got {method!r}; the demo's data are "
             "hand positions, so 'keymotion' already runs keymotion-positions."
         )
+    tutor = _simulated_person(vocabulary)
+    # How often the person deems their own performances their gestures: the filter's
+    # ground truth means little where the judge cannot recognise a gesture.
+    recognised = tutor.self_recognition(np.random.default_rng(seed), SELF_RECOGNITION_TRIALS)
     # The tutor's data are hand positions: keymotion's method for positions (occurrences
     # trimmed to the movement, repetitions that are one movement joined).
     settings = method_settings("keymotion-positions" if method == "keymotion" else method)
@@ -1953,8 +1953,8 @@ def demo(
                 f"{round(share * SELF_RECOGNITION_TRIALS)} of {SELF_RECOGNITION_TRIALS} of their "
                 f"own {name!r} performances a {name!r}, so the robot can hardly earn an answer "
                 "to it: make the gesture larger, or give the person steadier via-points "
-                "(person.via_jitter_mm, 5 mm) or a more tolerant judge (person.max_distance, "
-                "0.15 of the gesture's size)."
+                f"(person.via_jitter_mm, now {tutor.via_jitter_mm:g} mm) or a more tolerant "
+                f"judge (person.max_distance, now {tutor.max_distance:g} of the gesture's size)."
             )
     _noise_floor_line(console, res.learner)
     _rest_anchor_line(console, res.learner, tutor.rate)
