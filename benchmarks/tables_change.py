@@ -37,16 +37,12 @@ def _tables(where: str, vocabulary: str) -> dict[str, dict] | None:
             return None
         text = path.read_text()
     else:
-        shown = subprocess.run(
-            ["git", "show", f"{where}:docs/demo_{vocabulary}.json"],
-            capture_output=True,
-            text=True,
-        )
-        if shown.returncode:
-            if "does not exist" in shown.stderr or "exists on disk, but not in" in shown.stderr:
-                return None
-            raise SystemExit(f"git show {where}:docs/demo_{vocabulary}.json: {shown.stderr}")
-        text = shown.stdout
+        blob = f"{where}:docs/demo_{vocabulary}.json"
+        if subprocess.run(["git", "cat-file", "-e", blob], capture_output=True).returncode:
+            return None  # no such file at that commit, or no such commit
+        text = subprocess.run(
+            ["git", "show", blob], check=True, capture_output=True, text=True
+        ).stdout
     return {r["setting"]: r for r in json.loads(text)}
 
 
@@ -83,6 +79,8 @@ def main(argv: list[str] | None = None) -> int:
     if missing:  # e.g. a vocabulary written after the old commit
         print(f"(left out: {', '.join(missing)}, not in both {args.old} and {args.new})\n")
     args.vocabulary = [v for v in asked if v not in missing]
+    if not args.vocabulary:
+        parser.error(f"no vocabulary has tables in both {args.old} and {args.new}")
     names = [s for s in new[args.vocabulary[0]] if all(s in old[v] for v in args.vocabulary)]
     print("| row | " + " | ".join(args.vocabulary) + " |")
     print("|---" * (len(args.vocabulary) + 1) + "|")
