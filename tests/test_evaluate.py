@@ -623,6 +623,7 @@ def test_bench_demo_gives_the_same_runs_in_several_processes(monkeypatch, tmp_pa
 
 def test_bench_demo_runs_a_file_of_gestures_with_the_person_options(monkeypatch, tmp_path):
     """--vocabulary FILE: the sixth written out is the built-in sixth; --noise-mm wins."""
+    import argparse
     import json
     import sys
     from pathlib import Path
@@ -642,7 +643,7 @@ def test_bench_demo_runs_a_file_of_gestures_with_the_person_options(monkeypatch,
     rng = [np.random.default_rng(2) for _ in range(2)]
     a, b = (t.record_sessions(r, n_per_topic=1) for t, r in zip((tutor, same), rng, strict=True))
     assert all(np.array_equal(x.X, y.X) for x, y in zip(a, b, strict=True))
-    with pytest.raises(Exception, match="neither a vocabulary"):
+    with pytest.raises(argparse.ArgumentTypeError, match="neither a vocabulary"):
         bench.vocabulary_option(str(Path(tmp_path) / "none.toml"))
 
 
