@@ -333,8 +333,10 @@ def test_the_averaged_exemplar_is_the_medoid_span_with_less_noise(tmp_path):
         assert motion.source == "exemplar" and len(motion.trajectory) == b - a
         recorded = data[s][a:b]
         # smoother than the recording: the frame-to-frame jitter of 3 mm noise is averaged out
+        # (0.41-0.61 of the recording's here: the second difference holds the motion's own
+        # curvature too, and the scaling to the medoid's size (factors 0.98-1.07) scales it)
         jitter = np.abs(np.diff(motion.trajectory, 2, axis=0)).mean()
-        assert jitter < 0.6 * np.abs(np.diff(recorded, 2, axis=0)).mean()
+        assert jitter < 0.65 * np.abs(np.diff(recorded, 2, axis=0)).mean()
         np.testing.assert_allclose(motion.trajectory.mean(0), recorded.mean(0), atol=1e-9)
     save_learner(averaged, tmp_path / "m", data=data)
     back = load_model(tmp_path / "m").learner
@@ -354,3 +356,80 @@ def test_an_averaged_exemplar_of_two_frame_occurrences_is_the_medoid():
     plain, averaged = exemplar_motion(m, [X], spans), exemplar_motion(m, [X], spans, average=True)
     assert averaged.exemplar == plain.exemplar
     np.testing.assert_array_equal(averaged.trajectory, plain.trajectory)
+
+
+def _bump(n=40):
+    t = np.linspace(0.0, 1.0, n)
+    return np.c_[40 * np.sin(np.pi * t) ** 2, 20 * np.sin(2 * np.pi * t)]
+
+
+def _rms(x):
+    return float(np.sqrt(np.mean(np.sum((x - x.mean(0)) ** 2, axis=1))))
+
+
+def test_an_averaged_exemplar_pulled_in_by_occurrences_that_cover_less_is_scaled_back(
+    monkeypatch,
+):
+    import keymotion.motion
+
+    # ten whole bumps and three that cover only its first third: warped onto the
+    # medoid (a whole one), the partial ones pull the mean towards the bump's centre
+    rng = np.random.default_rng(3)
+    shape = _bump()
+    pieces = [shape + rng.normal(0, 0.5, shape.shape) for _ in range(10)]
+    pieces += [shape[:14] + rng.normal(0, 0.5, (14, 2)) for _ in range(3)]
+    X = np.concatenate(pieces)
+    bounds = np.cumsum([0] + [len(p) for p in pieces])
+    spans = [(0, int(a), int(b)) for a, b in zip(bounds[:-1], bounds[1:], strict=True)]
+    m = KeyMotion((0,), np.array([40]), np.zeros((1, 2)), np.zeros((3, 2)), 40)
+    medoid = exemplar_motion(m, [X], spans).trajectory
+    assert len(medoid) == 40  # a whole bump
+    sized = exemplar_motion(m, [X], spans, average=True).trajectory
+    monkeypatch.setattr(keymotion.motion, "SIZED_AVERAGE", False)
+    unsized = exemplar_motion(m, [X], spans, average=True).trajectory
+    monkeypatch.setattr(keymotion.motion, "AVERAGE_STATISTIC", "median")
+    median = exemplar_motion(m, [X], spans, average=True).trajectory
+
+    def error(x):  # from the noise-free bump, both centred
+        return _rms((x - x.mean(0)) - (shape - shape.mean(0)))
+
+    assert _rms(unsized) < 0.85 * _rms(shape)  # 16.6 against 20.0
+    assert abs(_rms(sized) - _rms(medoid)) < 0.5 * abs(_rms(unsized) - _rms(medoid))
+    # the scaling gives the size back, not the shape; the median keeps both
+    assert error(sized) > 5.0 and error(median) < 1.0  # 0.5 mm of noise per axis
+    for x in (sized, unsized, median):
+        np.testing.assert_allclose(x.mean(0), medoid.mean(0), atol=1e-9)
+
+
+def test_an_averaged_exemplar_is_scaled_by_the_least_squares_factor_onto_the_medoid():
+    from keymotion.motion import dtw_average
+
+    rng = np.random.default_rng(4)
+    shape = _bump()
+    pieces = [shape + rng.normal(0, 4.0, shape.shape) for _ in range(20)]
+    X = np.concatenate(pieces)
+    spans = [(0, 40 * i, 40 * (i + 1)) for i in range(20)]
+    m = KeyMotion((0,), np.array([40]), np.zeros((1, 2)), np.zeros((3, 2)), 40)
+    medoid = exemplar_motion(m, [X], spans).trajectory
+    robust = exemplar_motion(m, [X], spans, average=True).trajectory
+    b = medoid - medoid.mean(0)
+    a = dtw_average(b, [p - p.mean(0) for p in pieces])
+    a -= a.mean(0)
+    factor = np.sum(a * b) / np.sum(a * a)
+    np.testing.assert_allclose(robust - robust.mean(0), factor * a)
+    # the factor does not inflate the average with the medoid's noise (4 mm per axis)
+    assert 0.95 < factor < 1.05 and _rms(medoid) > 1.02 * _rms(shape)
+    assert _rms(robust) < _rms(medoid)
+
+
+def test_dtw_average_median_ignores_a_minority_and_refuses_other_statistics():
+    from keymotion.motion import dtw_average
+
+    shape = _bump()
+    odd = [shape[:10], shape[:12]]  # two of five cover the first quarter only
+    median = dtw_average(shape, [shape, shape, shape, *odd], statistic="median")
+    np.testing.assert_allclose(median, shape)
+    mean = dtw_average(shape, [shape, shape, shape, *odd])
+    assert np.abs(mean - shape).max() > 5.0
+    with pytest.raises(InvalidInputError, match="statistic must be 'mean' or 'median'"):
+        dtw_average(shape, [shape], statistic="trimmed")

@@ -957,8 +957,8 @@ def learn(
         None,
         "--average-exemplar/--no-average-exemplar",
         help="With --perform exemplar: perform the DTW barycentre of a key motion's "
-        "occurrences (its medoid's timing, the sensor's noise averaged out) instead of the "
-        "one recorded medoid; the shape checks compare with it too (docs/demo.md, 'The "
+        "occurrences (its medoid's timing and size, the sensor's noise averaged out) instead "
+        "of the one recorded medoid; the shape checks compare with it too (docs/demo.md, 'The "
         "exemplar averaged'). (default: no)",
     ),
     verify_shape: str | None = typer.Option(

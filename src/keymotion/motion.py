@@ -40,6 +40,8 @@ from .sarm import SarmParams
 __all__ = [
     "CENTRED_EXEMPLAR",
     "DTW_AVERAGE_ITERATIONS",
+    "AVERAGE_STATISTIC",
+    "SIZED_AVERAGE",
     "KeyMotion",
     "dtw_average",
     "exemplar_motion",
@@ -49,6 +51,34 @@ __all__ = [
 
 #: Refinements of :func:`dtw_average` (DBA converges in a few; Petitjean et al. 2011).
 DTW_AVERAGE_ITERATIONS = 5
+
+AVERAGE_STATISTIC = "mean"
+"""How :func:`exemplar_motion` with ``average`` combines the occurrences per frame.
+
+``"mean"`` is DBA's own. ``"median"`` (:func:`dtw_average` with
+``statistic="median"``) is not moved by a minority of occurrences that cover
+more or less of the motion than the medoid, but it is noisier (a median of
+Gaussian noise has about 1.25 times the mean's spread) and jerkier (each frame
+may take another occurrence's value); on the simulated person it is level with
+the mean (``benchmarks/bench_demo.py``, the rows of the exemplar averaged;
+docs/demo.md, "The exemplar averaged").
+"""
+
+SIZED_AVERAGE = True
+"""Whether :func:`exemplar_motion` with ``average`` scales the average to the medoid.
+
+Occurrences that cover more or less of the motion than the medoid (one tap of
+three, two repetitions joined) warp onto it where their content differs, and
+their frames there pull the average towards the motion's centre. For a slower
+person (pauses of 0.2-0.8 s at the via points) a 40 mm tap's mean came out at
+half its size, and the person no longer took the robot's performance for a
+tap. The average is scaled by the least-squares factor that fits it to the
+medoid whose timing it shares, ``<medoid, average> / <average, average>``
+(both centred): the sensor's noise, uncorrelated with the shape, does not
+inflate it, and an average that kept its size stays as it is. It gives the
+size back, not the shape (``tests/test_exemplar.py``). False performs the
+average unscaled (as first measured, 2026-12-25).
+"""
 
 CENTRED_EXEMPLAR = True
 """Whether :func:`exemplar_motion` compares the occurrences' shapes (each minus its
@@ -247,9 +277,11 @@ def exemplar_motion(
         Perform the DTW barycentre (:func:`dtw_average`) of the occurrences'
         shapes (each minus its mean frame; at most
         :data:`keymotion.alignment.MAX_TEMPLATE`, evenly spaced, of three frames
-        or more), started from the medoid and placed where the medoid was:
-        the medoid's timing, the sensor's noise averaged out. ``exemplar``
-        stays the medoid's span.
+        or more; per frame the mean over them, :data:`AVERAGE_STATISTIC`),
+        started from the medoid, scaled to its size (the least-squares factor
+        onto the medoid, :data:`SIZED_AVERAGE`) and placed where the medoid
+        was: the medoid's timing and size, the sensor's noise averaged out.
+        ``exemplar`` stays the medoid's span.
 
     Returns
     -------
@@ -277,13 +309,28 @@ def exemplar_motion(
         step = max(1, -(-len(usable) // MAX_TEMPLATE))  # at most MAX_TEMPLATE, evenly spaced
         shapes = [np.asarray(sessions[o[0]], dtype=np.float64)[o[1] : o[2]] for o in usable[::step]]
         centre = frames.mean(axis=0)
-        shape = dtw_average(frames - centre, [x - x.mean(axis=0) for x in shapes])
-        frames = shape - shape.mean(axis=0) + centre  # where the medoid was performed
+        shape = dtw_average(
+            frames - centre, [x - x.mean(axis=0) for x in shapes], statistic=AVERAGE_STATISTIC
+        )
+        shape = shape - shape.mean(axis=0)
+        if SIZED_AVERAGE:
+            shape = shape * _size_onto(shape, frames - centre)
+        frames = shape + centre  # where the medoid was performed
     return replace(motion, trajectory=frames, source="exemplar", exemplar=span)
 
 
+def _size_onto(shape: FloatArray, target: FloatArray) -> float:
+    """The factor ``a`` minimising ``||target - a * shape||`` (1 when that is not positive)."""
+    power = float(np.sum(shape * shape))
+    factor = float(np.sum(shape * target)) / power if power > 0.0 else 1.0
+    return factor if factor > 0.0 else 1.0
+
+
 def dtw_average(
-    initial: npt.ArrayLike, series: Sequence[npt.ArrayLike], n_iter: int = DTW_AVERAGE_ITERATIONS
+    initial: npt.ArrayLike,
+    series: Sequence[npt.ArrayLike],
+    n_iter: int = DTW_AVERAGE_ITERATIONS,
+    statistic: str = "mean",
 ) -> FloatArray:
     """The DTW barycentre of ``series`` (DBA; Petitjean, Ketterlin and Gancarski 2011).
 
@@ -304,6 +351,11 @@ def dtw_average(
         The starting average (e.g. the medoid).
     series : sequence of array_like, each shape (m_i, D)
     n_iter : int, default :data:`DTW_AVERAGE_ITERATIONS`
+    statistic : {"mean", "median"}, default "mean"
+        Over the series, per average frame and channel: the mean (DBA), or the
+        median, which a minority of series that cover more or less of the
+        shape than the others (and so warp onto frames they do not match)
+        does not move.
 
     Returns
     -------
@@ -323,16 +375,18 @@ def dtw_average(
         raise InvalidInputError(
             f"series must be one or more arrays of shape (m, {avg.shape[1]}), m >= 1."
         )
+    if statistic not in ("mean", "median"):
+        raise InvalidInputError(f"statistic must be 'mean' or 'median'; got {statistic!r}.")
+    combine = np.mean if statistic == "mean" else np.median
     for _ in range(int(n_iter)):
-        total = np.zeros_like(avg)
-        for x in arrays:
+        own = np.zeros((len(arrays), *avg.shape))
+        for k, x in enumerate(arrays):
             i, j = _dtw_path(avg, x)
-            own = np.zeros_like(avg)
             count = np.zeros(len(avg))
-            np.add.at(own, i, x[j])
+            np.add.at(own[k], i, x[j])
             np.add.at(count, i, 1.0)
-            total += own / count[:, None]  # every average frame is on every path
-        avg = total / len(arrays)
+            own[k] /= count[:, None]  # every average frame is on every path
+        avg = combine(own, axis=0)
     return avg
 
 

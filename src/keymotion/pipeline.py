@@ -616,7 +616,9 @@ class KeyMotionLearner:
     average_exemplar : bool, default False
         With ``perform="exemplar"``: perform the DTW barycentre of the key
         motion's occurrences (:func:`keymotion.motion.dtw_average`) instead of
-        the recorded medoid, its timing kept and the sensor's noise averaged
+        the recorded medoid, its timing and size kept (the average scaled by
+        the least-squares factor onto the medoid,
+        :data:`keymotion.motion.SIZED_AVERAGE`) and the sensor's noise averaged
         out. The shape checks (``merge_shapes``, ``split_shapes``,
         ``verify_shape``) compare with it too. docs/demo.md, "The exemplar
         averaged".
