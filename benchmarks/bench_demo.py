@@ -68,6 +68,8 @@ NO_BOUTS = dict(bouts=False, merge_shapes=False)
 CONSTANTS = {
     "still_hysteresis": (movement, "STILL_HYSTERESIS"),
     "centred_exemplar": (keymotion.motion, "CENTRED_EXEMPLAR"),
+    "average_statistic": (keymotion.motion, "AVERAGE_STATISTIC"),
+    "sized_average": (keymotion.motion, "SIZED_AVERAGE"),
     "rest_floor_at_window": (pipeline, "REST_FLOOR_AT_WINDOW"),
     "merge_same_movements": (pipeline, "MERGE_SAME_MOVEMENTS"),
     "chained_variants": (variants, "CHAINED_VARIANTS"),
@@ -233,8 +235,22 @@ SETTINGS: dict[str, dict] = {
     "keymotion, annealed EM (anneal=0.1) + contingency": dict(**{**DEMO, "anneal": 0.1}, **LOOP),
     "keymotion + the SARM on positions relative to the rest posture (rest_anchor=25, 1 s; not a "
     "default) + contingency": dict(**{**DEMO, "rest_anchor": 25}, **LOOP),
-    "keymotion + the exemplar averaged over the occurrences (average_exemplar=True, DBA; not a "
-    "default) + contingency": dict(**{**DEMO, "average_exemplar": True}, **LOOP),
+    "keymotion + the exemplar averaged over the occurrences: mean, not scaled to the medoid "
+    "(average_exemplar=True, AVERAGE_STATISTIC='mean', SIZED_AVERAGE=False: as first "
+    "measured) + contingency": dict(
+        **{**DEMO, "average_exemplar": True},
+        **LOOP,
+        average_statistic="mean",
+        sized_average=False,
+    ),
+    "keymotion + the exemplar averaged over the occurrences (average_exemplar=True, DBA "
+    "scaled to the medoid; not a default) + contingency": dict(
+        **{**DEMO, "average_exemplar": True}, **LOOP
+    ),
+    "keymotion + the exemplar averaged over the occurrences: per-frame median, scaled to the "
+    "medoid (average_exemplar=True, AVERAGE_STATISTIC='median') + contingency": dict(
+        **{**DEMO, "average_exemplar": True}, **LOOP, average_statistic="median"
+    ),
     "keymotion + both: positions relative to the rest posture and the exemplar averaged "
     "(rest_anchor=25, average_exemplar=True; not a default) + contingency": dict(
         **{**DEMO, "rest_anchor": 25, "average_exemplar": True}, **LOOP

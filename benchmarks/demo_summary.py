@@ -153,9 +153,10 @@ ROWS = {
         "keymotion + the SARM on positions relative to the rest posture (rest_anchor=25, 1 s; "
         "not a default) + contingency"
     ),
-    "keymotion + the exemplar averaged over the occurrences (`average_exemplar`, not a default)": (
-        "keymotion + the exemplar averaged over the occurrences (average_exemplar=True, DBA; not "
-        "a default) + contingency"
+    "keymotion + the exemplar averaged over the occurrences (`average_exemplar`, scaled to the "
+    "medoid, not a default)": (
+        "keymotion + the exemplar averaged over the occurrences (average_exemplar=True, DBA "
+        "scaled to the medoid; not a default) + contingency"
     ),
 }
 HEADER = "| vocabulary | method | motif-set F1 | kept = meaningful | both motions kept |"
