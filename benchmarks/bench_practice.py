@@ -5,14 +5,16 @@
     python benchmarks/bench_practice.py --noise-floor none     # the learner before 2026-12-25
     python benchmarks/bench_practice.py --vocabulary sixth --seeds 10 \\
         --figure docs/figures/practised_rock.png
+    python benchmarks/bench_practice.py --updates 2 --gain 1 1.5 1.9 --dwell-s 0.2 0.8 --rest-s 1 4
 
 For every vocabulary and seed: record the simulated tutor's 21 sessions, fit
 ``METHODS["keymotion-positions"]`` (with ``--noise-floor``), and match each
 meaningful motion to a key motion as the motif score does. Every key motion's
 trajectory is then practised with each number of updates of ``--updates``
 (:func:`keymotion.interaction.practise`, iterative learning control) and
-executed by each robot of ``--robot``, and the simulated person judges what
-it sees (``SimulatedTutor.judge``, the ground truth of bench_demo.py's filter
+executed by each robot of ``--robot`` (with each learning gain of ``--gain``;
+1, the demo's, by default), and the simulated person judges what it sees
+(``SimulatedTutor.judge``, the ground truth of bench_demo.py's filter
 columns). Without the interaction it prints, per robot and vocabulary: how
 many matched key motions are judged the motion they match, and how many of the
 other key motions are judged some meaningful motion (a practised command can
@@ -26,7 +28,10 @@ was designed (docs/demo.md, "The robot practises").
 demo's 2 updates) mends the most key motions of the first robot, each
 meaningful motion's key motion: the person's gesture, the trajectory as the
 robot executes it and the practised command as the robot executes it, in the
-gesture's plane and along its main axis over time.
+gesture's plane and along its main axis over time (with the first gain).
+
+``--vocabulary`` takes a file of gestures too, and ``--noise-mm``, ``--dwell-s``
+and ``--rest-s`` make another person (as in bench_demo.py).
 """
 
 from __future__ import annotations
@@ -36,12 +41,19 @@ from pathlib import Path
 
 import numpy as np
 
-from bench_demo import PRACTICE, VOCABULARIES, save_figure  # sibling scripts, on sys.path
+from bench_demo import (  # sibling scripts, on sys.path
+    PRACTICE,
+    VOCABULARIES,
+    add_person_options,
+    person_options,
+    save_figure,
+    simulated_person,
+    vocabulary_option,
+)
 from keymotion.evaluation import motif_set_score
 from keymotion.experiment import true_spans
 from keymotion.interaction import SmoothingRobot, practise
 from keymotion.pipeline import KeyMotionLearner, method_settings
-from keymotion.tutor import SimulatedTutor
 
 #: The updates ``keymotion demo``'s robot makes (drawn by ``--figure`` when run).
 DEMO_UPDATES = PRACTICE["practice"]
@@ -55,10 +67,16 @@ ROBOTS = {
 
 
 def run_seed(
-    vocabulary: str, seed: int, robots: list[str], updates: list[int], noise_floor
+    vocabulary: str,
+    seed: int,
+    robots: list[str],
+    updates: list[int],
+    noise_floor,
+    gains: list[float] = (1.0,),  # type: ignore[assignment]
+    person: dict | None = None,
 ) -> dict:
-    """Judgements of every key motion, per robot and number of updates."""
-    tutor = SimulatedTutor(vocabulary=VOCABULARIES[vocabulary]())
+    """Judgements of every key motion, per robot, gain and number of updates."""
+    tutor = simulated_person(vocabulary, person)
     recordings = tutor.record_sessions(np.random.default_rng(seed), n_per_topic=7, duration_s=20.0)
     settings = method_settings("keymotion-positions", noise_floor=noise_floor)
     learner = KeyMotionLearner(random_state=seed, **settings).fit([r.X for r in recordings])
@@ -72,21 +90,25 @@ def run_seed(
     for name in robots:
         robot = SmoothingRobot(rate=tutor.rate, **ROBOTS[name])
         judged[name], executed[name] = {}, {}
-        for n in updates:
-            paths = {
-                kw: robot.execute(practise(robot, learner.motion(kw).trajectory, n))
-                for kw in learner.keywords_
-            }
-            executed[name][n] = paths
-            judged[name][n] = {kw: tutor.judge(p) for kw, p in paths.items()}
+        for g in gains:
+            for n in updates:
+                paths = {
+                    kw: robot.execute(practise(robot, learner.motion(kw).trajectory, n, gain=g))
+                    for kw in learner.keywords_
+                }
+                executed[name][g, n] = paths
+                judged[name][g, n] = {kw: tutor.judge(p) for kw, p in paths.items()}
     return dict(seed=seed, tutor=tutor, matched=matched, judged=judged, executed=executed)
 
 
-def report(rows: list[dict], vocabulary: str, robots: list[str], updates: list[int]) -> list[str]:
+def report(
+    rows: list[dict], vocabulary: str, robots: list[str], cells: list[tuple[float, int]]
+) -> list[str]:
+    """One table line per robot: judged right and other key motions judged, per (gain, updates)."""
     lines = []
     for name in robots:
         right, other = [], []
-        for n in updates:
+        for n in cells:
             right.append(
                 sum(r["judged"][name][n][kw] == m for r in rows for kw, m in r["matched"].items())
             )
@@ -99,9 +121,9 @@ def report(rows: list[dict], vocabulary: str, robots: list[str], updates: list[i
                 )
             )
         n_matched = sum(len(r["matched"]) for r in rows)
-        n_other = sum(len(r["judged"][name][updates[0]]) - len(r["matched"]) for r in rows)
+        n_other = sum(len(r["judged"][name][cells[0]]) - len(r["matched"]) for r in rows)
         lines.append(
-            f"| {name} | {vocabulary} | "
+            f"| {name} | {Path(vocabulary).stem} | "
             + " | ".join(f"{a}/{n_matched}" for a in right)
             + " | "
             + " / ".join(str(o) for o in other)
@@ -110,7 +132,9 @@ def report(rows: list[dict], vocabulary: str, robots: list[str], updates: list[i
     return lines
 
 
-def figure(rows: list[dict], robot: str, updates: list[int], vocabulary: str, out: Path) -> None:
+def figure(
+    rows: list[dict], robot: str, updates: list[int], vocabulary: str, out: Path, gain: float = 1.0
+) -> None:
     """One seed's meaningful motions: path in the gesture's plane, and its main axis over time."""
     import matplotlib
 
@@ -122,7 +146,9 @@ def figure(rows: list[dict], robot: str, updates: list[int], vocabulary: str, ou
 
     def mended(row: dict) -> int:
         j = row["judged"][robot]
-        return sum(j[shown][kw] == m and j[first][kw] != m for kw, m in row["matched"].items())
+        return sum(
+            j[gain, shown][kw] == m and j[gain, first][kw] != m for kw, m in row["matched"].items()
+        )
 
     row = max(rows, key=lambda r: (mended(r), -r["seed"]))
     tutor = row["tutor"]
@@ -136,8 +162,8 @@ def figure(rows: list[dict], robot: str, updates: list[int], vocabulary: str, ou
         plane, time = axes[0, col], axes[1, col]
         lines = [(template - template[0], "--", "0.5", f"the person's {name}")]
         for n, color in ((first, "#dd8452"), (shown, "#4c72b0")):
-            P = row["executed"][robot][n][kw]
-            verdict = row["judged"][robot][n][kw] or "not answered"
+            P = row["executed"][robot][gain, n][kw]
+            verdict = row["judged"][robot][gain, n][kw] or "not answered"
             label = "as it is" if n == 0 else f"practised ({n} updates)"
             lines.append((P - P[0], "-", color, f"{label}: {verdict}"))
         for P, style, color, label in lines:
@@ -163,10 +189,14 @@ def figure(rows: list[dict], robot: str, updates: list[int], vocabulary: str, ou
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--seeds", type=int, default=10, help="seeds 0 .. N-1 (default 10)")
-    parser.add_argument("--vocabulary", choices=list(VOCABULARIES), action="append")
+    parser.add_argument("--vocabulary", type=vocabulary_option, action="append")
     parser.add_argument("--robot", choices=list(ROBOTS), action="append")
     parser.add_argument("--updates", type=int, nargs="+", default=[0, 2, 5, 10])
+    parser.add_argument(
+        "--gain", type=float, nargs="+", default=[1.0], help="learning gains, in (0, 2)"
+    )
     parser.add_argument("--noise-floor", choices=("auto", "none"), default="auto")
+    add_person_options(parser)
     parser.add_argument("--figure", type=Path, help="draw one seed's motions here")
     args = parser.parse_args(argv)
     vocabularies = args.vocabulary or list(VOCABULARIES)
@@ -175,21 +205,26 @@ def main(argv: list[str] | None = None) -> int:
         parser.error("--figure draws one vocabulary's seed: give one --vocabulary")
     if any(n < 0 for n in args.updates):
         parser.error(f"--updates must be 0 or more, got {args.updates}")
+    if any(not 0.0 < g < 2.0 for g in args.gain):
+        parser.error(f"--gain must lie in (0, 2), got {args.gain}")
+    cells = [(g, n) for g in args.gain for n in args.updates]
+    person = person_options(args)
     floor = None if args.noise_floor == "none" else "auto"
     print(
         "| robot | vocabulary | "
-        + " | ".join(f"judged right, {n} updates" for n in args.updates)
+        + " | ".join(f"judged right, {n} updates, gain {g:g}" for g, n in cells)
         + " | other key motions judged meaningful |"
     )
-    print("|---" * (len(args.updates) + 3) + "|")
+    print("|---" * (len(cells) + 3) + "|")
     for vocabulary in vocabularies:
         rows = [
-            run_seed(vocabulary, seed, robots, args.updates, floor) for seed in range(args.seeds)
+            run_seed(vocabulary, seed, robots, args.updates, floor, args.gain, person)
+            for seed in range(args.seeds)
         ]
-        for line in report(rows, vocabulary, robots, args.updates):
+        for line in report(rows, vocabulary, robots, cells):
             print(line, flush=True)
         if args.figure:
-            figure(rows, robots[0], args.updates, vocabulary, args.figure)
+            figure(rows, robots[0], args.updates, vocabulary, args.figure, args.gain[0])
     return 0
 
 

@@ -535,15 +535,19 @@ def test_practice_benchmark_judges_each_key_motion_with_and_without_practice(
 
     monkeypatch.syspath_prepend(str(Path(__file__).resolve().parents[1] / "benchmarks"))
     bench = _script("bench_practice")
-    row = bench.run_seed("paper", 0, ["paper"], [0, 1], "auto")
+    row = bench.run_seed("paper", 0, ["paper"], [0, 1], "auto", gains=[1.0, 1.5])
     assert set(row["matched"].values()) == {"up-down", "square"}
-    for n in (0, 1):
-        assert set(row["judged"]["paper"][n]) == set(row["executed"]["paper"][n])
-    lines = bench.report([row], "paper", ["paper"], [0, 1])
+    cells = [(1.0, 0), (1.0, 1), (1.5, 1)]
+    for cell in cells:
+        assert set(row["judged"]["paper"][cell]) == set(row["executed"]["paper"][cell])
+    # with no update the gain does nothing: the command is the trajectory itself
+    for kw, path in row["executed"]["paper"][1.0, 0].items():
+        np.testing.assert_array_equal(path, row["executed"]["paper"][1.5, 0][kw])
+    lines = bench.report([row], "paper", ["paper"], cells)
     right = [
-        sum(row["judged"]["paper"][n][k] == m for k, m in row["matched"].items()) for n in (0, 1)
+        sum(row["judged"]["paper"][c][k] == m for k, m in row["matched"].items()) for c in cells
     ]
-    assert lines[0].startswith(f"| paper | paper | {right[0]}/2 | {right[1]}/2 | ")
+    assert lines[0].startswith(f"| paper | paper | {right[0]}/2 | {right[1]}/2 | {right[2]}/2 | ")
 
 
 @pytest.fixture

@@ -62,6 +62,7 @@ from .reactions import (
 )
 
 __all__ = [
+    "PRACTICE_GAIN",
     "Demonstration",
     "Response",
     "RoleReversalResult",
@@ -189,6 +190,15 @@ def _miss(robot: Robot, command: FloatArray, target: FloatArray) -> tuple[FloatA
         )
     miss = target - executed
     return miss, float(np.sqrt(np.mean(miss**2)))
+
+
+#: The learning gain :func:`role_reversal` practises with (:func:`practise`'s
+#: ``gain``). 1 is the textbook P-type update; a quick stroke that the robot
+#: passes at a small gain converges faster with a larger one (stable for a
+#: smoothing robot below 2). ``benchmarks/bench_practice.py --gain`` and the
+#: bench_demo.py rows of the practice gain measure it (docs/demo.md, "Tried on
+#: 2026-12-25 (fourth session), not kept").
+PRACTICE_GAIN = 1.0
 
 
 def practise(robot: Robot, target: FloatArray, n_updates: int, gain: float = 1.0) -> FloatArray:
@@ -497,7 +507,9 @@ def role_reversal(
 
     def command(action: Letters) -> FloatArray:
         if action not in commands:
-            commands[action] = practise(robot, learner.motion(action).trajectory, practice)
+            commands[action] = practise(
+                robot, learner.motion(action).trajectory, practice, gain=PRACTICE_GAIN
+            )
         return commands[action]
 
     def demonstrate(
