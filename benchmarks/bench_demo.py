@@ -37,6 +37,7 @@ from unittest import mock
 
 import numpy as np
 
+import keymotion.interaction
 import keymotion.motion
 from keymotion import merging, movement, occurrences, pipeline, variants
 from keymotion.experiment import run_experiment
@@ -70,6 +71,7 @@ CONSTANTS = {
     "centred_exemplar": (keymotion.motion, "CENTRED_EXEMPLAR"),
     "average_statistic": (keymotion.motion, "AVERAGE_STATISTIC"),
     "sized_average": (keymotion.motion, "SIZED_AVERAGE"),
+    "practice_gain": (keymotion.interaction, "PRACTICE_GAIN"),
     "rest_floor_at_window": (pipeline, "REST_FLOOR_AT_WINDOW"),
     "merge_same_movements": (pipeline, "MERGE_SAME_MOVEMENTS"),
     "chained_variants": (variants, "CHAINED_VARIANTS"),
@@ -250,6 +252,12 @@ SETTINGS: dict[str, dict] = {
     "keymotion + the exemplar averaged over the occurrences: per-frame median, scaled to the "
     "medoid (average_exemplar=True, AVERAGE_STATISTIC='median') + contingency": dict(
         **{**DEMO, "average_exemplar": True}, **LOOP, average_statistic="median"
+    ),
+    "keymotion + the robot's practice with learning gain 1.5 (PRACTICE_GAIN=1.5; not a "
+    "default) + contingency": dict(**DEMO, **LOOP, practice_gain=1.5),
+    "keymotion + the exemplar averaged and practised with learning gain 1.5 "
+    "(average_exemplar=True, PRACTICE_GAIN=1.5; not a default) + contingency": dict(
+        **{**DEMO, "average_exemplar": True}, **LOOP, practice_gain=1.5
     ),
     "keymotion + both: positions relative to the rest posture and the exemplar averaged "
     "(rest_anchor=25, average_exemplar=True; not a default) + contingency": dict(
