@@ -168,10 +168,21 @@ def test_demo_practice_is_the_robots_rehearsals(tmp_path, capsys):
     assert "practised" not in capsys.readouterr().out
     assert main([*argv, "--out", str(tmp_path / "p1"), "--practice", "1"]) == 0
     inter = json.loads((tmp_path / "p1" / "interaction.json").read_text())
-    assert inter["practice"]["updates"] == 1
+    assert inter["practice"]["updates"] == 1 and inter["practice"]["gain"] == 1.0
+    capsys.readouterr()
+    assert (
+        main([*argv, "--out", str(tmp_path / "g"), "--practice", "1", "--practice-gain", "1.5"])
+        == 0
+    )
+    inter = json.loads((tmp_path / "g" / "interaction.json").read_text())
+    assert inter["practice"]["gain"] == 1.5
     capsys.readouterr()
     assert main(["demo", "--out", str(tmp_path / "x"), "--practice", "-1"]) == 2
     assert "--practice must be 0 or more (0: no rehearsal), got -1" in capsys.readouterr().err
+    assert main(["demo", "--out", str(tmp_path / "x"), "--practice-gain", "2"]) == 2
+    assert "--practice-gain must lie in (0, 2) (1: the textbook update), got 2.0" in (
+        capsys.readouterr().err
+    )
 
 
 def test_demo_idle_sets_the_filters_baseline_windows_per_round(tmp_path, capsys):

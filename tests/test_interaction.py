@@ -338,6 +338,19 @@ def test_loop_performs_the_practised_command(setup):
     for bad in (-1, True, 0.5):
         with pytest.raises(InvalidInputError, match="practice must be an integer >= 0"):
             role_reversal(learner, ScriptedTutor([]), practice=bad)
+    # the learning gain is practise's: another command, the one practise gives with it
+    quick = role_reversal(
+        learner, ScriptedTutor(script), robot, practice=2, practice_gain=1.5, random_state=0
+    )
+    assert quick.practice_gain == 1.5 and result.practice_gain == 1.0
+    for kw in learner.keywords_:
+        np.testing.assert_array_equal(
+            quick.command(kw), practise(robot, learner.motion(kw).trajectory, 2, gain=1.5)
+        )
+    assert any(not np.array_equal(quick.command(k), result.command(k)) for k in learner.keywords_)
+    for bad in (0, 2, -0.5, True, "1"):
+        with pytest.raises(InvalidInputError, match=r"practice_gain must be a number in \(0, 2\)"):
+            role_reversal(learner, ScriptedTutor([]), practice=1, practice_gain=bad)
 
 
 class SpellingLearner:

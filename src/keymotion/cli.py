@@ -1819,6 +1819,14 @@ def demo(
         "quick strokes its smoothing flattens come out. 0: the motion as it is, as the paper. "
         "(default: 2; 0 with --method paper)",
     ),
+    practice_gain: float = typer.Option(
+        1.0,
+        "--practice-gain",
+        help="The practice's learning gain, in (0, 2): each rehearsal corrects the command by "
+        "this many times what the execution missed. Above 1 a robot that smooths more than "
+        "the paper's catches quick strokes in fewer rehearsals (docs/demo.md, 'Tried on "
+        "2026-12-25 (fourth session), not kept'). (default: 1)",
+    ),
     rest_anchor: float | None = typer.Option(
         None,
         "--rest-anchor",
@@ -1888,6 +1896,10 @@ def demo(
         practice = 2 if method == "keymotion" else 0
     if practice < 0:
         raise InvalidInputError(f"--practice must be 0 or more (0: no rehearsal), got {practice}.")
+    if not 0.0 < practice_gain < 2.0:
+        raise InvalidInputError(
+            f"--practice-gain must lie in (0, 2) (1: the textbook update), got {practice_gain}."
+        )
     t0 = time.perf_counter()
     res = run_experiment(
         seed=seed,
@@ -1897,6 +1909,7 @@ def demo(
         n_baseline=n_idle,
         n_confirm=confirm,
         practice=practice,
+        practice_gain=practice_gain,
         progress=not quiet,
         ub=ub,
         ma=ma,
@@ -1944,7 +1957,7 @@ def demo(
         f"frames at {tutor.rate:g} Hz; {states} states, {iters} EM iterations; "
         f"{len(res.learner.keywords_)} keywords; {demos} demonstrations each"
         f"{f', {confirm} more for each kept one' if confirm else ''}"
-        f"{f', each practised first ({practice} updates)' if practice else ''}; {elapsed:.1f} s"
+        f"{_practised(practice, practice_gain)}; {elapsed:.1f} s"
     )
     for name, share in recognised.items():
         if share < SELF_RECOGNITION_LOW:
@@ -2066,6 +2079,13 @@ def main(argv: list[str] | None = None) -> int:
         _error(f"{where}{exc.strerror or exc}")
         return 2
     return 0
+
+
+def _practised(updates: int, gain: float) -> str:
+    """The demo summary's words for the robot's practice ("" without)."""
+    if not updates:
+        return ""
+    return f", each practised first ({updates} updates{f', gain {gain:g}' if gain != 1.0 else ''})"
 
 
 if __name__ == "__main__":  # pragma: no cover

@@ -80,6 +80,7 @@ def run_experiment(
     n_baseline: int = 0,
     n_confirm: int = 0,
     practice: int = 0,
+    practice_gain: float = 1.0,
     progress: bool = False,
     **learner_kwargs: Any,
 ) -> ExperimentResult:
@@ -99,6 +100,8 @@ def run_experiment(
         :func:`keymotion.interaction.role_reversal`
     practice : rehearsals (iterative learning control) before a keyword's first
         demonstration (0: none, the paper); see :func:`keymotion.interaction.practise`
+    practice_gain : the practice's learning gain, in (0, 2) (default 1); see
+        :func:`keymotion.interaction.role_reversal`
     **learner_kwargs : passed to :class:`KeyMotionLearner` (paper defaults otherwise)
     """
     tutor = SimulatedTutor() if tutor is None else tutor
@@ -117,6 +120,7 @@ def run_experiment(
         n_baseline=n_baseline,
         n_confirm=n_confirm,
         practice=practice,
+        practice_gain=practice_gain,
         random_state=rng,
     )
     # The ground truth of the filter: what the person makes of what the robot performs.

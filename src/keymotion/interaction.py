@@ -62,7 +62,6 @@ from .reactions import (
 )
 
 __all__ = [
-    "PRACTICE_GAIN",
     "Demonstration",
     "Response",
     "RoleReversalResult",
@@ -190,15 +189,6 @@ def _miss(robot: Robot, command: FloatArray, target: FloatArray) -> tuple[FloatA
         )
     miss = target - executed
     return miss, float(np.sqrt(np.mean(miss**2)))
-
-
-#: The learning gain :func:`role_reversal` practises with (:func:`practise`'s
-#: ``gain``). 1 is the textbook P-type update; a quick stroke that the robot
-#: passes at a small gain converges faster with a larger one (stable for a
-#: smoothing robot below 2). ``benchmarks/bench_practice.py --gain`` and the
-#: bench_demo.py rows of the practice gain measure it (docs/demo.md, "Tried on
-#: 2026-12-25 (fourth session), not kept").
-PRACTICE_GAIN = 1.0
 
 
 def practise(robot: Robot, target: FloatArray, n_updates: int, gain: float = 1.0) -> FloatArray:
@@ -348,6 +338,8 @@ class RoleReversalResult:
         With ``practice``: the command sent for each demonstrated keyword and
         each key motion that performs a response (:func:`practise`); empty
         without practice.
+    practice_gain : float
+        The practice's learning gain (:func:`role_reversal`'s ``practice_gain``).
     """
 
     demonstrations: list[Demonstration]
@@ -363,6 +355,7 @@ class RoleReversalResult:
     confirmation_baseline: list[tuple[Occurrence, ...]] = field(default_factory=list)
     practice: int = 0
     commands: dict[Letters, FloatArray] = field(default_factory=dict, repr=False)
+    practice_gain: float = 1.0
 
     def command(self, keyword: Sequence[int]) -> FloatArray:
         """What the robot is sent to perform ``keyword``: its practised command, or its motion."""
@@ -418,6 +411,7 @@ def role_reversal(
     n_baseline: int = 0,
     n_confirm: int = 0,
     practice: int = 0,
+    practice_gain: float = 1.0,
     random_state: int | np.random.Generator | None = None,
 ) -> RoleReversalResult:
     """Run the paper's phase 3: demonstrate each keyword, observe, filter, learn responses.
@@ -451,6 +445,14 @@ def role_reversal(
         person then sees the practised command executed, and responses are
         performed the same way. 0 (the paper): the trajectory is sent as it
         is. The rehearsals are executions the person does not react to.
+    practice_gain : float in (0, 2), default 1.0
+        The learning gain of the practice (:func:`practise`'s ``gain``). 1 is
+        the textbook P-type update. A stroke the robot passes at a small
+        fraction of its size converges faster with a larger gain: with the
+        paper's robot the tables are level at 1.5; a stiffer robot (a 7-frame
+        median, 0.12 s) gets 151 of 160 key motions judged right after 2
+        updates against 145 at 1 (docs/demo.md, "Tried on 2026-12-25 (fourth
+        session), not kept"; ``benchmarks/bench_practice.py --gain``).
     random_state : seed or Generator, passed to the tutor.
         The confirmation round draws from a stream spawned from it
         (``Generator.spawn``), so its idle windows are the same whichever and
@@ -480,6 +482,13 @@ def role_reversal(
         raise InvalidInputError(
             f"practice must be an integer >= 0 (0: no rehearsal), got {practice!r}."
         )
+    if isinstance(practice_gain, bool) or not (
+        isinstance(practice_gain, int | float) and 0.0 < practice_gain < 2.0
+    ):
+        raise InvalidInputError(
+            f"practice_gain must be a number in (0, 2) (1: the textbook update), got "
+            f"{practice_gain!r}."
+        )
     rule = MajorityRule() if rule is None else rule
     rng = np.random.default_rng(random_state)
     # The confirmation round draws from a stream of its own (spawning leaves ``rng`` as it
@@ -508,7 +517,7 @@ def role_reversal(
     def command(action: Letters) -> FloatArray:
         if action not in commands:
             commands[action] = practise(
-                robot, learner.motion(action).trajectory, practice, gain=PRACTICE_GAIN
+                robot, learner.motion(action).trajectory, practice, gain=float(practice_gain)
             )
         return commands[action]
 
@@ -567,6 +576,7 @@ def role_reversal(
         confirmation_baseline=confirmation_baseline,
         practice=practice,
         commands=commands,
+        practice_gain=float(practice_gain),
     )
 
 

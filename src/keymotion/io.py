@@ -270,8 +270,9 @@ def interaction_record(result: RoleReversalResult) -> dict[str, Any]:
     ``screened`` lists the keywords the first round kept and ``confirmation``
     holds that round's evidence and idle windows; ``evidence`` and
     ``baseline`` are the first round's. With practice (``role_reversal(...,
-    practice=...)``), ``practice`` holds the number of updates and the command
-    sent for every key motion, ``(T, D)`` as nested lists.
+    practice=...)``), ``practice`` holds the number of updates, the learning
+    gain and the command sent for every key motion, ``(T, D)`` as nested
+    lists.
     """
 
     def evidence(items: Mapping[Letters, Evidence]) -> list[dict[str, Any]]:
@@ -301,6 +302,7 @@ def interaction_record(result: RoleReversalResult) -> dict[str, Any]:
     if result.practice:
         record["practice"] = {
             "updates": result.practice,
+            "gain": result.practice_gain,
             "commands": {
                 letters_key(k): np.round(u, 4).tolist() for k, u in result.commands.items()
             },
