@@ -37,7 +37,6 @@ from unittest import mock
 
 import numpy as np
 
-import keymotion.interaction
 import keymotion.motion
 from keymotion import merging, movement, occurrences, pipeline, variants
 from keymotion.experiment import run_experiment
@@ -71,7 +70,6 @@ CONSTANTS = {
     "centred_exemplar": (keymotion.motion, "CENTRED_EXEMPLAR"),
     "average_statistic": (keymotion.motion, "AVERAGE_STATISTIC"),
     "sized_average": (keymotion.motion, "SIZED_AVERAGE"),
-    "practice_gain": (keymotion.interaction, "PRACTICE_GAIN"),
     "rest_floor_at_window": (pipeline, "REST_FLOOR_AT_WINDOW"),
     "merge_same_movements": (pipeline, "MERGE_SAME_MOVEMENTS"),
     "chained_variants": (variants, "CHAINED_VARIANTS"),
@@ -253,10 +251,10 @@ SETTINGS: dict[str, dict] = {
     "medoid (average_exemplar=True, AVERAGE_STATISTIC='median') + contingency": dict(
         **{**DEMO, "average_exemplar": True}, **LOOP, average_statistic="median"
     ),
-    "keymotion + the robot's practice with learning gain 1.5 (PRACTICE_GAIN=1.5; not a "
+    "keymotion + the robot's practice with learning gain 1.5 (practice_gain=1.5; not a "
     "default) + contingency": dict(**DEMO, **LOOP, practice_gain=1.5),
     "keymotion + the exemplar averaged and practised with learning gain 1.5 "
-    "(average_exemplar=True, PRACTICE_GAIN=1.5; not a default) + contingency": dict(
+    "(average_exemplar=True, practice_gain=1.5; not a default) + contingency": dict(
         **{**DEMO, "average_exemplar": True}, **LOOP, practice_gain=1.5
     ),
     "keymotion + both: positions relative to the rest posture and the exemplar averaged "
