@@ -37,6 +37,7 @@ and ``--rest-s`` make another person (as in bench_demo.py).
 from __future__ import annotations
 
 import argparse
+from collections.abc import Sequence
 from pathlib import Path
 
 import numpy as np
@@ -72,7 +73,7 @@ def run_seed(
     robots: list[str],
     updates: list[int],
     noise_floor,
-    gains: list[float] = (1.0,),  # type: ignore[assignment]
+    gains: Sequence[float] = (1.0,),
     person: dict | None = None,
 ) -> dict:
     """Judgements of every key motion, per robot, gain and number of updates."""

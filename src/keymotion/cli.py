@@ -2037,6 +2037,13 @@ def _simulated_person(vocabulary: str) -> SimulatedTutor:
     return read_person(vocabulary)
 
 
+def _practised(updates: int, gain: float) -> str:
+    """The demo summary's words for the robot's practice ("" without)."""
+    if not updates:
+        return ""
+    return f", each practised first ({updates} updates{f', gain {gain:g}' if gain != 1.0 else ''})"
+
+
 def _confirmation(result: RoleReversalResult, keyword: tuple[int, ...]) -> str:
     """The demo table's confirmation cell: reactions in the confirmation round, "-" if none."""
     ev = result.confirmation_evidence.get(keyword)
@@ -2079,13 +2086,6 @@ def main(argv: list[str] | None = None) -> int:
         _error(f"{where}{exc.strerror or exc}")
         return 2
     return 0
-
-
-def _practised(updates: int, gain: float) -> str:
-    """The demo summary's words for the robot's practice ("" without)."""
-    if not updates:
-        return ""
-    return f", each practised first ({updates} updates{f', gain {gain:g}' if gain != 1.0 else ''})"
 
 
 if __name__ == "__main__":  # pragma: no cover

@@ -489,6 +489,7 @@ def role_reversal(
             f"practice_gain must be a number in (0, 2) (1: the textbook update), got "
             f"{practice_gain!r}."
         )
+    practice_gain = float(practice_gain)
     rule = MajorityRule() if rule is None else rule
     rng = np.random.default_rng(random_state)
     # The confirmation round draws from a stream of its own (spawning leaves ``rng`` as it
@@ -517,7 +518,7 @@ def role_reversal(
     def command(action: Letters) -> FloatArray:
         if action not in commands:
             commands[action] = practise(
-                robot, learner.motion(action).trajectory, practice, gain=float(practice_gain)
+                robot, learner.motion(action).trajectory, practice, gain=practice_gain
             )
         return commands[action]
 
@@ -576,7 +577,7 @@ def role_reversal(
         confirmation_baseline=confirmation_baseline,
         practice=practice,
         commands=commands,
-        practice_gain=float(practice_gain),
+        practice_gain=practice_gain,
     )
 
 

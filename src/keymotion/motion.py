@@ -38,9 +38,9 @@ from .errors import InvalidInputError
 from .sarm import SarmParams
 
 __all__ = [
+    "AVERAGE_STATISTIC",
     "CENTRED_EXEMPLAR",
     "DTW_AVERAGE_ITERATIONS",
-    "AVERAGE_STATISTIC",
     "SIZED_AVERAGE",
     "KeyMotion",
     "dtw_average",
