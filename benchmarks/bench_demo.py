@@ -55,12 +55,19 @@ CONTINGENCY = dict(rule=ContingencyRule(), n_baseline=20)
 # only if kept twice.
 CONFIRMED = dict(**CONTINGENCY, n_confirm=5)
 #: keymotion's robot rehearses each key motion twice before showing it and corrects its
-#: command by what its execution missed (iterative learning control, ``practice``).
-PRACTICE = dict(practice=2)
+#: command by 1.5 times what its execution missed (iterative learning control, ``practice``).
+PRACTICE = dict(practice=2, practice_gain=1.5)
 #: The interaction as ``keymotion demo`` runs it: the confirmed filter, the practised robot.
 LOOP = dict(**CONFIRMED, **PRACTICE)
 # keymotion's learner as ``keymotion demo`` runs it on the tutor's hand positions.
 DEMO = method_settings("keymotion-positions")
+#: The method before 2026-12-25 (fifth session), when the robot performed the recorded
+#: medoid of a key motion's occurrences, not their average, and practised with gain 1. The
+#: rows after the first two change one thing each from it: they were measured with it and
+#: still run it, so that each reproduces as it was.
+BEFORE = {**DEMO, "average_exemplar": False}
+PRACTICE_BEFORE = dict(practice=2)
+LOOP_BEFORE = dict(**CONFIRMED, **PRACTICE_BEFORE)
 #: Without bouts there are no whole movements to compare, so no shape merge either.
 NO_BOUTS = dict(bouts=False, merge_shapes=False)
 #: Rows of the method before a change that is a module constant, not a learner setting:
@@ -104,162 +111,182 @@ SETTINGS: dict[str, dict] = {
     # keymotion's method as ``keymotion demo`` runs it: METHODS["keymotion-positions"]
     # (occurrences trimmed to the movement, repeats without a rest joined, spelling variants
     # grouped, motions learned from what is performed in one go, no prior on Z, occurrences
-    # aligned to each key motion's trajectory, each key motion performed as its most typical
-    # recorded occurrence, a noise floor under the states), the contingency filter with a
-    # confirmation round, and the robot practising each key motion (LOOP). The rows below it
-    # change one thing each; "+ contingency" in them is the confirmed filter too (not in the
-    # two rows about the filter's rule, which have one round), and their robot practises.
+    # aligned to each key motion's trajectory, each key motion performed as the DTW average of
+    # its occurrences, a noise floor under the states), the contingency filter with a
+    # confirmation round, and the robot practising each key motion with gain 1.5 (LOOP). The
+    # three rows after it undo the change of 2026-12-25 (fifth session) and each half of it;
+    # the rows below those change one thing each from the method before it (BEFORE,
+    # LOOP_BEFORE). "+ contingency" in them is the confirmed filter too (not in the two rows
+    # about the filter's rule, which have one round), and their robot practises.
     "keymotion (learned Z, 50 it., 3 restarts, MDL gain, trim, join, variants, joined "
     "motions) + contingency, confirmed": dict(**DEMO, **LOOP),
+    "keymotion, the recorded medoid performed and practised with gain 1 (average_exemplar="
+    "False, practice_gain=1: the method before 2026-12-25, fifth session) + contingency": dict(
+        **BEFORE, **LOOP_BEFORE
+    ),
+    "keymotion, the recorded medoid performed, not the average (average_exemplar=False, the "
+    "method before) + contingency": dict(**BEFORE, **LOOP),
+    "keymotion, practised with learning gain 1 (practice_gain=1, the method before) + "
+    "contingency": dict(**DEMO, **{**LOOP, "practice_gain": 1.0}),
     "keymotion, occurrences as the letters give them (no alignment, align=False, the method "
-    "before) + contingency": dict(**{**DEMO, "align": False}, **LOOP),
+    "before) + contingency": dict(**{**BEFORE, "align": False}, **LOOP_BEFORE),
     "keymotion, the robot performs each keyword's AR rollout (perform='rollout', the method "
     "before) + contingency": dict(
-        **{**DEMO, "perform": "rollout", "verify_shape": None, "split_shapes": None}, **LOOP
+        **{**BEFORE, "perform": "rollout", "verify_shape": None, "split_shapes": None},
+        **LOOP_BEFORE,
     ),
     "keymotion, responses counted only where recognised (ContingencyRule(inside=False), the "
-    "filter before) + contingency": dict(**DEMO, **{**LOOP, "rule": ContingencyRule(inside=False)}),
+    "filter before) + contingency": dict(
+        **BEFORE, **{**LOOP_BEFORE, "rule": ContingencyRule(inside=False)}
+    ),
     "keymotion, a rest ended by any frame above the still threshold (no hysteresis, the "
-    "method before) + contingency": dict(**DEMO, **LOOP, still_hysteresis=1.0),
+    "method before) + contingency": dict(**BEFORE, **LOOP_BEFORE, still_hysteresis=1.0),
     "keymotion, the exemplar is the medoid of the occurrences as recorded, not of their "
-    "shapes (the method before) + contingency": dict(**DEMO, **LOOP, centred_exemplar=False),
+    "shapes (the method before) + contingency": dict(
+        **BEFORE, **LOOP_BEFORE, centred_exemplar=False
+    ),
     "keymotion, occurrences not extended to their movement, spellings grouped by chains "
     "(bouts=False, chained variants: the method before) + contingency": dict(
-        **{**DEMO, **NO_BOUTS}, **LOOP, chained_variants=True
+        **{**BEFORE, **NO_BOUTS}, **LOOP_BEFORE, chained_variants=True
     ),
     "keymotion, every keyword its own key motion (no merging of keywords of the same "
-    "movements, the method before) + contingency": dict(**DEMO, **LOOP, merge_same_movements=False),
+    "movements, the method before) + contingency": dict(
+        **BEFORE, **LOOP_BEFORE, merge_same_movements=False
+    ),
     "keymotion, spellings grouped by chains of links (chained variants, the method before) "
-    "+ contingency": dict(**DEMO, **LOOP, chained_variants=True),
+    "+ contingency": dict(**BEFORE, **LOOP_BEFORE, chained_variants=True),
     "keymotion, bouts end at rests as long as the cut's (no rest of their own, the method "
-    "before) + contingency": dict(**DEMO, **LOOP, bout_rest_chosen=False),
+    "before) + contingency": dict(**BEFORE, **LOOP_BEFORE, bout_rest_chosen=False),
     "keymotion, key motions of one shape kept apart (merge_shapes=False, the method before) "
-    "+ contingency": dict(**{**DEMO, "merge_shapes": False}, **LOOP),
+    "+ contingency": dict(**{**BEFORE, "merge_shapes": False}, **LOOP_BEFORE),
     "keymotion, occurrences read from the letters alone, in training and in reactions "
     "(verify_shape=None, the method before) + contingency": dict(
-        **{**DEMO, "verify_shape": None}, **LOOP
+        **{**BEFORE, "verify_shape": None}, **LOOP_BEFORE
     ),
     "keymotion, the shape merge's and the training check's spread over the first eight "
     "occurrences (SPREAD_OVER_ALL=False, the method before) + contingency": dict(
-        **DEMO, **LOOP, spread_over_all=False
+        **BEFORE, **LOOP_BEFORE, spread_over_all=False
     ),
     "keymotion, rest letters trimmed at 5 % of the peak whatever the sensor's noise "
     "(TRIM_REST_AT_FLOOR=False, the method before) + contingency": dict(
-        **DEMO, **LOOP, trim_rest_at_floor=False
+        **BEFORE, **LOOP_BEFORE, trim_rest_at_floor=False
     ),
     "keymotion, bouts' rest from the cut's up, shorter than the gap between pauses and rests "
     "(REST_FROM_STILLS=False, the method before) + contingency": dict(
-        **DEMO, **LOOP, rest_from_stills=False
+        **BEFORE, **LOOP_BEFORE, rest_from_stills=False
     ),
     "keymotion, the cut's rest longer than the gap between pauses and rests if its lengths say "
     "so (CUT_WITHIN_GAP=False, the method before) + contingency": dict(
-        **DEMO, **LOOP, cut_within_gap=False
+        **BEFORE, **LOOP_BEFORE, cut_within_gap=False
     ),
     "keymotion, a keyword of rest letters alone a key motion too (MOVING_KEYWORDS=False, the "
-    "method before) + contingency": dict(**DEMO, **LOOP, moving_keywords=False),
+    "method before) + contingency": dict(**BEFORE, **LOOP_BEFORE, moving_keywords=False),
     "keymotion + the shortest rest within one standard error of the best (REST_WITHIN_SE, not a "
-    "default) + contingency": dict(**DEMO, **LOOP, rest_within_se=True),
+    "default) + contingency": dict(**BEFORE, **LOOP_BEFORE, rest_within_se=True),
     "keymotion + spellings that differ only in rest letters one key motion (REST_LETTERS_ALIKE, "
-    "not a default) + contingency": dict(**DEMO, **LOOP, rest_letters_alike=True),
+    "not a default) + contingency": dict(**BEFORE, **LOOP_BEFORE, rest_letters_alike=True),
     "keymotion, key motions of two shapes kept one (split_shapes=None, the method before) + "
-    "contingency": dict(**{**DEMO, "split_shapes": None}, **LOOP),
+    "contingency": dict(**{**BEFORE, "split_shapes": None}, **LOOP_BEFORE),
     "keymotion, no noise floor under the SARM's states (noise_floor=None, the method before) + "
-    "contingency": dict(**{**DEMO, "noise_floor": None}, **LOOP),
+    "contingency": dict(**{**BEFORE, "noise_floor": None}, **LOOP_BEFORE),
     "keymotion, the robot performs each key motion as it is, without practice (practice=0, the "
-    "method before) + contingency": dict(**DEMO, **CONFIRMED),
+    "method before) + contingency": dict(**BEFORE, **CONFIRMED),
     "keymotion, neither the noise floor nor practice (the method before 2026-12-25) + "
-    "contingency": dict(**{**DEMO, "noise_floor": None}, **CONFIRMED),
+    "contingency": dict(**{**BEFORE, "noise_floor": None}, **CONFIRMED),
     "keymotion, 10 idle windows per round (n_baseline=10, the method before) + contingency": dict(
-        **DEMO, **{**LOOP, "n_baseline": 10}
+        **BEFORE, **{**LOOP_BEFORE, "n_baseline": 10}
     ),
     "keymotion, a rest chosen from 2 frames up, not from the speed's window (the method "
-    "before) + contingency": dict(**DEMO, **LOOP, rest_floor_at_window=False),
+    "before) + contingency": dict(**BEFORE, **LOOP_BEFORE, rest_floor_at_window=False),
     "keymotion, repeats joined only where they touch (split_rest=0, the method before the "
-    "rest was chosen) + contingency": dict(**{**DEMO, "split_rest": 0, **NO_BOUTS}, **LOOP),
+    "rest was chosen) + contingency": dict(
+        **{**BEFORE, "split_rest": 0, **NO_BOUTS}, **LOOP_BEFORE
+    ),
     "keymotion, one round of demonstrations (no confirmation) + contingency": dict(
-        **DEMO, **CONTINGENCY, **PRACTICE
+        **BEFORE, **CONTINGENCY, **PRACTICE_BEFORE
     ),
     "keymotion, motions of the keywords themselves (no joined motions) + contingency": dict(
-        **{**DEMO, "joined_motions": False}, **LOOP
+        **{**BEFORE, "joined_motions": False}, **LOOP_BEFORE
     ),
     "keymotion, repeats joined across pauses of up to 5 frames (0.2 s, join_gap=5) + "
     "contingency": dict(
-        **{**DEMO, "join_gap": 5, "split_rest": 0, **NO_BOUTS},
-        **LOOP,
+        **{**BEFORE, "join_gap": 5, "split_rest": 0, **NO_BOUTS},
+        **LOOP_BEFORE,
     ),
     "keymotion, repeats joined across pauses of up to 10 frames (0.4 s, join_gap=10) + "
     "contingency": dict(
-        **{**DEMO, "join_gap": 10, "split_rest": 0, **NO_BOUTS},
-        **LOOP,
+        **{**BEFORE, "join_gap": 10, "split_rest": 0, **NO_BOUTS},
+        **LOOP_BEFORE,
     ),
     "keymotion, stills under 12 frames joined across, from 12 frames cut at (0.48 s, "
     "join_gap=11, split_rest=12) + contingency": dict(
-        **{**DEMO, "join_gap": 11, "split_rest": 12}, **LOOP
+        **{**BEFORE, "join_gap": 11, "split_rest": 12}, **LOOP_BEFORE
     ),
-    "keymotion, no variant groups + contingency": dict(**{**DEMO, "group_variants": False}, **LOOP),
+    "keymotion, no variant groups + contingency": dict(
+        **{**BEFORE, "group_variants": False}, **LOOP_BEFORE
+    ),
     "keymotion, trim, no join + contingency": dict(
-        **{**DEMO, "join_repeats": False, "joined_motions": False}, **LOOP
+        **{**BEFORE, "join_repeats": False, "joined_motions": False}, **LOOP_BEFORE
     ),
     "keymotion, no trim + contingency": dict(
         **{
-            **DEMO,
+            **BEFORE,
             "trim": None,
             "noise_floor": None,  # measured from what the trim calls still
             "join_repeats": False,
             "joined_motions": False,
             **NO_BOUTS,
         },
-        **LOOP,
+        **LOOP_BEFORE,
     ),
     "keymotion, contingency against idle and the other actions": dict(
-        **DEMO, rule=ContingencyRule(against="idle+others"), n_baseline=10, **PRACTICE
+        **BEFORE, rule=ContingencyRule(against="idle+others"), n_baseline=10, **PRACTICE_BEFORE
     ),  # one round: a confirmation round's "others" would be the few screened keywords
-    "keymotion, paper filter (R3)": dict(**DEMO, **PRACTICE),
+    "keymotion, paper filter (R3)": dict(**BEFORE, **PRACTICE_BEFORE),
     "keymotion, MDL topical + contingency": dict(
-        **{**DEMO, "chunker": {"criterion": "topical"}}, **LOOP
+        **{**BEFORE, "chunker": {"criterion": "topical"}}, **LOOP_BEFORE
     ),
-    "keymotion, 8 states + contingency": dict(**{**DEMO, "n_states": 8}, **LOOP),
-    "keymotion, 12 states + contingency": dict(**{**DEMO, "n_states": 12}, **LOOP),
-    "keymotion, 6 restarts (n_init=6) + contingency": dict(**{**DEMO, "n_init": 6}, **LOOP),
-    "keymotion, second-order AR (order=2) + contingency": dict(**{**DEMO, "order": 2}, **LOOP),
+    "keymotion, 8 states + contingency": dict(**{**BEFORE, "n_states": 8}, **LOOP_BEFORE),
+    "keymotion, 12 states + contingency": dict(**{**BEFORE, "n_states": 12}, **LOOP_BEFORE),
+    "keymotion, 6 restarts (n_init=6) + contingency": dict(
+        **{**BEFORE, "n_init": 6}, **LOOP_BEFORE
+    ),
+    "keymotion, second-order AR (order=2) + contingency": dict(
+        **{**BEFORE, "order": 2}, **LOOP_BEFORE
+    ),
     "keymotion, sticky prior on Z (transition_weight 0.5, as METHODS keymotion)": dict(
-        **{**DEMO, "transition_weight": 0.5}, **LOOP
+        **{**BEFORE, "transition_weight": 0.5}, **LOOP_BEFORE
     ),
-    "keymotion, random init (SPEC 2.7) + contingency": dict(**{**DEMO, "init": "random"}, **LOOP),
+    "keymotion, random init (SPEC 2.7) + contingency": dict(
+        **{**BEFORE, "init": "random"}, **LOOP_BEFORE
+    ),
     "keymotion, words shifted along the cycles they repeat in (chunker shift) + contingency": dict(
-        **{**DEMO, "chunker": {"criterion": "gain", "phrases": False, "shift": True}}, **LOOP
+        **{**BEFORE, "chunker": {"criterion": "gain", "phrases": False, "shift": True}},
+        **LOOP_BEFORE,
     ),
     "keymotion, phrases (second MDL search, as METHODS keymotion) + contingency": dict(
-        **{**DEMO, "chunker": {"criterion": "gain", "phrases": True}}, **LOOP
+        **{**BEFORE, "chunker": {"criterion": "gain", "phrases": True}}, **LOOP_BEFORE
     ),
-    "keymotion, annealed EM (anneal=0.1) + contingency": dict(**{**DEMO, "anneal": 0.1}, **LOOP),
+    "keymotion, annealed EM (anneal=0.1) + contingency": dict(
+        **{**BEFORE, "anneal": 0.1}, **LOOP_BEFORE
+    ),
     "keymotion + the SARM on positions relative to the rest posture (rest_anchor=25, 1 s; not a "
-    "default) + contingency": dict(**{**DEMO, "rest_anchor": 25}, **LOOP),
+    "default) + contingency": dict(**{**BEFORE, "rest_anchor": 25}, **LOOP_BEFORE),
     "keymotion + the exemplar averaged over the occurrences: mean, not scaled to the medoid "
     "(average_exemplar=True, AVERAGE_STATISTIC='mean', SIZED_AVERAGE=False: as first "
     "measured) + contingency": dict(
-        **{**DEMO, "average_exemplar": True},
-        **LOOP,
+        **{**BEFORE, "average_exemplar": True},
+        **LOOP_BEFORE,
         average_statistic="mean",
         sized_average=False,
     ),
-    "keymotion + the exemplar averaged over the occurrences (average_exemplar=True, DBA "
-    "scaled to the medoid; not a default) + contingency": dict(
-        **{**DEMO, "average_exemplar": True}, **LOOP
-    ),
     "keymotion + the exemplar averaged over the occurrences: per-frame median, scaled to the "
     "medoid (average_exemplar=True, AVERAGE_STATISTIC='median') + contingency": dict(
-        **{**DEMO, "average_exemplar": True}, **LOOP, average_statistic="median"
-    ),
-    "keymotion + the robot's practice with learning gain 1.5 (practice_gain=1.5; not a "
-    "default) + contingency": dict(**DEMO, **LOOP, practice_gain=1.5),
-    "keymotion + the exemplar averaged and practised with learning gain 1.5 "
-    "(average_exemplar=True, practice_gain=1.5; not a default) + contingency": dict(
-        **{**DEMO, "average_exemplar": True}, **LOOP, practice_gain=1.5
+        **{**BEFORE, "average_exemplar": True}, **LOOP_BEFORE, average_statistic="median"
     ),
     "keymotion + both: positions relative to the rest posture and the exemplar averaged "
     "(rest_anchor=25, average_exemplar=True; not a default) + contingency": dict(
-        **{**DEMO, "rest_anchor": 25, "average_exemplar": True}, **LOOP
+        **{**BEFORE, "rest_anchor": 25, "average_exemplar": True}, **LOOP_BEFORE
     ),
 }
 

@@ -25,6 +25,10 @@ ROWS = {
     "paper (SPEC)": "paper",
     "keymotion (`keymotion-positions`, confirmed filter)": "keymotion (learned Z, 50 it., "
     "3 restarts, MDL gain, trim, join, variants, joined motions) + contingency, confirmed",
+    "keymotion, the recorded medoid performed, practised with gain 1 (the method before "
+    "2026-12-25, fifth session)": "keymotion, the recorded medoid performed and practised with "
+    "gain 1 (average_exemplar=False, practice_gain=1: the method before 2026-12-25, fifth "
+    "session) + contingency",
     "keymotion, occurrences as the letters give them (`align=False`, the method before)": (
         "keymotion, occurrences as the letters give them (no alignment, align=False, the "
         "method before) + contingency"
@@ -152,11 +156,6 @@ ROWS = {
     "keymotion + positions relative to the rest posture (`rest_anchor=25`, not a default)": (
         "keymotion + the SARM on positions relative to the rest posture (rest_anchor=25, 1 s; "
         "not a default) + contingency"
-    ),
-    "keymotion + the exemplar averaged over the occurrences (`average_exemplar`, scaled to the "
-    "medoid, not a default)": (
-        "keymotion + the exemplar averaged over the occurrences (average_exemplar=True, DBA "
-        "scaled to the medoid; not a default) + contingency"
     ),
 }
 HEADER = "| vocabulary | method | motif-set F1 | kept = meaningful | both motions kept |"

@@ -42,7 +42,11 @@ def diagnose(vocabulary: str, seed: int) -> list[tuple[str, str, float, bool, fl
     robot = SmoothingRobot(rate=tutor.rate)
 
     def practised(frames: np.ndarray) -> np.ndarray:  # as the robot performs a key motion
-        return practise(robot, frames, PRACTICE["practice"]) if len(frames) >= 2 else frames
+        return (
+            practise(robot, frames, PRACTICE["practice"], gain=PRACTICE["practice_gain"])
+            if len(frames) >= 2
+            else frames
+        )
 
     rows = []
     for name, (kw, _, _, f1) in res.motif.per_class.items():

@@ -44,6 +44,7 @@ BEFORE = {
     "noise-floor": "no noise floor under the SARM's states",
     "practice": "without practice (practice=0",
     "both": "neither the noise floor nor practice",
+    "average": "the recorded medoid performed and practised with gain 1",
 }
 
 

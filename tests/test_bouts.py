@@ -76,13 +76,17 @@ def test_movement_bout_matches_a_plain_reference_on_random_speeds():
 
 
 def _as_found(**settings) -> KeyMotionLearner:
-    """``keymotion-positions`` without the noise floor under its states.
+    """``keymotion-positions`` without the noise floor under its states, the medoid performed.
 
     The cases these tests read (a merge, a split, a keyword of rest letters) were
     found with the method before the floor; with it (the default since
     2026-12-25) several of these sessions read cleanly enough not to show them.
+    The shape checks compared with the recorded medoid then, not with the
+    averaged exemplar (the default since 2026-12-25, fifth session), which moves
+    the merges and splits these sessions show.
     """
-    return KeyMotionLearner.from_method("keymotion-positions", **{"noise_floor": None, **settings})
+    before = {"noise_floor": None, "average_exemplar": False}
+    return KeyMotionLearner.from_method("keymotion-positions", **{**before, **settings})
 
 
 @pytest.fixture(scope="module")

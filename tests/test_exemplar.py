@@ -117,15 +117,16 @@ def pair(held_out):
     # the occurrences as read (verify_shape: tests/test_bouts.py), those the medoid is of,
     # and nothing split (the rollout splits nothing: each side performs its exemplar)
     kwargs = dict(random_state=0, n_init=1, merge_shapes=False, verify_shape=None)
-    kwargs["split_shapes"] = None
+    kwargs.update(split_shapes=None, average_exemplar=False)  # the recorded medoid performed
     rolled = KeyMotionLearner.from_method("keymotion-positions", perform="rollout", **kwargs)
     shown = KeyMotionLearner.from_method("keymotion-positions", **kwargs)
     return rolled.fit(held_out), shown.fit(held_out)
 
 
 def test_the_shape_merge_finds_the_same_key_motions_whatever_is_performed(held_out, pair):
-    # the rollout has no check and splits nothing
+    # the rollout has no check, splits nothing and averages nothing
     kwargs = dict(random_state=0, n_init=1, verify_shape=None, split_shapes=None)
+    kwargs["average_exemplar"] = False
     rolled = KeyMotionLearner.from_method("keymotion-positions", perform="rollout", **kwargs)
     shown = KeyMotionLearner.from_method("keymotion-positions", **kwargs)
     rolled.fit(held_out)
@@ -325,8 +326,9 @@ def test_the_averaged_exemplar_is_the_medoid_span_with_less_noise(tmp_path):
     recs = tutor.record_sessions(np.random.default_rng(0), n_per_topic=3)
     data = [r.X for r in recs]
     settings = method_settings("keymotion-positions", n_init=1, n_iter=10)
+    settings["average_exemplar"] = False
     plain = KeyMotionLearner(**settings, random_state=0).fit(data)
-    averaged = KeyMotionLearner(**settings, average_exemplar=True, random_state=0).fit(data)
+    averaged = KeyMotionLearner(**{**settings, "average_exemplar": True}, random_state=0).fit(data)
     assert averaged.keywords_
     for motion in averaged.motions_.values():
         s, a, b = motion.exemplar

@@ -127,13 +127,25 @@ def test_demo_command_writes_the_result_files(tmp_path, capsys):
         assert [int(a) for a in action.split(",")] in inter["kept"]
         assert response in letters
     # keymotion's robot practises every key motion first; the commands it sent are saved.
-    assert "each practised first (2 updates)" in " ".join(out.split())
+    assert "each practised first (2 updates, gain 1.5)" in " ".join(out.split())
     assert "noise floor under the states: " in out  # keymotion-positions' 'auto'
     assert "measured from what the trim calls still" in " ".join(out.split())
     assert inter["practice"]["updates"] == 2
     commands = inter["practice"]["commands"]
     assert sorted(commands) == sorted(",".join(map(str, k)) for k in letters)
     assert all(np.asarray(u).ndim == 2 and np.asarray(u).shape[1] == 3 for u in commands.values())
+    assert inter["practice"]["gain"] == 1.5  # keymotion's robot learns with gain 1.5
+    # and performs each key motion's occurrences averaged (keymotion-positions' default)
+    from keymotion.io import load_model
+
+    assert load_model(tmp_path).learner.average_exemplar is True
+
+
+def test_demo_average_exemplar_needs_an_exemplar(tmp_path, capsys):
+    argv = ["demo", "--out", str(tmp_path), "--quiet", "--no-report", "--method", "paper"]
+    assert main([*argv, "--average-exemplar"]) == 2
+    err = " ".join(capsys.readouterr().err.split())
+    assert "--average-exemplar averages the occurrences" in err and "--method paper" in err
 
 
 def test_demo_runs_every_named_vocabulary_and_names_the_choices_when_wrong(tmp_path, capsys):

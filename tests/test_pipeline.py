@@ -206,6 +206,9 @@ def test_named_methods():
     rolled = KeyMotionLearner.from_method("keymotion-positions", perform="rollout")
     assert rolled.split_shapes is None and rolled.verify_shape is None
     assert pos.pop("perform") == "exemplar"  # the robot performs a recorded occurrence
+    assert pos.pop("average_exemplar") is True  # averaged, scaled to the medoid (docs/demo.md)
+    assert METHODS["keymotion"]["average_exemplar"] is METHODS["paper"]["average_exemplar"] is False
+    assert not rolled.average_exemplar  # it averages the exemplar's occurrences
     assert pos.pop("noise_floor") == "auto"  # a noise floor under the states (docs/demo.md)
     assert METHODS["keymotion"]["noise_floor"] is METHODS["paper"]["noise_floor"] is None
     # measured from what the trim calls still: without the trim, no floor

@@ -345,6 +345,7 @@ _PRESET_KEYS = {
     "split_shapes": "split-shapes",
     "noise_floor": "noise-floor",
     "perform": "perform",
+    "average_exemplar": "average-exemplar",
     "restart_criterion": "restart-criterion",
     "sort_states": "sort-states",
     "split_rest": "split-rest",
@@ -959,7 +960,7 @@ def learn(
         help="With --perform exemplar: perform the DTW barycentre of a key motion's "
         "occurrences (its medoid's timing and size, the sensor's noise averaged out) instead "
         "of the one recorded medoid; the shape checks compare with it too (docs/demo.md, 'The "
-        "exemplar averaged'). (default: no)",
+        "exemplar averaged'). (default: no; yes with --method keymotion-positions)",
     ),
     verify_shape: str | None = typer.Option(
         None,
@@ -1207,6 +1208,8 @@ def learn(
         s["verify-shape"] = None  # it compares with the exemplar
     if s["perform"] != "exemplar" and "split-shapes" not in given:
         s["split-shapes"] = None  # each side performs its own exemplar
+    if s["perform"] != "exemplar" and "average-exemplar" not in given:
+        s["average-exemplar"] = False  # it averages the exemplar's occurrences
     if s["states"] == "auto":
         s["states"] = _select_states(s, [r.X for r in recs], out_dir, console)
     learner = KeyMotionLearner(
@@ -1819,13 +1822,20 @@ def demo(
         "quick strokes its smoothing flattens come out. 0: the motion as it is, as the paper. "
         "(default: 2; 0 with --method paper)",
     ),
-    practice_gain: float = typer.Option(
-        1.0,
+    practice_gain: float | None = typer.Option(
+        None,
         "--practice-gain",
         help="The practice's learning gain, in (0, 2): each rehearsal corrects the command by "
-        "this many times what the execution missed. Above 1 a robot that smooths more than "
-        "the paper's catches quick strokes in fewer rehearsals (docs/demo.md, 'Tried on "
-        "2026-12-25 (fourth session), not kept'). (default: 1)",
+        "this many times what the execution missed; 1 is the textbook update. Above 1 a "
+        "robot that smooths quick strokes away catches them in fewer rehearsals (docs/demo.md, "
+        "'The exemplar averaged'). (default: 1.5; 1 with --method paper)",
+    ),
+    average_exemplar: bool | None = typer.Option(
+        None,
+        "--average-exemplar/--no-average-exemplar",
+        help="The robot performs the DTW average of a key motion's occurrences, scaled to "
+        "its medoid's size, instead of the one recorded medoid, as learn --average-exemplar. "
+        "(default: yes; no with --method paper, whose robot performs the AR rollout)",
     ),
     rest_anchor: float | None = typer.Option(
         None,
@@ -1877,6 +1887,14 @@ def demo(
     settings = method_settings("keymotion-positions" if method == "keymotion" else method)
     given = {"n_states": states, "n_iter": iters, "n_init": n_init}
     settings.update({k: v for k, v in given.items() if v is not None})
+    if average_exemplar is not None:
+        if average_exemplar and settings["perform"] != "exemplar":
+            raise InvalidInputError(
+                "--average-exemplar averages the occurrences the robot performs as an "
+                f"exemplar; --method {method} performs the AR rollout. Use --method keymotion "
+                "or leave --average-exemplar out."
+            )
+        settings["average_exemplar"] = average_exemplar
     settings["rest_anchor"] = _rest_anchor_frames(rest_anchor, tutor.rate)
     states, iters = settings["n_states"], settings["n_iter"]
     console = Console()
@@ -1894,6 +1912,8 @@ def demo(
     n_idle = (20 if idle is None else idle) if rule is not None else 0
     if practice is None:
         practice = 2 if method == "keymotion" else 0
+    if practice_gain is None:
+        practice_gain = 1.5 if method == "keymotion" else 1.0
     if practice < 0:
         raise InvalidInputError(f"--practice must be 0 or more (0: no rehearsal), got {practice}.")
     if not 0.0 < practice_gain < 2.0:

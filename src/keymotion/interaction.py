@@ -452,7 +452,10 @@ def role_reversal(
         paper's robot the tables are level at 1.5; a stiffer robot (a 7-frame
         median, 0.12 s) gets 151 of 160 key motions judged right after 2
         updates against 145 at 1 (docs/demo.md, "Tried on 2026-12-25 (fourth
-        session), not kept"; ``benchmarks/bench_practice.py --gain``).
+        session), not kept"; ``benchmarks/bench_practice.py --gain``), and the
+        averaged exemplar's quick strokes are practised to the person's size
+        in fewer rehearsals. ``keymotion demo`` uses 1.5 (since 2026-12-25,
+        with the averaged exemplar; docs/demo.md, "The exemplar averaged").
     random_state : seed or Generator, passed to the tutor.
         The confirmation round draws from a stream spawned from it
         (``Generator.spawn``), so its idle windows are the same whichever and

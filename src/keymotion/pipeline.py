@@ -271,7 +271,13 @@ def method_constants() -> dict[str, float | bool]:
 #: and a noise floor under the SARM's states (``noise_floor="auto"``, since 2026-12-25:
 #: over 1,200 tutor runs F1 higher by more than 0.02 in 350 and lower in 180, every
 #: vocabulary 0.94 or more at 0 and 0.3 mm of sensor noise where three were at 0.91, the
-#: filter exact in 1,180 against 1,181; docs/demo.md, "A noise floor under the states").
+#: filter exact in 1,180 against 1,181; docs/demo.md, "A noise floor under the states"),
+#: and the robot performing the DTW average of each key motion's occurrences, scaled to its
+#: medoid's size (``average_exemplar``, since 2026-12-25: over 1,280 tutor runs, eight
+#: persons by eight vocabularies, F1 higher by more than 0.02 in 154 and lower in 42, the
+#: 5 mm sixth 0.81 -> 0.86 and small-quick 0.47 -> 0.54, both motions kept in
+#: 1,227 against 1,217, the filter exact in 1,222 against 1,219; ``keymotion demo``'s robot
+#: practises with gain 1.5 with it; docs/demo.md, "The exemplar averaged").
 
 METHODS: Mapping[str, Mapping[str, Any]] = {
     "paper": {
@@ -298,6 +304,7 @@ METHODS: Mapping[str, Mapping[str, Any]] = {
         "split_shapes": None,
         "noise_floor": None,
         "perform": "rollout",
+        "average_exemplar": False,
     },
     "keymotion": {
         "n_states": 10,
@@ -323,6 +330,7 @@ METHODS: Mapping[str, Mapping[str, Any]] = {
         "split_shapes": None,
         "noise_floor": None,
         "perform": "rollout",
+        "average_exemplar": False,
     },
     "keymotion-positions": {
         "n_states": 10,
@@ -348,6 +356,7 @@ METHODS: Mapping[str, Mapping[str, Any]] = {
         "split_shapes": 0.5,
         "noise_floor": "auto",
         "perform": "exemplar",
+        "average_exemplar": True,
     },
 }
 
@@ -620,8 +629,9 @@ class KeyMotionLearner:
         the least-squares factor onto the medoid,
         :data:`keymotion.motion.SIZED_AVERAGE`) and the sensor's noise averaged
         out. The shape checks (``merge_shapes``, ``split_shapes``,
-        ``verify_shape``) compare with it too. docs/demo.md, "The exemplar
-        averaged".
+        ``verify_shape``) compare with it too. On in
+        ``method="keymotion-positions"`` since 2026-12-25; docs/demo.md, "The
+        exemplar averaged".
     restart_criterion : {"likelihood", "description_length"}, default "likelihood"
         Which of the ``n_init`` EM restarts the learner keeps. ``"likelihood"``
         is the SARM's own choice, the highest log-likelihood.
@@ -864,7 +874,8 @@ class KeyMotionLearner:
             (pseudo-counts) replaces the method's ``transition_weight`` unless
             that is given too; ``extractor="umemura"`` sets
             ``restart_criterion="likelihood"``, ``join_repeats=False`` sets
-            ``joined_motions=False`` and ``trim=None`` a method's
+            ``joined_motions=False``, ``perform="rollout"`` the shape checks and
+            ``average_exemplar`` off, and ``trim=None`` a method's
             ``noise_floor="auto"`` to None unless those are given too.
 
         Raises
@@ -1617,6 +1628,8 @@ def method_settings(
         settings["verify_shape"] = None  # compares with the exemplar
     if overrides.get("perform") == "rollout" and "split_shapes" not in overrides:
         settings["split_shapes"] = None  # each side performs its own exemplar
+    if overrides.get("perform") == "rollout" and "average_exemplar" not in overrides:
+        settings["average_exemplar"] = False  # averages the exemplar's occurrences
     if "trim" in overrides and overrides["trim"] is None and "noise_floor" not in overrides:
         if settings["noise_floor"] == "auto":
             settings["noise_floor"] = None  # measured from what the trim calls still
