@@ -3,17 +3,21 @@
     python benchmarks/bench_practice.py                       # seeds 0-9, the paper's robot
     python benchmarks/bench_practice.py --robot stiffer --robot lighter --robot speed-limited
     python benchmarks/bench_practice.py --noise-floor none     # the learner before 2026-12-25
+    python benchmarks/bench_practice.py --medoid --gain 1      # the method before 2026-12-25 (5th)
     python benchmarks/bench_practice.py --vocabulary sixth --seeds 10 \\
         --figure docs/figures/practised_rock.png
     python benchmarks/bench_practice.py --updates 2 --gain 1 1.5 1.9 --dwell-s 0.2 0.8 --rest-s 1 4
 
 For every vocabulary and seed: record the simulated tutor's 21 sessions, fit
-``METHODS["keymotion-positions"]`` (with ``--noise-floor``), and match each
+``METHODS["keymotion-positions"]`` (with ``--noise-floor``; with ``--medoid``
+performing each key motion's recorded medoid, not the average of its
+occurrences: the figures of docs/demo.md measured before 2026-12-25's fifth
+session are ``--medoid --gain 1``'s), and match each
 meaningful motion to a key motion as the motif score does. Every key motion's
 trajectory is then practised with each number of updates of ``--updates``
 (:func:`keymotion.interaction.practise`, iterative learning control) and
 executed by each robot of ``--robot`` (with each learning gain of ``--gain``;
-1, the demo's, by default), and the simulated person judges what it sees
+1.5, the demo's, by default), and the simulated person judges what it sees
 (``SimulatedTutor.judge``, the ground truth of bench_demo.py's filter
 columns). Without the interaction it prints, per robot and vocabulary: how
 many matched key motions are judged the motion they match, and how many of the
@@ -75,11 +79,18 @@ def run_seed(
     noise_floor,
     gains: Sequence[float] = (1.0,),
     person: dict | None = None,
+    medoid: bool = False,
 ) -> dict:
-    """Judgements of every key motion, per robot, gain and number of updates."""
+    """Judgements of every key motion, per robot, gain and number of updates.
+
+    ``medoid``: the learner performs each key motion's recorded medoid, not the
+    average of its occurrences (``average_exemplar=False``).
+    """
     tutor = simulated_person(vocabulary, person)
     recordings = tutor.record_sessions(np.random.default_rng(seed), n_per_topic=7, duration_s=20.0)
-    settings = method_settings("keymotion-positions", noise_floor=noise_floor)
+    settings = method_settings(
+        "keymotion-positions", noise_floor=noise_floor, average_exemplar=not medoid
+    )
     learner = KeyMotionLearner(random_state=seed, **settings).fit([r.X for r in recordings])
     predicted = {
         k: [(o.session, o.start, o.stop) for o in occ] for k, occ in learner.occurrences_.items()
@@ -194,9 +205,19 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--robot", choices=list(ROBOTS), action="append")
     parser.add_argument("--updates", type=int, nargs="+", default=[0, 2, 5, 10])
     parser.add_argument(
-        "--gain", type=float, nargs="+", default=[1.0], help="learning gains, in (0, 2)"
+        "--gain",
+        type=float,
+        nargs="+",
+        default=[PRACTICE["practice_gain"]],
+        help=f"learning gains, in (0, 2) (default {PRACTICE['practice_gain']:g}, the demo's)",
     )
     parser.add_argument("--noise-floor", choices=("auto", "none"), default="auto")
+    parser.add_argument(
+        "--medoid",
+        action="store_true",
+        help="the key motions' recorded medoids, not their averages (average_exemplar=False: "
+        "the learner before 2026-12-25, fifth session; with --gain 1, the practice before)",
+    )
     add_person_options(parser)
     parser.add_argument("--figure", type=Path, help="draw one seed's motions here")
     args = parser.parse_args(argv)
@@ -219,7 +240,7 @@ def main(argv: list[str] | None = None) -> int:
     print("|---" * (len(cells) + 3) + "|")
     for vocabulary in vocabularies:
         rows = [
-            run_seed(vocabulary, seed, robots, args.updates, floor, args.gain, person)
+            run_seed(vocabulary, seed, robots, args.updates, floor, args.gain, person, args.medoid)
             for seed in range(args.seeds)
         ]
         for line in report(rows, vocabulary, robots, cells):

@@ -12,6 +12,14 @@ default without it) and the main row, it prints in how many runs both
 meaningful motions were kept, the filter's exact runs for the row before and
 the main row, and the sixth vocabulary's both-kept count, with a last line over
 all persons. Nothing is typed by hand (docs/demo.md, "The robot practises").
+
+With ``--f1`` it prints instead, per person, the mean motif-set F1 of every
+vocabulary for the row before and the main row, and the runs exact and with
+both motions kept, summed (docs/demo.md, "The exemplar averaged"):
+
+    python benchmarks/persons_table.py --f1 --before average "default=docs" \
+        "slower=/tmp/p/slower" --vocabulary paper alternative held-out fourth fifth \
+        sixth seventh small-quick
 """
 
 from __future__ import annotations
@@ -19,6 +27,8 @@ from __future__ import annotations
 import argparse
 import json
 from pathlib import Path
+
+import numpy as np
 
 from bench_demo import SETTINGS  # sibling scripts, on sys.path
 from demo_summary import VOCABULARIES
@@ -48,6 +58,43 @@ def counts(
     return both, exact, n, six, n6
 
 
+def f1_table(
+    persons: list[str], before: str, vocabularies: tuple[str, ...], parser: argparse.ArgumentParser
+) -> str:
+    """Per person: mean motif-set F1 per vocabulary, ``before -> MAIN``, then exact and both."""
+    lines = [
+        "| person | " + " | ".join(vocabularies) + " | exact | both kept |",
+        "|---" * (len(vocabularies) + 3) + "|",
+    ]
+    sums = np.zeros((2, 3), dtype=int)  # (before, main) x (exact, both, runs)
+    for item in persons:
+        name, _, folder = item.partition("=")
+        if not folder:
+            parser.error(f"give every person as NAME=DIR, got {item!r}")
+        cells, counted = [], np.zeros((2, 3), dtype=int)
+        for vocabulary in vocabularies:
+            path = Path(folder) / f"demo_{vocabulary}.json"
+            rows = {r["setting"]: r["runs"] for r in json.loads(path.read_text())}
+            missing = [s for s in (before, MAIN) if s not in rows]
+            if missing:
+                raise SystemExit(f"{path} has no setting {missing[0]!r}")
+            f1 = [np.mean([r["motif_f1"] for r in rows[s]]) for s in (before, MAIN)]
+            cells.append(f"{f1[0]:.3f} → {f1[1]:.3f}")
+            for i, s in enumerate((before, MAIN)):
+                counted[i] += [
+                    sum(r["exact"] for r in rows[s]),
+                    sum(r["all_motions_kept"] for r in rows[s]),
+                    len(rows[s]),
+                ]
+        sums += counted
+        (e0, b0, n), (e1, b1, _) = counted
+        lines.append(f"| {name} | " + " | ".join(cells) + f" | {e0} → {e1} of {n} | {b0} → {b1} |")
+    (e0, b0, n), (e1, b1, _) = sums
+    blank = " | ".join("" for _ in vocabularies)
+    lines.append(f"| all | {blank} | {e0} → {e1} of {n} | {b0} → {b1} |")
+    return "\n".join(lines)
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("persons", nargs="+", help="NAME=DIR")
@@ -56,12 +103,22 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument(
         "--vocabulary",
         nargs="+",
-        choices=VOCABULARIES,
+        choices=(*VOCABULARIES, "small-quick"),
         default=list(FIRST_SIX),
         help="the vocabularies counted (default: the first six)",
     )
+    parser.add_argument(
+        "--f1",
+        action="store_true",
+        help="instead: motif-set F1 per vocabulary, the row before -> the main row, and the "
+        "runs exact and with both motions kept, per person",
+    )
     args = parser.parse_args(argv)
     vocabularies = tuple(args.vocabulary)
+    if args.f1:
+        before = next(k for k in SETTINGS if BEFORE[args.before] in k)
+        print(f1_table(args.persons, before, vocabularies, parser))
+        return 0
 
     def setting(key: str) -> str:
         return next(k for k in SETTINGS if BEFORE[key] in k)
