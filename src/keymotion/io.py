@@ -729,6 +729,7 @@ def save_learner(
     arrays = _model_arrays(learner)
     npz = out / MODEL_NPZ
     np.savez(npz, **arrays)
+    floor = getattr(learner, "noise_floor_", None)  # None: no floor under the states
     meta: dict[str, Any] = {
         "format": MODEL_FORMAT,
         "version": MODEL_VERSION,
@@ -750,7 +751,7 @@ def save_learner(
             "bout_rest": int(learner.bout_rest_),
             "rest_letters": [int(x) for x in learner.rest_letters_],
             "trim_floor": float(learner.trim_floor_),
-            "noise_floor": _optional_float(getattr(learner, "noise_floor_", None)),
+            "noise_floor": None if floor is None else float(floor),
             "bout_rest_curve": None
             if learner.bout_rest_curve_ is None
             else [[int(n), float(v), int(c)] for n, v, c in learner.bout_rest_curve_],
@@ -1711,11 +1712,6 @@ def _build(root: Path, meta: dict[str, Any]) -> SavedModel:
         metadata=meta,
         path=root,
     )
-
-
-def _optional_float(value: float | None) -> float | None:
-    """``value`` as a plain float, None kept (JSON's null)."""
-    return None if value is None else float(value)
 
 
 # --------------------------------------------------------------------------- tables

@@ -25,7 +25,7 @@ from .chunking import ChunkExtraction
 from .documents import Document
 from .errors import InvalidInputError
 from .keywords import Extraction
-from .movement import movement_bout, movement_speed, split_span, trim_span
+from .movement import REST_SPEED_FACTOR, movement_bout, movement_speed, split_span, trim_span
 
 __all__ = [
     "BOUT_NOISE_FACTOR",
@@ -49,7 +49,7 @@ __all__ = [
 #: sensor noise the resting hand is faster than 5 % of a motion's peak, so without
 #: it the rests between repetitions are not still and a bout runs over several;
 #: 2 and 5 gave the same as 3 (docs/demo.md, "Whole movements, rest to rest").
-BOUT_NOISE_FACTOR = 3.0
+BOUT_NOISE_FACTOR = REST_SPEED_FACTOR  # 3: one factor for every still threshold over the noise
 
 
 #: With ``trim``, where the sensor is noisy (:func:`trim_floor`): a keyword's first
