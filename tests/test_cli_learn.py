@@ -1277,3 +1277,12 @@ def test_average_exemplar_flag_performs_the_averaged_occurrences(tmp_path, capsy
                        "--average-exemplar", "--perform", "rollout", "--verify-shape", "none",
                        "--split-shapes", "none")  # fmt: skip
     assert code == 2 and "average_exemplar=True averages" in err, err
+    # keymotion-positions averages by default; asked for the rollout, it averages nothing
+    code, _, err = run(capsys, "learn", *files, "--out", tmp_path / "d", *POSITIONS)
+    assert code == 0, err
+    assert load_model(tmp_path / "d").learner.average_exemplar
+    code, _, err = run(capsys, "learn", *files, "--out", tmp_path / "o", *POSITIONS,
+                       "--perform", "rollout")  # fmt: skip
+    assert code == 0, err
+    rolled = load_model(tmp_path / "o").learner
+    assert rolled.perform == "rollout" and not rolled.average_exemplar

@@ -146,6 +146,11 @@ def test_demo_average_exemplar_needs_an_exemplar(tmp_path, capsys):
     assert main([*argv, "--average-exemplar"]) == 2
     err = " ".join(capsys.readouterr().err.split())
     assert "--average-exemplar averages the occurrences" in err and "--method paper" in err
+    from keymotion.io import load_model
+
+    medoid = ["demo", "--out", str(tmp_path / "m"), "--quiet", "--no-report"]
+    assert main([*medoid, "--no-average-exemplar"]) == 0  # the method before: the medoid
+    assert load_model(tmp_path / "m").learner.average_exemplar is False
 
 
 def test_demo_runs_every_named_vocabulary_and_names_the_choices_when_wrong(tmp_path, capsys):
