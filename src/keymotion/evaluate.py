@@ -553,7 +553,8 @@ METHODS: list[Method] = [
         "movements one key motion (``bouts``), key motions of one shape one "
         "(``merge_shapes``), key motions of two shapes two (``split_shapes``), occurrences "
         "only where they look like their key motion (``verify_shape``), a noise floor under "
-        "the states (``noise_floor='auto'``)",
+        "the states (``noise_floor='auto'``), each key motion's exemplar the average of its "
+        "occurrences (``average_exemplar``)",
         "motif",
         "nothing (unsupervised)",
         lambda unit, seed: _keymotion_motifs(unit, seed, "keymotion-positions"),
