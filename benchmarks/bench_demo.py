@@ -63,8 +63,8 @@ LOOP = dict(**CONFIRMED, **PRACTICE)
 DEMO = method_settings("keymotion-positions")
 #: The method before 2026-12-25 (fifth session), when the robot performed the recorded
 #: medoid of a key motion's occurrences, not their average, and practised with gain 1. The
-#: rows after the first two change one thing each from it: they were measured with it and
-#: still run it, so that each reproduces as it was.
+#: rows below the main row and the three that undo its last change change one thing each
+#: from it: they were measured with it and still run it, so that each reproduces as it was.
 BEFORE = {**DEMO, "average_exemplar": False}
 PRACTICE_BEFORE = dict(practice=2)
 LOOP_BEFORE = dict(**CONFIRMED, **PRACTICE_BEFORE)

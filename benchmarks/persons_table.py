@@ -15,10 +15,11 @@ all persons. Nothing is typed by hand (docs/demo.md, "The robot practises").
 
 With ``--f1`` it prints instead, per person, the mean motif-set F1 of every
 vocabulary for the row before and the main row, and the runs exact and with
-both motions kept, summed (docs/demo.md, "The exemplar averaged"):
+both motions kept, summed, and over all persons in how many runs F1 rose or fell
+by more than 0.02 (docs/demo.md, "The exemplar averaged"):
 
-    python benchmarks/persons_table.py --f1 --before average "default=docs" \
-        "slower=/tmp/p/slower" --vocabulary paper alternative held-out fourth fifth \
+    python benchmarks/persons_table.py --f1 --before average "default=docs" \\
+        "slower=/tmp/p/slower" --vocabulary paper alternative held-out fourth fifth \\
         sixth seventh small-quick
 """
 
@@ -34,9 +35,26 @@ from bench_demo import SETTINGS  # sibling scripts, on sys.path
 from demo_summary import VOCABULARIES
 from paired_rows import BEFORE, MAIN
 
+#: How much a run's F1 must move for ``--f1``'s last line to count it higher or lower.
+CHANGED = 0.02
+
 #: The vocabularies the persons table of docs/demo.md counts: the six there were when it was
 #: measured (the seventh, written after, has its own table, "A seventh vocabulary").
 FIRST_SIX = VOCABULARIES[:6]
+
+
+def runs_of(folder: Path, vocabulary: str, setting: str) -> list[dict]:
+    """One row's per-seed runs in ``folder``'s ``demo_<vocabulary>.json``."""
+    path = folder / f"demo_{vocabulary}.json"
+    rows = {r["setting"]: r["runs"] for r in json.loads(path.read_text())}
+    if setting not in rows:
+        raise SystemExit(f"{path} has no setting {setting!r}")
+    return rows[setting]
+
+
+def setting_before(key: str) -> str:
+    """The row of the method before the change ``key`` names (paired_rows.BEFORE)."""
+    return next(k for k in SETTINGS if BEFORE[key] in k)
 
 
 def counts(
@@ -45,11 +63,7 @@ def counts(
     """``(both kept, exact, runs, sixth both kept, sixth runs)`` of one row, summed."""
     both = exact = n = six = n6 = 0
     for vocabulary in vocabularies:
-        path = folder / f"demo_{vocabulary}.json"
-        rows = {r["setting"]: r["runs"] for r in json.loads(path.read_text())}
-        if setting not in rows:
-            raise SystemExit(f"{path} has no setting {setting!r}")
-        runs = rows[setting]
+        runs = runs_of(folder, vocabulary, setting)
         both += sum(r["all_motions_kept"] for r in runs)
         exact += sum(r["exact"] for r in runs)
         n += len(runs)
@@ -61,36 +75,43 @@ def counts(
 def f1_table(
     persons: list[str], before: str, vocabularies: tuple[str, ...], parser: argparse.ArgumentParser
 ) -> str:
-    """Per person: mean motif-set F1 per vocabulary, ``before -> MAIN``, then exact and both."""
+    """Per person: mean motif-set F1 per vocabulary, ``before -> MAIN``, then exact and both.
+
+    A last line sums the counts over the persons and says in how many runs (the
+    same seed of the same person and vocabulary) the main row's F1 is higher,
+    and in how many lower, than the row before's by more than :data:`CHANGED`.
+    """
     lines = [
         "| person | " + " | ".join(vocabularies) + " | exact | both kept |",
         "|---" * (len(vocabularies) + 3) + "|",
     ]
     sums = np.zeros((2, 3), dtype=int)  # (before, main) x (exact, both, runs)
+    higher = lower = 0
     for item in persons:
         name, _, folder = item.partition("=")
         if not folder:
             parser.error(f"give every person as NAME=DIR, got {item!r}")
         cells, counted = [], np.zeros((2, 3), dtype=int)
         for vocabulary in vocabularies:
-            path = Path(folder) / f"demo_{vocabulary}.json"
-            rows = {r["setting"]: r["runs"] for r in json.loads(path.read_text())}
-            missing = [s for s in (before, MAIN) if s not in rows]
-            if missing:
-                raise SystemExit(f"{path} has no setting {missing[0]!r}")
-            f1 = [np.mean([r["motif_f1"] for r in rows[s]]) for s in (before, MAIN)]
-            cells.append(f"{f1[0]:.3f} → {f1[1]:.3f}")
-            for i, s in enumerate((before, MAIN)):
+            pair = [runs_of(Path(folder), vocabulary, s) for s in (before, MAIN)]
+            f1 = [np.array([r["motif_f1"] for r in runs]) for runs in pair]
+            cells.append(f"{f1[0].mean():.3f} → {f1[1].mean():.3f}")
+            if [r["seed"] for r in pair[0]] != [r["seed"] for r in pair[1]]:
+                raise SystemExit(f"{folder}: the two rows of {vocabulary} ran other seeds")
+            higher += int(np.sum(f1[1] > f1[0] + CHANGED))
+            lower += int(np.sum(f1[1] < f1[0] - CHANGED))
+            for i, runs in enumerate(pair):
                 counted[i] += [
-                    sum(r["exact"] for r in rows[s]),
-                    sum(r["all_motions_kept"] for r in rows[s]),
-                    len(rows[s]),
+                    sum(r["exact"] for r in runs),
+                    sum(r["all_motions_kept"] for r in runs),
+                    len(runs),
                 ]
         sums += counted
         (e0, b0, n), (e1, b1, _) = counted
         lines.append(f"| {name} | " + " | ".join(cells) + f" | {e0} → {e1} of {n} | {b0} → {b1} |")
     (e0, b0, n), (e1, b1, _) = sums
-    blank = " | ".join("" for _ in vocabularies)
+    moved = f"F1 higher by more than {CHANGED:g} in {higher} runs, lower in {lower}"
+    blank = " | ".join([moved] + ["" for _ in vocabularies[1:]])
     lines.append(f"| all | {blank} | {e0} → {e1} of {n} | {b0} → {b1} |")
     return "\n".join(lines)
 
@@ -116,15 +137,10 @@ def main(argv: list[str] | None = None) -> int:
     args = parser.parse_args(argv)
     vocabularies = tuple(args.vocabulary)
     if args.f1:
-        before = next(k for k in SETTINGS if BEFORE[args.before] in k)
-        print(f1_table(args.persons, before, vocabularies, parser))
+        print(f1_table(args.persons, setting_before(args.before), vocabularies, parser))
         return 0
-
-    def setting(key: str) -> str:
-        return next(k for k in SETTINGS if BEFORE[key] in k)
-
     names = [args.before, *args.rows]
-    columns = [setting(k) for k in names] + [MAIN]
+    columns = [setting_before(k) for k in names] + [MAIN]
     heads = ["before"] + [f"without {k}" for k in args.rows] + ["the default"]
     print(
         "| person | both kept: "

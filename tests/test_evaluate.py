@@ -528,6 +528,35 @@ def test_persons_table_counts_both_kept_and_exact_per_person(tmp_path, capsys, m
         table.main([str(tmp_path / "a")])  # no NAME=
 
 
+def test_persons_table_f1_pairs_the_runs_seed_by_seed(tmp_path, capsys, monkeypatch):
+    """persons_table.py --f1: mean F1 before -> default, and the runs that moved by > 0.02."""
+    import json
+    from pathlib import Path
+
+    monkeypatch.syspath_prepend(str(Path(__file__).resolve().parents[1] / "benchmarks"))
+    table = _script("persons_table")
+    before = table.setting_before("average")
+
+    def runs(f1, exact):
+        return [dict(seed=i, motif_f1=f, exact=e, all_motions_kept=e) for i, (f, e) in
+                enumerate(zip(f1, exact, strict=True))]  # fmt: skip
+
+    (tmp_path / "a").mkdir()
+    for v, old, new in (("paper", [0.9, 0.5], [1.0, 0.49]), ("sixth", [0.8, 0.8], [0.7, 0.81])):
+        rows = [dict(setting=before, runs=runs(old, [1, 0])),
+                dict(setting=table.MAIN, runs=runs(new, [1, 1]))]  # fmt: skip
+        (tmp_path / "a" / f"demo_{v}.json").write_text(json.dumps(rows))
+    argv = ["--f1", "--before", "average", f"A={tmp_path / 'a'}", "--vocabulary", "paper", "sixth"]
+    assert table.main(argv) == 0
+    out = capsys.readouterr().out.splitlines()
+    assert out[0] == "| person | paper | sixth | exact | both kept |"
+    assert out[2] == "| A | 0.700 → 0.745 | 0.800 → 0.755 | 2 → 4 of 4 | 2 → 4 |"
+    # seed 0 of paper rose by 0.1, seed 0 of sixth fell by 0.1; the others moved by 0.01
+    assert out[3] == (
+        "| all | F1 higher by more than 0.02 in 1 runs, lower in 1 |  | 2 → 4 of 4 | 2 → 4 |"
+    )
+
+
 def test_practice_benchmark_judges_each_key_motion_with_and_without_practice(
     capsys, monkeypatch, tmp_path
 ):

@@ -141,7 +141,7 @@ def test_demo_command_writes_the_result_files(tmp_path, capsys):
     assert load_model(tmp_path).learner.average_exemplar is True
 
 
-def test_demo_average_exemplar_needs_an_exemplar(tmp_path, capsys):
+def test_demo_average_exemplar_needs_an_exemplar_and_can_be_turned_off(tmp_path, capsys):
     argv = ["demo", "--out", str(tmp_path), "--quiet", "--no-report", "--method", "paper"]
     assert main([*argv, "--average-exemplar"]) == 2
     err = " ".join(capsys.readouterr().err.split())
