@@ -31,7 +31,7 @@ import inspect
 import json
 import multiprocessing
 import time
-from collections.abc import Iterator
+from collections.abc import Iterator, Mapping
 from pathlib import Path
 from unittest import mock
 
@@ -348,25 +348,31 @@ def _single_threaded() -> None:
     numba.set_num_threads(1)
 
 
-def _one_seed(task: tuple[str, int, str, dict | None]) -> dict:
-    name, seed, vocabulary, person = task
-    return run(name, SETTINGS[name], [seed], vocabulary, person)
+def _one_seed(task: tuple[str, dict, int, str, dict | None]) -> dict:
+    name, kwargs, seed, vocabulary, person = task
+    return run(name, kwargs, [seed], vocabulary, person)
 
 
 def run_all(
-    names: list[str], seeds: list[int], vocabulary: str, person: dict | None, jobs: int = 1
+    names: list[str],
+    seeds: list[int],
+    vocabulary: str,
+    person: dict | None,
+    jobs: int = 1,
+    settings: Mapping[str, dict] = SETTINGS,
 ) -> Iterator[dict]:
     """:func:`run` of every setting, yielded in order as each finishes.
 
+    ``names`` are keys of ``settings`` (default :data:`SETTINGS`, the tables' rows).
     With ``jobs > 1`` the runs (one per setting and seed) go to that many processes.
     Every run draws only from its own seed, so the results are the same for any
     ``jobs``; only the ``seconds`` they report depend on how busy the machine is.
     """
     if jobs == 1:
         for name in names:
-            yield run(name, SETTINGS[name], seeds, vocabulary, person)
+            yield run(name, settings[name], seeds, vocabulary, person)
         return
-    tasks = [(name, seed, vocabulary, person) for name in names for seed in seeds]
+    tasks = [(name, settings[name], seed, vocabulary, person) for name in names for seed in seeds]
     # spawned, not forked: numba's OpenMP threads do not survive a fork
     spawn = multiprocessing.get_context("spawn")
     with concurrent.futures.ProcessPoolExecutor(

@@ -1,0 +1,138 @@
+"""What each part of today's default earns: the default with one part taken away at a time.
+
+    python benchmarks/bench_ablation.py --seeds 20 --jobs 2                  # docs/ablation.md
+    python benchmarks/bench_ablation.py --seeds 20 --jobs 2 --noise-mm 4 --out docs/ablation_4mm
+    python benchmarks/bench_ablation.py --seeds 2 --vocabulary paper --only default "no practice"
+
+The rows of bench_demo.py's tables each change one thing from the method *as it
+was* when that thing was measured (so that each reproduces its own figures). This
+one starts every row from the method as ``keymotion demo`` runs it now
+(``METHODS["keymotion-positions"]`` and the interaction of bench_demo's main row:
+the confirmed contingency filter, the practised robot) and takes one part away.
+Every row runs every vocabulary (the seven built-in ones and the small quick
+motions of docs/vocabularies/small-quick.toml) over the same seeds, so a row's
+cells differ from the default's only by that part. Writes ``OUT.md`` (motif-set
+F1 per vocabulary, mean over seeds, and the counts over all runs of the filter
+keeping exactly the meaningful key motions and of both meaningful motions kept)
+and ``OUT.json`` (every run).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+from pathlib import Path
+
+import numpy as np
+
+from bench_demo import (  # sibling scripts, on sys.path
+    CONTINGENCY,
+    DEMO,
+    LOOP,
+    NO_BOUTS,
+    PRACTICE,
+    SETTINGS,
+    add_person_options,
+    person_options,
+    run_all,
+)
+from keymotion.tutor import VOCABULARIES
+
+VOCABULARIES_RUN = [*VOCABULARIES, "docs/vocabularies/small-quick.toml"]
+
+#: The rollout has no exemplar to check shapes against or to average.
+ROLLOUT = dict(perform="rollout", verify_shape=None, split_shapes=None, average_exemplar=False)
+
+#: Every row: today's default (first) with one part taken away. Row name -> run_experiment kwargs.
+ABLATION: dict[str, dict] = {
+    "default (keymotion demo)": dict(**DEMO, **LOOP),
+    "the recorded medoid performed, not the average of the occurrences": dict(
+        **{**DEMO, "average_exemplar": False}, **LOOP
+    ),
+    "practised with learning gain 1, not 1.5": dict(**DEMO, **{**LOOP, "practice_gain": 1.0}),
+    "no practice: each key motion performed as it is": dict(**DEMO, **{**LOOP, "practice": 0}),
+    "no confirmation round: one round of demonstrations": dict(**DEMO, **CONTINGENCY, **PRACTICE),
+    "the paper's filter rule (R3: kept if any key motion is recognised in the reaction)": dict(
+        **DEMO, **PRACTICE
+    ),
+    "no noise floor under the states": dict(**{**DEMO, "noise_floor": None}, **LOOP),
+    "key motions of two shapes not split": dict(**{**DEMO, "split_shapes": None}, **LOOP),
+    "key motions of one shape not merged": dict(**{**DEMO, "merge_shapes": False}, **LOOP),
+    "occurrences read from the letters alone (no shape check)": dict(
+        **{**DEMO, "verify_shape": None}, **LOOP
+    ),
+    "occurrences not extended to their movement (no bouts, no shape merge)": dict(
+        **{**DEMO, **NO_BOUTS}, **LOOP
+    ),
+    "occurrences not aligned to the key motion": dict(**{**DEMO, "align": False}, **LOOP),
+    "spelling variants not grouped": dict(**{**DEMO, "group_variants": False}, **LOOP),
+    "motions of the keywords themselves (no joined motions)": dict(
+        **{**DEMO, "joined_motions": False}, **LOOP
+    ),
+    "the AR rollout performed (the paper), no shape checks": dict(**{**DEMO, **ROLLOUT}, **LOOP),
+    "EM started at random (SPEC 2.7), not from windows": dict(**{**DEMO, "init": "random"}, **LOOP),
+    "the paper's pipeline (for reference)": SETTINGS["paper"],
+}
+
+
+def table(results: dict[str, dict[str, dict]], vocabularies: list[str]) -> str:
+    """Markdown: a row per setting, its mean motif-set F1 per vocabulary, and the counts."""
+    stems = [Path(v).stem for v in vocabularies]
+    lines = [
+        "| without | " + " | ".join(stems) + " | mean F1 | exact | both kept |",
+        "|---|" + "---|" * (len(stems) + 3),
+    ]
+    for name, by_vocabulary in results.items():
+        runs = [r for v in vocabularies for r in by_vocabulary[v]["runs"]]
+        f1 = [np.mean([r["motif_f1"] for r in by_vocabulary[v]["runs"]]) for v in vocabularies]
+        exact = sum(r["exact"] for r in runs)
+        both = sum(r["all_motions_kept"] for r in runs)
+        lines.append(
+            f"| {name} | "
+            + " | ".join(f"{x:.2f}" for x in f1)
+            + f" | {np.mean([r['motif_f1'] for r in runs]):.3f} | {exact}/{len(runs)} "
+            f"| {both}/{len(runs)} |"
+        )
+    return "\n".join(lines)
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--seeds", type=int, default=20, help="number of seeds")
+    parser.add_argument("--first-seed", type=int, default=0, help="seeds first .. first + N - 1")
+    parser.add_argument("--only", nargs="*", help="row names or their first words (default: all)")
+    parser.add_argument(
+        "--vocabulary", action="append", help="built-in name or file (default: all eight)"
+    )
+    parser.add_argument("--out", type=Path, default=Path("docs/ablation"), help="OUT.md, OUT.json")
+    parser.add_argument("--jobs", type=int, default=1, help="processes (the same results)")
+    add_person_options(parser)
+    args = parser.parse_args(argv)
+    if args.jobs < 1:
+        parser.error(f"--jobs must be 1 or more, got {args.jobs}")
+    names = list(ABLATION)
+    if args.only:
+        names = [n for n in names if any(n.startswith(o) for o in args.only)]
+        if not names:
+            parser.error(f"--only {args.only}: no row starts so; the rows are {list(ABLATION)}")
+    vocabularies = args.vocabulary or VOCABULARIES_RUN
+    seeds = list(range(args.first_seed, args.first_seed + args.seeds))
+    person = person_options(args)
+    results: dict[str, dict[str, dict]] = {name: {} for name in names}
+    for vocabulary in vocabularies:
+        for result in run_all(names, seeds, vocabulary, person, args.jobs, settings=ABLATION):
+            results[result["setting"]][vocabulary] = result
+            f1 = np.mean([r["motif_f1"] for r in result["runs"]])
+            print(f"{Path(vocabulary).stem:>12}  F1 {f1:.3f}  {result['setting']}", flush=True)
+    out = table(results, vocabularies)
+    print(out)
+    args.out.parent.mkdir(parents=True, exist_ok=True)
+    args.out.with_suffix(".md").write_text(out + "\n")
+    record = dict(seeds=seeds, person=person, rows=results)
+    args.out.with_suffix(".json").write_text(json.dumps(record, indent=1) + "\n")
+    print(f"wrote {args.out.with_suffix('.md')} and {args.out.with_suffix('.json')}")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
