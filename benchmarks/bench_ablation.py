@@ -36,12 +36,13 @@ from bench_demo import (  # sibling scripts, on sys.path
     person_options,
     run_all,
 )
+from keymotion.pipeline import WITHOUT_EXEMPLAR
 from keymotion.tutor import VOCABULARIES
 
 VOCABULARIES_RUN = [*VOCABULARIES, "docs/vocabularies/small-quick.toml"]
 
 #: The rollout has no exemplar to check shapes against or to average.
-ROLLOUT = dict(perform="rollout", verify_shape=None, split_shapes=None, average_exemplar=False)
+ROLLOUT = dict(perform="rollout", **WITHOUT_EXEMPLAR)
 
 #: Every row: today's default (first) with one part taken away. Row name -> run_experiment kwargs.
 ABLATION: dict[str, dict] = {

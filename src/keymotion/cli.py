@@ -32,6 +32,7 @@ from .io import VOCABULARY_FILES, letters_key, read_person, read_table
 from .pipeline import (
     METHODS,
     RESTART_CRITERIA,
+    WITHOUT_EXEMPLAR,
     KeyMotionLearner,
     method_settings,
     noise_floor_for,
@@ -1204,12 +1205,10 @@ def learn(
         s["bouts"] = False  # a bout runs from rest to rest; without a rest the preset's is off
     if not s["bouts"] and "merge-shapes" not in given:
         s["merge-shapes"] = False  # it compares whole movements, the bouts
-    if s["perform"] != "exemplar" and "verify-shape" not in given:
-        s["verify-shape"] = None  # it compares with the exemplar
-    if s["perform"] != "exemplar" and "split-shapes" not in given:
-        s["split-shapes"] = None  # each side performs its own exemplar
-    if s["perform"] != "exemplar" and "average-exemplar" not in given:
-        s["average-exemplar"] = False  # it averages the exemplar's occurrences
+    if s["perform"] != "exemplar":
+        for key, value in WITHOUT_EXEMPLAR.items():  # they work on the exemplar
+            if key.replace("_", "-") not in given:
+                s[key.replace("_", "-")] = value
     if s["states"] == "auto":
         s["states"] = _select_states(s, [r.X for r in recs], out_dir, console)
     learner = KeyMotionLearner(

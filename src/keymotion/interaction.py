@@ -39,7 +39,7 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 from dataclasses import dataclass, field
-from typing import Protocol, runtime_checkable
+from typing import Any, Protocol, runtime_checkable
 
 import numpy as np
 from scipy import ndimage
@@ -191,6 +191,15 @@ def _miss(robot: Robot, command: FloatArray, target: FloatArray) -> tuple[FloatA
     return miss, float(np.sqrt(np.mean(miss**2)))
 
 
+def _learning_gain(gain: Any, name: str) -> float:
+    """A learning gain of the practice, checked: a number in (0, 2), where the update is stable."""
+    if isinstance(gain, bool) or not (isinstance(gain, int | float) and 0.0 < gain < 2.0):
+        raise InvalidInputError(
+            f"{name} must be a number in (0, 2) (1: the textbook update), got {gain!r}."
+        )
+    return float(gain)
+
+
 def practise(robot: Robot, target: FloatArray, n_updates: int, gain: float = 1.0) -> FloatArray:
     """The command whose execution follows ``target``: iterative learning control.
 
@@ -249,8 +258,7 @@ def practise(robot: Robot, target: FloatArray, n_updates: int, gain: float = 1.0
         raise InvalidInputError(
             f"n_updates must be an integer >= 0 (0: the target as it is), got {n_updates!r}."
         )
-    if isinstance(gain, bool) or not (isinstance(gain, int | float) and 0.0 < gain < 2.0):
-        raise InvalidInputError(f"gain must be a number in (0, 2), got {gain!r}.")
+    gain = _learning_gain(gain, "gain")
     target = _check_motion(target, "target")
     best, best_error = target, np.inf
     command = target
@@ -485,14 +493,7 @@ def role_reversal(
         raise InvalidInputError(
             f"practice must be an integer >= 0 (0: no rehearsal), got {practice!r}."
         )
-    if isinstance(practice_gain, bool) or not (
-        isinstance(practice_gain, int | float) and 0.0 < practice_gain < 2.0
-    ):
-        raise InvalidInputError(
-            f"practice_gain must be a number in (0, 2) (1: the textbook update), got "
-            f"{practice_gain!r}."
-        )
-    practice_gain = float(practice_gain)
+    practice_gain = _learning_gain(practice_gain, "practice_gain")
     rule = MajorityRule() if rule is None else rule
     rng = np.random.default_rng(random_state)
     # The confirmation round draws from a stream of its own (spawning leaves ``rng`` as it

@@ -90,6 +90,11 @@ __all__ = ["METHODS", "KeyMotionLearner", "method_constants", "method_settings",
 RESTART_CRITERIA = ("likelihood", "description_length")
 #: Values of ``KeyMotionLearner(perform=...)``: what the robot performs for a keyword.
 PERFORM = ("rollout", "exemplar")
+#: Settings that work on a key motion's exemplar, and what they are with
+#: ``perform="rollout"`` unless given: the shape checks compare with the exemplar,
+#: a split's sides each perform their own, and the average is the exemplar's.
+#: ``method_settings`` and ``keymotion learn`` both apply it.
+WITHOUT_EXEMPLAR = {"verify_shape": None, "split_shapes": None, "average_exemplar": False}
 #: With ``split_rest="auto"``: no rest shorter than the speed's moving-average
 #: window (``trim_window``) is chosen. Below it a turning point without a pause,
 #: smoothed over the window, looks as still as a rest, and cutting there splits
@@ -1624,12 +1629,8 @@ def method_settings(
         settings["joined_motions"] = False  # learned from joined occurrences
     if overrides.get("bouts") is False and "merge_shapes" not in overrides:
         settings["merge_shapes"] = False  # compares whole movements, the bouts
-    if overrides.get("perform") == "rollout" and "verify_shape" not in overrides:
-        settings["verify_shape"] = None  # compares with the exemplar
-    if overrides.get("perform") == "rollout" and "split_shapes" not in overrides:
-        settings["split_shapes"] = None  # each side performs its own exemplar
-    if overrides.get("perform") == "rollout" and "average_exemplar" not in overrides:
-        settings["average_exemplar"] = False  # averages the exemplar's occurrences
+    if overrides.get("perform") == "rollout":
+        settings.update({k: v for k, v in WITHOUT_EXEMPLAR.items() if k not in overrides})
     if "trim" in overrides and overrides["trim"] is None and "noise_floor" not in overrides:
         if settings["noise_floor"] == "auto":
             settings["noise_floor"] = None  # measured from what the trim calls still
