@@ -3,6 +3,7 @@
     python benchmarks/bench_ablation.py --seeds 20 --jobs 2                  # docs/ablation.md
     python benchmarks/bench_ablation.py --seeds 20 --jobs 2 --noise-mm 4 --out docs/ablation_4mm
     python benchmarks/bench_ablation.py --seeds 2 --vocabulary paper --only default "no practice"
+    python benchmarks/bench_ablation.py --replot docs/ablation --figure docs/figures/ablation.png
 
 The rows of bench_demo.py's tables each change one thing from the method *as it
 was* when that thing was measured (so that each reproduces its own figures). This
@@ -14,13 +15,16 @@ motions of docs/vocabularies/small-quick.toml) over the same seeds, so a row's
 cells differ from the default's only by that part. Writes ``OUT.md`` (motif-set
 F1 per vocabulary, mean over seeds, and the counts over all runs of the filter
 keeping exactly the meaningful key motions and of both meaningful motions kept)
-and ``OUT.json`` (every run).
+and ``OUT.json`` (every run); ``--figure PATH`` also draws every row's change of
+F1 from the default's, per vocabulary; ``--replot OUT`` redraws both from
+``OUT.json`` without running anything.
 """
 
 from __future__ import annotations
 
 import argparse
 import json
+import textwrap
 from pathlib import Path
 
 import numpy as np
@@ -35,6 +39,7 @@ from bench_demo import (  # sibling scripts, on sys.path
     add_person_options,
     person_options,
     run_all,
+    save_figure,
 )
 from keymotion.pipeline import WITHOUT_EXEMPLAR
 from keymotion.tutor import VOCABULARIES
@@ -44,6 +49,8 @@ VOCABULARIES_RUN = [*VOCABULARIES, "docs/vocabularies/small-quick.toml"]
 #: The rollout has no exemplar to check shapes against or to average.
 ROLLOUT = dict(perform="rollout", **WITHOUT_EXEMPLAR)
 
+#: The last row: not a part taken away, the paper's pipeline, for reference.
+REFERENCE = "the paper's pipeline (for reference)"
 #: Every row: today's default (first) with one part taken away. Row name -> run_experiment kwargs.
 ABLATION: dict[str, dict] = {
     "default (keymotion demo)": dict(**DEMO, **LOOP),
@@ -72,7 +79,7 @@ ABLATION: dict[str, dict] = {
     ),
     "the AR rollout performed (the paper), no shape checks": dict(**{**DEMO, **ROLLOUT}, **LOOP),
     "EM started at random (SPEC 2.7), not from windows": dict(**{**DEMO, "init": "random"}, **LOOP),
-    "the paper's pipeline (for reference)": SETTINGS["paper"],
+    REFERENCE: SETTINGS["paper"],
 }
 
 
@@ -97,6 +104,41 @@ def table(results: dict[str, dict[str, dict]], vocabularies: list[str]) -> str:
     return "\n".join(lines)
 
 
+def figure(results: dict[str, dict[str, dict]], vocabularies: list[str], title: str):
+    """Each row's mean F1 less the default's (the first row), per vocabulary: a heatmap."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    names = [n for n in results if n != REFERENCE]  # the paper's far off every scale
+    f1 = np.array(
+        [
+            [np.mean([r["motif_f1"] for r in results[n][v]["runs"]]) for v in vocabularies]
+            for n in names
+        ]
+    )
+    change = f1[1:] - f1[0]
+    limit = max(0.05, float(np.abs(change).max()))
+    fig, ax = plt.subplots(figsize=(0.8 * len(vocabularies) + 5.5, 0.45 * len(names) + 1.6))
+    image = ax.imshow(change, cmap="RdBu", vmin=-limit, vmax=limit, aspect="auto")
+    for (i, j), value in np.ndenumerate(change):
+        ax.text(
+            j,
+            i,
+            f"{value:+.2f}",
+            ha="center",
+            va="center",
+            fontsize=8,
+            color="white" if abs(value) > 0.6 * limit else "black",
+        )
+    ax.set_xticks(range(len(vocabularies)), [Path(v).stem for v in vocabularies], rotation=30)
+    ax.set_yticks(range(len(names) - 1), [textwrap.fill(n, 48) for n in names[1:]], fontsize=8)
+    ax.set_title(title, fontsize=10)
+    fig.colorbar(image, ax=ax, label="motif-set F1, less the default's")
+    return fig
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--seeds", type=int, default=20, help="number of seeds")
@@ -107,8 +149,18 @@ def main(argv: list[str] | None = None) -> int:
     )
     parser.add_argument("--out", type=Path, default=Path("docs/ablation"), help="OUT.md, OUT.json")
     parser.add_argument("--jobs", type=int, default=1, help="processes (the same results)")
+    parser.add_argument("--figure", type=Path, help="also draw each row's F1 change here (PNG)")
+    parser.add_argument(
+        "--replot",
+        type=Path,
+        metavar="OUT",
+        help="redraw OUT.md (and --figure) from OUT.json, running nothing",
+    )
     add_person_options(parser)
     args = parser.parse_args(argv)
+    if args.replot is not None:
+        record = json.loads(args.replot.with_suffix(".json").read_text())
+        return write(record, args.replot, args.figure)
     if args.jobs < 1:
         parser.error(f"--jobs must be 1 or more, got {args.jobs}")
     names = list(ABLATION)
@@ -125,13 +177,25 @@ def main(argv: list[str] | None = None) -> int:
             results[result["setting"]][vocabulary] = result
             f1 = np.mean([r["motif_f1"] for r in result["runs"]])
             print(f"{Path(vocabulary).stem:>12}  F1 {f1:.3f}  {result['setting']}", flush=True)
-    out = table(results, vocabularies)
-    print(out)
+    record = dict(seeds=seeds, person=person, vocabularies=vocabularies, rows=results)
     args.out.parent.mkdir(parents=True, exist_ok=True)
-    args.out.with_suffix(".md").write_text(out + "\n")
-    record = dict(seeds=seeds, person=person, rows=results)
     args.out.with_suffix(".json").write_text(json.dumps(record, indent=1) + "\n")
-    print(f"wrote {args.out.with_suffix('.md')} and {args.out.with_suffix('.json')}")
+    return write(record, args.out, args.figure)
+
+
+def write(record: dict, out: Path, figure_path: Path | None) -> int:
+    """OUT.md from a run's record (and the figure, if asked for)."""
+    results = record["rows"]
+    vocabularies = record.get("vocabularies") or list(next(iter(results.values())))
+    text = table(results, vocabularies)
+    print(text)
+    out.with_suffix(".md").write_text(text + "\n")
+    print(f"wrote {out.with_suffix('.md')} ({out.with_suffix('.json')})")
+    if figure_path is not None:
+        seeds = record["seeds"]
+        who = ", ".join(f"{k} {v}" for k, v in record["person"].items()) or "the default person"
+        title = f"Without one part of the default: {who}, seeds {seeds[0]}-{seeds[-1]}"
+        save_figure(figure(results, vocabularies, title), figure_path)
     return 0
 
 
