@@ -701,3 +701,45 @@ def test_bench_rest_rules_helpers(monkeypatch):
     assert scale == pytest.approx(np.std(np.log([12, 20])) / 2)  # the first's MAD is 0
     assert se > 0 and np.isnan(bench.robust_spread_se([[5]])[0])
     assert set(bench.RULES) >= {"default", "se"} and bench.RULES["default"] == {}
+
+
+def test_bench_ablation_takes_one_part_from_the_demo_per_row(monkeypatch, tmp_path):
+    """benchmarks/bench_ablation.py: the first row is keymotion demo's, every other differs."""
+    import inspect
+    import json
+    import sys
+    from pathlib import Path
+
+    from keymotion.experiment import run_experiment
+    from keymotion.pipeline import KeyMotionLearner
+
+    demo = _script("bench_demo")
+    monkeypatch.setitem(sys.modules, "bench_demo", demo)  # bench_ablation imports it by name
+    monkeypatch.syspath_prepend(str(Path(demo.__file__).parent))
+    ablation = _script("bench_ablation")
+    rows = ablation.ABLATION
+    default, *others = rows
+    main_row = next(name for name in demo.SETTINGS if name.startswith("keymotion (learned Z"))
+    assert rows[default] == demo.SETTINGS[main_row]
+    assert all(rows[name] != rows[default] for name in others)
+    interaction = set(inspect.signature(run_experiment).parameters)
+    for kwargs in rows.values():  # every row is a learner one could build
+        KeyMotionLearner(**{k: v for k, v in kwargs.items() if k not in interaction})
+
+    out = tmp_path / "ablation"
+    argv = ["--seeds", "1", "--vocabulary", "paper", "--only", "default", "no practice"]
+    assert ablation.main([*argv, "--out", str(out), "--figure", str(tmp_path / "a.png")]) == 0
+    table = out.with_suffix(".md").read_text()
+    lines = table.splitlines()
+    assert lines[0].startswith("| without | paper | mean F1 | exact | both kept |")
+    assert [line.split(" | ")[0] for line in lines[2:]] == [
+        f"| {default}",
+        "| no practice: each key motion performed as it is",
+    ]
+    record = json.loads(out.with_suffix(".json").read_text())
+    f1 = record["rows"][default]["paper"]["runs"][0]["motif_f1"]
+    assert lines[2].split(" | ")[1] == f"{f1:.2f}"
+    assert (tmp_path / "a.png").stat().st_size > 0
+    out.with_suffix(".md").unlink()
+    assert ablation.main(["--replot", str(out)]) == 0  # the same table from the JSON
+    assert out.with_suffix(".md").read_text() == table
