@@ -15,8 +15,8 @@ motions of docs/vocabularies/small-quick.toml) over the same seeds, so a row's
 cells differ from the default's only by that part. Writes ``OUT.md`` (motif-set
 F1 per vocabulary, mean over seeds; the counts over all runs of the filter
 keeping exactly the meaningful key motions and of both meaningful motions kept;
-the mean seconds a run took, learning and interaction, on a machine as busy as
-``--jobs`` makes it)
+no timings: each vocabulary's first row pays for the worker processes' start,
+and the JSON's seconds show it)
 and ``OUT.json`` (every run); ``--figure PATH`` also draws every row's change of
 F1 from the default's, per vocabulary; ``--replot OUT`` redraws both from
 ``OUT.json`` without running anything.
@@ -89,8 +89,8 @@ def table(results: dict[str, dict[str, dict]], vocabularies: list[str]) -> str:
     """Markdown: a row per setting, its mean motif-set F1 per vocabulary, and the counts."""
     stems = [Path(v).stem for v in vocabularies]
     lines = [
-        "| without | " + " | ".join(stems) + " | mean F1 | exact | both kept | s / run |",
-        "|---|" + "---|" * (len(stems) + 4),
+        "| without | " + " | ".join(stems) + " | mean F1 | exact | both kept |",
+        "|---|" + "---|" * (len(stems) + 3),
     ]
     for name, by_vocabulary in results.items():
         runs = [r for v in vocabularies for r in by_vocabulary[v]["runs"]]
@@ -101,7 +101,7 @@ def table(results: dict[str, dict[str, dict]], vocabularies: list[str]) -> str:
             f"| {name} | "
             + " | ".join(f"{x:.2f}" for x in f1)
             + f" | {np.mean([r['motif_f1'] for r in runs]):.3f} | {exact}/{len(runs)} "
-            f"| {both}/{len(runs)} | {np.mean([r['seconds'] for r in runs]):.1f} |"
+            f"| {both}/{len(runs)} |"
         )
     return "\n".join(lines)
 
