@@ -15,6 +15,7 @@ motions of docs/vocabularies/small-quick.toml) over the same seeds, so a row's
 cells differ from the default's only by that part. Writes ``OUT.md`` (motif-set
 F1 per vocabulary, mean over seeds; the counts over all runs of the filter
 keeping exactly the meaningful key motions and of both meaningful motions kept;
+the runs whose F1 is more than 0.02 higher / lower than the default's, seed by seed;
 no timings: each vocabulary's first row pays for the worker processes' start,
 and the JSON's seconds show it)
 and ``OUT.json`` (every run); ``--figure PATH`` also draws every row's change of
@@ -51,6 +52,8 @@ VOCABULARIES_RUN = [*VOCABULARIES, "docs/vocabularies/small-quick.toml"]
 #: The rollout has no exemplar to check shapes against or to average.
 ROLLOUT = dict(perform="rollout", **WITHOUT_EXEMPLAR)
 
+#: A run's F1 "moved" from the default's by more than this (as persons_table.py counts).
+CHANGED = 0.02
 #: The last row: not a part taken away, the paper's pipeline, for reference.
 REFERENCE = "the paper's pipeline (for reference)"
 #: Every row: today's default (first) with one part taken away. Row name -> run_experiment kwargs.
@@ -86,22 +89,34 @@ ABLATION: dict[str, dict] = {
 
 
 def table(results: dict[str, dict[str, dict]], vocabularies: list[str]) -> str:
-    """Markdown: a row per setting, its mean motif-set F1 per vocabulary, and the counts."""
+    """Markdown: a row per setting, its mean motif-set F1 per vocabulary, and the counts.
+
+    The last column pairs every run with the default's (the first row) of the same
+    vocabulary and seed: in how many the F1 is more than ``CHANGED`` higher / lower.
+    """
     stems = [Path(v).stem for v in vocabularies]
     lines = [
-        "| without | " + " | ".join(stems) + " | mean F1 | exact | both kept |",
-        "|---|" + "---|" * (len(stems) + 3),
+        "| without | " + " | ".join(stems) + " | mean F1 | exact | both kept | F1 up / down |",
+        "|---|" + "---|" * (len(stems) + 4),
     ]
+    default = next(iter(results.values()))
     for name, by_vocabulary in results.items():
         runs = [r for v in vocabularies for r in by_vocabulary[v]["runs"]]
         f1 = [np.mean([r["motif_f1"] for r in by_vocabulary[v]["runs"]]) for v in vocabularies]
         exact = sum(r["exact"] for r in runs)
         both = sum(r["all_motions_kept"] for r in runs)
+        change = np.array(
+            [
+                r["motif_f1"] - d["motif_f1"]
+                for v in vocabularies
+                for r, d in zip(by_vocabulary[v]["runs"], default[v]["runs"], strict=True)
+            ]
+        )
         lines.append(
             f"| {name} | "
             + " | ".join(f"{x:.2f}" for x in f1)
             + f" | {np.mean([r['motif_f1'] for r in runs]):.3f} | {exact}/{len(runs)} "
-            f"| {both}/{len(runs)} |"
+            f"| {both}/{len(runs)} | {(change > CHANGED).sum()} / {(change < -CHANGED).sum()} |"
         )
     return "\n".join(lines)
 

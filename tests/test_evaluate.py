@@ -731,7 +731,8 @@ def test_bench_ablation_takes_one_part_from_the_demo_per_row(monkeypatch, tmp_pa
     assert ablation.main([*argv, "--out", str(out), "--figure", str(tmp_path / "a.png")]) == 0
     table = out.with_suffix(".md").read_text()
     lines = table.splitlines()
-    assert lines[0].startswith("| without | paper | mean F1 | exact | both kept |")
+    assert lines[0] == "| without | paper | mean F1 | exact | both kept | F1 up / down |"
+    assert lines[2].endswith(" | 0 / 0 |")  # the default against itself
     assert [line.split(" | ")[0] for line in lines[2:]] == [
         f"| {default}",
         "| no practice: each key motion performed as it is",
