@@ -122,38 +122,70 @@ def table(results: dict[str, dict[str, dict]], vocabularies: list[str]) -> str:
 
 
 def figure(results: dict[str, dict[str, dict]], vocabularies: list[str], title: str):
-    """Each row's mean F1 less the default's (the first row), per vocabulary: a heatmap."""
+    """Each row less the default (the first row): mean F1 per vocabulary, and the filter's counts.
+
+    Left, a heatmap of the change of mean motif-set F1; right, the change in the
+    number of runs (of all vocabularies) where the filter kept exactly the
+    meaningful key motions and where it kept both meaningful motions.
+    """
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
     names = [n for n in results if n != REFERENCE]  # the paper's far off every scale
+
+    def runs(name: str) -> list[dict]:
+        return [r for v in vocabularies for r in results[name][v]["runs"]]
+
     f1 = np.array(
         [
             [np.mean([r["motif_f1"] for r in results[n][v]["runs"]]) for v in vocabularies]
             for n in names
         ]
     )
-    change = f1[1:] - f1[0]
-    limit = max(0.05, float(np.abs(change).max()))
-    fig, ax = plt.subplots(figsize=(0.8 * len(vocabularies) + 5.5, 0.45 * len(names) + 1.6))
-    image = ax.imshow(change, cmap="RdBu", vmin=-limit, vmax=limit, aspect="auto")
-    for (i, j), value in np.ndenumerate(change):
-        ax.text(
-            j,
-            i,
-            f"{value:+.2f}",
-            ha="center",
-            va="center",
-            fontsize=8,
-            color="white" if abs(value) > 0.6 * limit else "black",
-        )
-    ax.set_xticks(range(len(vocabularies)), [Path(v).stem for v in vocabularies], rotation=30)
-    ax.set_yticks(range(len(names) - 1), [textwrap.fill(n, 48) for n in names[1:]], fontsize=8)
-    ax.set_title(title, fontsize=10)
-    fig.colorbar(image, ax=ax, label="motif-set F1, less the default's")
+    counts = np.array(
+        [[sum(r[k] for r in runs(n)) for k in ("exact", "all_motions_kept")] for n in names]
+    )
+    panels = [(f1[1:] - f1[0], "{:+.2f}", 0.05), (counts[1:] - counts[0], "{:+d}", 5)]
+    fig, axes = plt.subplots(
+        1,
+        2,
+        figsize=(0.8 * len(vocabularies) + 7.5, 0.45 * len(names) + 1.6),
+        gridspec_kw={"width_ratios": [len(vocabularies), 2.6]},
+    )
+    for ax, (change, fmt, least) in zip(axes, panels, strict=True):
+        limit = max(least, float(np.abs(change).max()))
+        ax.imshow(change, cmap="RdBu", vmin=-limit, vmax=limit, aspect="auto")
+        for (i, j), value in np.ndenumerate(change):
+            ax.text(
+                j,
+                i,
+                fmt.format(value),
+                ha="center",
+                va="center",
+                fontsize=8,
+                color="white" if abs(value) > 0.6 * limit else "black",
+            )
+        ax.set_yticks([])
+    ax_f1, ax_counts = axes
+    ax_f1.set_xticks(range(len(vocabularies)), [Path(v).stem for v in vocabularies], rotation=30)
+    ax_f1.set_yticks(range(len(names) - 1), [textwrap.fill(n, 48) for n in names[1:]], fontsize=8)
+    ax_f1.set_title(f"{title}\nmean motif-set F1, less the default's", fontsize=10)
+    n_runs = len(runs(names[0]))
+    ax_counts.set_xticks([0, 1], ["exact", "both kept"], rotation=30)
+    ax_counts.set_title(f"runs of {n_runs},\nless the default's", fontsize=10)
     return fig
+
+
+def person_words(person: dict) -> str:
+    """The person's options in words: '4 mm of sensor noise', 'rests of 1-4 s', ..."""
+    words = {
+        "noise_mm": lambda v: f"{v:g} mm of sensor noise",
+        "dwell_s": lambda v: f"pauses of {v[0]:g}-{v[1]:g} s",
+        "rest_s": lambda v: f"rests of {v[0]:g}-{v[1]:g} s",
+    }
+    return ", ".join(words[k](v) for k, v in person.items()) or "the default person"
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -210,7 +242,7 @@ def write(record: dict, out: Path, figure_path: Path | None) -> int:
     print(f"wrote {out.with_suffix('.md')} ({out.with_suffix('.json')})")
     if figure_path is not None:
         seeds = record["seeds"]
-        who = ", ".join(f"{k} {v}" for k, v in record["person"].items()) or "the default person"
+        who = person_words(record["person"])
         title = f"Without one part of the default: {who}, seeds {seeds[0]}-{seeds[-1]}"
         save_figure(figure(results, vocabularies, title), figure_path)
     return 0
