@@ -1,7 +1,9 @@
 """What each part of today's default earns: the default with one part taken away at a time.
 
-    python benchmarks/bench_ablation.py --seeds 20 --jobs 2                  # docs/ablation.md
-    python benchmarks/bench_ablation.py --seeds 20 --jobs 2 --noise-mm 4 --out docs/ablation_4mm
+    python benchmarks/bench_ablation.py --seeds 20 --jobs 2 --aligned         # docs/ablation.md
+    python benchmarks/bench_ablation.py --seeds 20 --jobs 2 --aligned --noise-mm 4 \
+        --out docs/ablation_4mm
+    python benchmarks/bench_ablation.py --seeds 20 --jobs 2 --out /tmp/ablation  # today's default
     python benchmarks/bench_ablation.py --seeds 2 --vocabulary paper --only default "no practice"
     python benchmarks/bench_ablation.py --replot docs/ablation --figure docs/figures/ablation.png
 
@@ -10,8 +12,12 @@ was* when that thing was measured (so that each reproduces its own figures). Thi
 one starts every row from the method as ``keymotion demo`` runs it now
 (``METHODS["keymotion-positions"]`` and the interaction of bench_demo's main row:
 the confirmed contingency filter, the practised robot) and takes one part away.
-Every row runs every vocabulary (the seven built-in ones and the small quick
-motions of docs/vocabularies/small-quick.toml) over the same seeds, so a row's
+``--aligned`` starts every row from the method before 2026-12-25 (sixth
+session), with every occurrence aligned to its key motion's trajectory: the
+committed tables were measured so, and their row "occurrences not aligned" is
+today's default (docs/demo.md, "Alignment off"). Every row runs every
+vocabulary (the seven built-in ones and the small quick motions of
+docs/vocabularies/small-quick.toml) over the same seeds, so a row's
 cells differ from the default's only by that part. Writes ``OUT.md`` (motif-set
 F1 per vocabulary, mean over seeds; the counts over all runs of the filter
 keeping exactly the meaningful key motions and of both meaningful motions kept;
@@ -33,6 +39,7 @@ from pathlib import Path
 import numpy as np
 
 from bench_demo import (  # sibling scripts, on sys.path
+    ALIGNED,
     CONTINGENCY,
     DEMO,
     LOOP,
@@ -56,36 +63,66 @@ ROLLOUT = dict(perform="rollout", **WITHOUT_EXEMPLAR)
 CHANGED = 0.02
 #: The last row: not a part taken away, the paper's pipeline, for reference.
 REFERENCE = "the paper's pipeline (for reference)"
-#: Every row: today's default (first) with one part taken away. Row name -> run_experiment kwargs.
-ABLATION: dict[str, dict] = {
-    "default (keymotion demo)": dict(**DEMO, **LOOP),
-    "the recorded medoid performed, not the average of the occurrences": dict(
-        **{**DEMO, "average_exemplar": False}, **LOOP
-    ),
-    "practised with learning gain 1, not 1.5": dict(**DEMO, **{**LOOP, "practice_gain": 1.0}),
-    "no practice: each key motion performed as it is": dict(**DEMO, **{**LOOP, "practice": 0}),
-    "no confirmation round: one round of demonstrations": dict(**DEMO, **CONTINGENCY, **PRACTICE),
-    "the paper's filter rule (R3: kept if any key motion is recognised in the reaction)": dict(
-        **DEMO, **PRACTICE
-    ),
-    "no noise floor under the states": dict(**{**DEMO, "noise_floor": None}, **LOOP),
-    "key motions of two shapes not split": dict(**{**DEMO, "split_shapes": None}, **LOOP),
-    "key motions of one shape not merged": dict(**{**DEMO, "merge_shapes": False}, **LOOP),
-    "occurrences read from the letters alone (no shape check)": dict(
-        **{**DEMO, "verify_shape": None}, **LOOP
-    ),
-    "occurrences not extended to their movement (no bouts, no shape merge)": dict(
-        **{**DEMO, **NO_BOUTS}, **LOOP
-    ),
-    "occurrences not aligned to the key motion": dict(**{**DEMO, "align": False}, **LOOP),
-    "spelling variants not grouped": dict(**{**DEMO, "group_variants": False}, **LOOP),
-    "motions of the keywords themselves (no joined motions)": dict(
-        **{**DEMO, "joined_motions": False}, **LOOP
-    ),
-    "the AR rollout performed (the paper), no shape checks": dict(**{**DEMO, **ROLLOUT}, **LOOP),
-    "EM started at random (SPEC 2.7), not from windows": dict(**{**DEMO, "init": "random"}, **LOOP),
-    REFERENCE: SETTINGS["paper"],
-}
+#: The first row's name with the method before 2026-12-25 (sixth session) as the base.
+ALIGNED_DEFAULT = "the default before 2026-12-25 (sixth session): occurrences aligned"
+
+
+def rows(base: dict, first: str = "default (keymotion demo)") -> dict[str, dict]:
+    """Every row: ``base`` (first, named ``first``) with one part taken away.
+
+    Row name -> run_experiment kwargs. ``base`` is a learner's settings
+    (:data:`bench_demo.DEMO`: today's default); the interaction is keymotion demo's.
+    """
+    align = (
+        {"occurrences not aligned to the key motion": dict(**{**base, "align": False}, **LOOP)}
+        if base["align"]
+        else {
+            "occurrences aligned to the key motion (align=True, the default before 2026-12-25, "
+            "sixth session)": dict(**{**base, "align": True}, **LOOP)
+        }
+    )
+    return {
+        first: dict(**base, **LOOP),
+        "the recorded medoid performed, not the average of the occurrences": dict(
+            **{**base, "average_exemplar": False}, **LOOP
+        ),
+        "practised with learning gain 1, not 1.5": dict(**base, **{**LOOP, "practice_gain": 1.0}),
+        "no practice: each key motion performed as it is": dict(**base, **{**LOOP, "practice": 0}),
+        "no confirmation round: one round of demonstrations": dict(
+            **base, **CONTINGENCY, **PRACTICE
+        ),
+        "the paper's filter rule (R3: kept if any key motion is recognised in the reaction)": dict(
+            **base, **PRACTICE
+        ),
+        "no noise floor under the states": dict(**{**base, "noise_floor": None}, **LOOP),
+        "key motions of two shapes not split": dict(**{**base, "split_shapes": None}, **LOOP),
+        "key motions of one shape not merged": dict(**{**base, "merge_shapes": False}, **LOOP),
+        "occurrences read from the letters alone (no shape check)": dict(
+            **{**base, "verify_shape": None}, **LOOP
+        ),
+        "occurrences not extended to their movement (no bouts, no shape merge)": dict(
+            **{**base, **NO_BOUTS}, **LOOP
+        ),
+        **align,
+        "spelling variants not grouped": dict(**{**base, "group_variants": False}, **LOOP),
+        "motions of the keywords themselves (no joined motions)": dict(
+            **{**base, "joined_motions": False}, **LOOP
+        ),
+        "the AR rollout performed (the paper), no shape checks": dict(
+            **{**base, **ROLLOUT}, **LOOP
+        ),
+        "EM started at random (SPEC 2.7), not from windows": dict(
+            **{**base, "init": "random"}, **LOOP
+        ),
+        REFERENCE: SETTINGS["paper"],
+    }
+
+
+#: Today's default with one part taken away per row.
+ABLATION = rows(DEMO)
+#: The same from the method before 2026-12-25 (sixth session), with aligned occurrences
+#: (``--aligned``): docs/ablation*.md were measured so, and its "not aligned" row is today's.
+ABLATION_ALIGNED = rows(ALIGNED, ALIGNED_DEFAULT)
 
 
 def table(results: dict[str, dict[str, dict]], vocabularies: list[str]) -> str:
@@ -197,6 +234,12 @@ def main(argv: list[str] | None = None) -> int:
         "--vocabulary", action="append", help="built-in name or file (default: all eight)"
     )
     parser.add_argument("--out", type=Path, default=Path("docs/ablation"), help="OUT.md, OUT.json")
+    parser.add_argument(
+        "--aligned",
+        action="store_true",
+        help="every row from the method before 2026-12-25 (sixth session), with aligned "
+        "occurrences: how docs/ablation*.md were measured",
+    )
     parser.add_argument("--jobs", type=int, default=1, help="processes (the same results)")
     parser.add_argument("--figure", type=Path, help="also draw each row's F1 change here (PNG)")
     parser.add_argument(
@@ -212,17 +255,18 @@ def main(argv: list[str] | None = None) -> int:
         return write(record, args.replot, args.figure)
     if args.jobs < 1:
         parser.error(f"--jobs must be 1 or more, got {args.jobs}")
-    names = list(ABLATION)
+    settings = ABLATION_ALIGNED if args.aligned else ABLATION
+    names = list(settings)
     if args.only:
         names = [n for n in names if any(n.startswith(o) for o in args.only)]
         if not names:
-            parser.error(f"--only {args.only}: no row starts so; the rows are {list(ABLATION)}")
+            parser.error(f"--only {args.only}: no row starts so; the rows are {list(settings)}")
     vocabularies = args.vocabulary or VOCABULARIES_RUN
     seeds = list(range(args.first_seed, args.first_seed + args.seeds))
     person = person_options(args)
     results: dict[str, dict[str, dict]] = {name: {} for name in names}
     for vocabulary in vocabularies:
-        for result in run_all(names, seeds, vocabulary, person, args.jobs, settings=ABLATION):
+        for result in run_all(names, seeds, vocabulary, person, args.jobs, settings=settings):
             results[result["setting"]][vocabulary] = result
             f1 = np.mean([r["motif_f1"] for r in result["runs"]])
             print(f"{Path(vocabulary).stem:>12}  F1 {f1:.3f}  {result['setting']}", flush=True)

@@ -61,11 +61,15 @@ PRACTICE = dict(practice=2, practice_gain=1.5)
 LOOP = dict(**CONFIRMED, **PRACTICE)
 # keymotion's learner as ``keymotion demo`` runs it on the tutor's hand positions.
 DEMO = method_settings("keymotion-positions")
+#: The method before 2026-12-25 (sixth session), when every occurrence was also aligned to
+#: its key motion's trajectory (``align``): the row after the main row, and the base of the
+#: three rows that undo the change before it (the averaged exemplar and the gain of 1.5).
+ALIGNED = {**DEMO, "align": True}
 #: The method before 2026-12-25 (fifth session), when the robot performed the recorded
 #: medoid of a key motion's occurrences, not their average, and practised with gain 1. The
-#: rows below the main row and the three that undo its last change change one thing each
-#: from it: they were measured with it and still run it, so that each reproduces as it was.
-BEFORE = {**DEMO, "average_exemplar": False}
+#: rows below those change one thing each from it: they were measured with it and still
+#: run it, so that each reproduces as it was.
+BEFORE = {**ALIGNED, "average_exemplar": False}
 PRACTICE_BEFORE = dict(practice=2)
 LOOP_BEFORE = dict(**CONFIRMED, **PRACTICE_BEFORE)
 #: Without bouts there are no whole movements to compare, so no shape merge either.
@@ -111,15 +115,18 @@ SETTINGS: dict[str, dict] = {
     # keymotion's method as ``keymotion demo`` runs it: METHODS["keymotion-positions"]
     # (occurrences trimmed to the movement, repeats without a rest joined, spelling variants
     # grouped, motions learned from what is performed in one go, no prior on Z, occurrences
-    # aligned to each key motion's trajectory, each key motion performed as the DTW average of
+    # extended to their whole movement, each key motion performed as the DTW average of
     # its occurrences, a noise floor under the states), the contingency filter with a
     # confirmation round, and the robot practising each key motion with gain 1.5 (LOOP). The
-    # three rows after it undo the change of 2026-12-25 (fifth session) and each half of it;
+    # row after it is the method before 2026-12-25 (sixth session), with aligned occurrences;
+    # the three rows after that undo the change of 2026-12-25 (fifth session) and each half of it;
     # the rows below those change one thing each from the method before it (BEFORE,
     # LOOP_BEFORE). "+ contingency" in them is the confirmed filter too (not in the two rows
     # about the filter's rule, which have one round), and their robot practises.
     "keymotion (learned Z, 50 it., 3 restarts, MDL gain, trim, join, variants, joined "
     "motions) + contingency, confirmed": dict(**DEMO, **LOOP),
+    "keymotion, occurrences aligned to each key motion's trajectory (align=True: the method "
+    "before 2026-12-25, sixth session) + contingency": dict(**ALIGNED, **LOOP),
     "keymotion, the recorded medoid performed and practised with gain 1 (average_exemplar="
     "False, practice_gain=1: the method before 2026-12-25, fifth session) + contingency": dict(
         **BEFORE, **LOOP_BEFORE
@@ -127,7 +134,7 @@ SETTINGS: dict[str, dict] = {
     "keymotion, the recorded medoid performed, not the average (average_exemplar=False, the "
     "method before) + contingency": dict(**BEFORE, **LOOP),
     "keymotion, practised with learning gain 1 (practice_gain=1, the method before) + "
-    "contingency": dict(**DEMO, **{**LOOP, "practice_gain": 1.0}),
+    "contingency": dict(**ALIGNED, **{**LOOP, "practice_gain": 1.0}),
     "keymotion, occurrences as the letters give them (no alignment, align=False, the method "
     "before) + contingency": dict(**{**BEFORE, "align": False}, **LOOP_BEFORE),
     "keymotion, the robot performs each keyword's AR rollout (perform='rollout', the method "

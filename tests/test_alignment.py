@@ -260,7 +260,8 @@ def test_the_learner_aligns_only_the_occurrences(held_out, assert_recognizes_tra
     kwargs = dict(random_state=0, n_init=1, perform="rollout", bouts=False)  # alignment alone
     plain = KeyMotionLearner.from_method("keymotion-positions", **kwargs, align=False)
     plain.fit(held_out)
-    aligned = KeyMotionLearner.from_method("keymotion-positions", **kwargs).fit(held_out)
+    aligned = KeyMotionLearner.from_method("keymotion-positions", **kwargs, align=True)
+    aligned.fit(held_out)
     assert aligned.align and not plain.align and plain.templates_ == {}
     assert aligned.keywords_ == plain.keywords_ and aligned.variants_ == plain.variants_
     for kw in aligned.keywords_:
@@ -286,7 +287,7 @@ def test_aligned_learner_round_trips_and_forged_templates_are_refused(
 ):
     from keymotion.io import ModelFileError, load_model, save_learner
 
-    a = KeyMotionLearner.from_method("keymotion-positions", random_state=0, n_init=1)
+    a = KeyMotionLearner.from_method("keymotion-positions", random_state=0, n_init=1, align=True)
     a.fit(held_out)
     save_learner(a, tmp_path / "m", data=held_out)
     b = load_model(tmp_path / "m").learner

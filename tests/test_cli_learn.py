@@ -776,7 +776,7 @@ def test_method_presets_and_transition_weight_reach_the_model(tmp_path, capsys, 
                         ("shapes", ["--method", "keymotion-positions", "--no-merge-shapes"]),
                         ("letters", ["--method", "keymotion-positions", "--verify-shape", "none"]),
                         ("strict", ["--method", "keymotion-positions", "--verify-shape", "1.5"]),
-                        ("aligned", ["--align"]),
+                        ("aligned", ["--method", "keymotion-positions", "--align"]),
                         ("rolled", ["--method", "keymotion-positions", "--perform", "rollout"]),
                         ("exemplar", ["--perform", "exemplar"]),
                         ("apart", ["--method", "keymotion-positions", "--no-join-repeats"]),
@@ -796,7 +796,7 @@ def test_method_presets_and_transition_weight_reach_the_model(tmp_path, capsys, 
         False, True, False, True
     ]  # fmt: skip
     assert [stored[k].align for k in ("default", "positions", "unaligned", "aligned")] == [
-        False, True, False, True
+        False, False, False, True
     ]  # fmt: skip
     assert stored["aligned"].templates_ and not stored["unaligned"].templates_
     # bouts: on for positions, off by flag (what they do: tests/test_bouts.py)

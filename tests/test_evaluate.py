@@ -722,6 +722,11 @@ def test_bench_ablation_takes_one_part_from_the_demo_per_row(monkeypatch, tmp_pa
     main_row = next(name for name in demo.SETTINGS if name.startswith("keymotion (learned Z"))
     assert rows[default] == demo.SETTINGS[main_row]
     assert all(rows[name] != rows[default] for name in others)
+    # --aligned: the method before 2026-12-25 (sixth session), whose "not aligned" row is today's
+    before = ablation.ABLATION_ALIGNED
+    aligned_row = next(name for name in demo.SETTINGS if "align=True: the method before" in name)
+    assert before[ablation.ALIGNED_DEFAULT] == demo.SETTINGS[aligned_row]
+    assert before["occurrences not aligned to the key motion"] == rows[default]
     interaction = set(inspect.signature(run_experiment).parameters)
     for kwargs in rows.values():  # every row is a learner one could build
         KeyMotionLearner(**{k: v for k, v in kwargs.items() if k not in interaction})

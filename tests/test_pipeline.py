@@ -189,7 +189,7 @@ def test_named_methods():
     assert pos.pop("split_rest") == "auto"  # the rest between movements chosen from the data
     assert METHODS["keymotion"]["split_rest"] == METHODS["paper"]["split_rest"] == 0
     assert pos.pop("min_state") is None  # the tutor's strokes are shorter than 0.5 s
-    assert pos.pop("align") is True  # occurrences aligned to each key motion's trajectory
+    assert pos.pop("align") is False  # bouts give occurrences their extent (docs/demo.md)
     assert METHODS["keymotion"]["align"] is METHODS["paper"]["align"] is False
     assert pos.pop("bouts") is True  # whole movements, one key motion each (docs/demo.md)
     assert METHODS["keymotion"]["bouts"] is METHODS["paper"]["bouts"] is False

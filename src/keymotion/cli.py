@@ -936,7 +936,9 @@ def learn(
         "occurrence is matched along the recordings by subsequence DTW, and a match that "
         "overlaps an occurrence by half or more and is at least as long replaces it (a "
         "circle found as its half grows to the whole circle). Only the occurrences move. "
-        "(default: no; yes with --method keymotion-positions)",
+        "(default: no; with --method keymotion-positions too since 2026-12-25: whole "
+        "movements, --bouts, give occurrences their extent, and through sensor noise "
+        "alignment costs F1)",
     ),
     bouts: bool | None = typer.Option(
         None,

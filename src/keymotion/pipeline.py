@@ -354,7 +354,10 @@ METHODS: Mapping[str, Mapping[str, Any]] = {
         "restart_criterion": "description_length",
         "sort_states": True,
         "min_state": None,
-        "align": True,
+        # Aligned occurrences (align=True) were a default from 2026-12-18 to 2026-12-25:
+        # since occurrences are whole movements (bouts) they earn nothing at 0-1 mm and
+        # cost F1 through noise (docs/demo.md, "Alignment off").
+        "align": False,
         "bouts": True,
         "merge_shapes": True,
         "verify_shape": 2.0,
