@@ -83,9 +83,10 @@ def _as_found(**settings) -> KeyMotionLearner:
     2026-12-25) several of these sessions read cleanly enough not to show them.
     The shape checks compared with the recorded medoid then, not with the
     averaged exemplar (the default since 2026-12-25, fifth session), which moves
-    the merges and splits these sessions show.
+    the merges and splits these sessions show. And every occurrence was aligned to its
+    key motion's trajectory first (``align``, a default until 2026-12-25, sixth session).
     """
-    before = {"noise_floor": None, "average_exemplar": False}
+    before = {"noise_floor": None, "average_exemplar": False, "align": True}
     return KeyMotionLearner.from_method("keymotion-positions", **{**before, **settings})
 
 
