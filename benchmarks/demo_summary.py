@@ -25,6 +25,9 @@ ROWS = {
     "paper (SPEC)": "paper",
     "keymotion (`keymotion-positions`, confirmed filter)": "keymotion (learned Z, 50 it., "
     "3 restarts, MDL gain, trim, join, variants, joined motions) + contingency, confirmed",
+    "keymotion, occurrences aligned to the key motion's trajectory (`align=True`, the method "
+    "before 2026-12-25, sixth session)": "keymotion, occurrences aligned to each key motion's "
+    "trajectory (align=True: the method before 2026-12-25, sixth session) + contingency",
     "keymotion, the recorded medoid performed, practised with gain 1 (the method before "
     "2026-12-25, fifth session)": "keymotion, the recorded medoid performed and practised with "
     "gain 1 (average_exemplar=False, practice_gain=1: the method before 2026-12-25, fifth "

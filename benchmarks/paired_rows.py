@@ -45,6 +45,7 @@ BEFORE = {
     "practice": "without practice (practice=0",
     "both": "neither the noise floor nor practice",
     "average": "the recorded medoid performed and practised with gain 1",
+    "align": "occurrences aligned to each key motion's trajectory (align=True",
 }
 
 
