@@ -529,6 +529,10 @@ class KeyMotionLearner:
         occurrences are already runs of repetitions (docs/demo.md, "Aligned
         occurrences"). Letters, keywords and motions are unchanged; the
         training occurrences and the spans :meth:`recognize` returns move.
+        Those figures are from before ``bouts``: with whole movements it earns
+        nothing at 0-1 mm of noise and costs F1 through more (4 mm 0.925 ->
+        0.913 over eight vocabularies), so ``"keymotion-positions"`` leaves it
+        off since 2026-12-25 (docs/demo.md, "Alignment off").
     bouts : bool, default False
         With ``trim`` and a rest (``split_rest``): extend every occurrence,
         after alignment, to the whole movement it is part of, from the rest
