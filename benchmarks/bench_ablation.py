@@ -3,7 +3,8 @@
     python benchmarks/bench_ablation.py --seeds 20 --jobs 2 --aligned         # docs/ablation.md
     python benchmarks/bench_ablation.py --seeds 20 --jobs 2 --aligned --noise-mm 4 \
         --out docs/ablation_4mm
-    python benchmarks/bench_ablation.py --seeds 20 --jobs 2 --out /tmp/ablation  # today's default
+    python benchmarks/bench_ablation.py --seeds 20 --jobs 2 --noise-mm 4 \
+        --out docs/ablation_4mm_unaligned                                   # today's default
     python benchmarks/bench_ablation.py --seeds 2 --vocabulary paper --only default "no practice"
     python benchmarks/bench_ablation.py --replot docs/ablation --figure docs/figures/ablation.png
 
