@@ -14,9 +14,9 @@ one starts every row from the method as ``keymotion demo`` runs it now
 (``METHODS["keymotion-positions"]`` and the interaction of bench_demo's main row:
 the confirmed contingency filter, the practised robot) and takes one part away.
 ``--aligned`` starts every row from the method before 2026-12-25 (sixth
-session), with every occurrence aligned to its key motion's trajectory: the
-committed tables were measured so, and their row "occurrences not aligned" is
-today's default (docs/demo.md, "Alignment off"). Every row runs every
+session), with every occurrence aligned to its key motion's trajectory:
+docs/ablation.md and docs/ablation_4mm.md were measured so, and their row
+"occurrences not aligned" is today's default (docs/demo.md, "Alignment off"). Every row runs every
 vocabulary (the seven built-in ones and the small quick motions of
 docs/vocabularies/small-quick.toml) over the same seeds, so a row's
 cells differ from the default's only by that part. Writes ``OUT.md`` (motif-set
@@ -54,14 +54,13 @@ from bench_demo import (  # sibling scripts, on sys.path
 )
 from keymotion.pipeline import WITHOUT_EXEMPLAR
 from keymotion.tutor import VOCABULARIES
+from persons_table import CHANGED  # a run's F1 "moved" by more than this
 
 VOCABULARIES_RUN = [*VOCABULARIES, "docs/vocabularies/small-quick.toml"]
 
 #: The rollout has no exemplar to check shapes against or to average.
 ROLLOUT = dict(perform="rollout", **WITHOUT_EXEMPLAR)
 
-#: A run's F1 "moved" from the default's by more than this (as persons_table.py counts).
-CHANGED = 0.02
 #: The last row: not a part taken away, the paper's pipeline, for reference.
 REFERENCE = "the paper's pipeline (for reference)"
 #: The first row's name with the method before 2026-12-25 (sixth session) as the base.
@@ -122,8 +121,19 @@ def rows(base: dict, first: str = "default (keymotion demo)") -> dict[str, dict]
 #: Today's default with one part taken away per row.
 ABLATION = rows(DEMO)
 #: The same from the method before 2026-12-25 (sixth session), with aligned occurrences
-#: (``--aligned``): docs/ablation*.md were measured so, and its "not aligned" row is today's.
+#: (``--aligned``): docs/ablation.md and docs/ablation_4mm.md were measured so, and its
+#: "not aligned" row is today's.
 ABLATION_ALIGNED = rows(ALIGNED, ALIGNED_DEFAULT)
+
+
+def _runs(by_vocabulary: dict[str, dict], vocabularies: list[str]) -> list[dict]:
+    """A row's runs over ``vocabularies``, in their order (vocabulary, then seed)."""
+    return [r for v in vocabularies for r in by_vocabulary[v]["runs"]]
+
+
+def _mean_f1(by_vocabulary: dict[str, dict], vocabularies: list[str]) -> list[float]:
+    """A row's mean motif-set F1 per vocabulary."""
+    return [float(np.mean([r["motif_f1"] for r in by_vocabulary[v]["runs"]])) for v in vocabularies]
 
 
 def table(results: dict[str, dict[str, dict]], vocabularies: list[str]) -> str:
@@ -137,18 +147,14 @@ def table(results: dict[str, dict[str, dict]], vocabularies: list[str]) -> str:
         "| without | " + " | ".join(stems) + " | mean F1 | exact | both kept | F1 up / down |",
         "|---|" + "---|" * (len(stems) + 4),
     ]
-    default = next(iter(results.values()))
+    default = _runs(next(iter(results.values())), vocabularies)
     for name, by_vocabulary in results.items():
-        runs = [r for v in vocabularies for r in by_vocabulary[v]["runs"]]
-        f1 = [np.mean([r["motif_f1"] for r in by_vocabulary[v]["runs"]]) for v in vocabularies]
+        runs = _runs(by_vocabulary, vocabularies)
+        f1 = _mean_f1(by_vocabulary, vocabularies)
         exact = sum(r["exact"] for r in runs)
         both = sum(r["all_motions_kept"] for r in runs)
         change = np.array(
-            [
-                r["motif_f1"] - d["motif_f1"]
-                for v in vocabularies
-                for r, d in zip(by_vocabulary[v]["runs"], default[v]["runs"], strict=True)
-            ]
+            [r["motif_f1"] - d["motif_f1"] for r, d in zip(runs, default, strict=True)]
         )
         lines.append(
             f"| {name} | "
@@ -172,18 +178,15 @@ def figure(results: dict[str, dict[str, dict]], vocabularies: list[str], title: 
     import matplotlib.pyplot as plt
 
     names = [n for n in results if n != REFERENCE]  # the paper's far off every scale
-
-    def runs(name: str) -> list[dict]:
-        return [r for v in vocabularies for r in results[name][v]["runs"]]
-
-    f1 = np.array(
+    f1 = np.array([_mean_f1(results[n], vocabularies) for n in names])
+    counts = np.array(
         [
-            [np.mean([r["motif_f1"] for r in results[n][v]["runs"]]) for v in vocabularies]
+            [
+                sum(r[k] for r in _runs(results[n], vocabularies))
+                for k in ("exact", "all_motions_kept")
+            ]
             for n in names
         ]
-    )
-    counts = np.array(
-        [[sum(r[k] for r in runs(n)) for k in ("exact", "all_motions_kept")] for n in names]
     )
     panels = [(f1[1:] - f1[0], "{:+.2f}", 0.05), (counts[1:] - counts[0], "{:+d}", 5)]
     fig, axes = plt.subplots(
@@ -210,7 +213,7 @@ def figure(results: dict[str, dict[str, dict]], vocabularies: list[str], title: 
     ax_f1.set_xticks(range(len(vocabularies)), [Path(v).stem for v in vocabularies], rotation=30)
     ax_f1.set_yticks(range(len(names) - 1), [textwrap.fill(n, 48) for n in names[1:]], fontsize=8)
     ax_f1.set_title(f"{title}\nmean motif-set F1, less the default's", fontsize=10)
-    n_runs = len(runs(names[0]))
+    n_runs = len(_runs(results[names[0]], vocabularies))
     ax_counts.set_xticks([0, 1], ["exact", "both kept"], rotation=30)
     ax_counts.set_title(f"runs of {n_runs},\nless the default's", fontsize=10)
     return fig

@@ -728,8 +728,19 @@ def test_bench_ablation_takes_one_part_from_the_demo_per_row(monkeypatch, tmp_pa
     assert before[ablation.ALIGNED_DEFAULT] == demo.SETTINGS[aligned_row]
     assert before["occurrences not aligned to the key motion"] == rows[default]
     interaction = set(inspect.signature(run_experiment).parameters)
-    for kwargs in rows.values():  # every row is a learner one could build
+    for kwargs in rows.values():  # every row's settings are the learner's parameters
         KeyMotionLearner(**{k: v for k, v in kwargs.items() if k not in interaction})
+
+    # the last column pairs runs by vocabulary and seed: +0.1, -0.1 and +0.01 against the first
+    def row(f1):
+        return {"paper": {"runs": [dict(motif_f1=f, exact=True, all_motions_kept=f > 0.5)
+                                   for f in f1]}}  # fmt: skip
+
+    known = {"a": row([0.5, 0.9, 0.8]), "b": row([0.6, 0.8, 0.81])}
+    assert ablation.table(known, ["paper"]).splitlines()[2:] == [
+        "| a | 0.73 | 0.733 | 3/3 | 2/3 | 0 / 0 |",
+        "| b | 0.74 | 0.737 | 3/3 | 3/3 | 1 / 1 |",
+    ]
 
     out = tmp_path / "ablation"
     argv = ["--seeds", "1", "--vocabulary", "paper", "--only", "default", "no practice"]

@@ -1209,8 +1209,8 @@ def learn(
         s["merge-shapes"] = False  # it compares whole movements, the bouts
     if s["perform"] != "exemplar":
         for key, value in WITHOUT_EXEMPLAR.items():  # they work on the exemplar
-            if key.replace("_", "-") not in given:
-                s[key.replace("_", "-")] = value
+            if _PRESET_KEYS[key] not in given:
+                s[_PRESET_KEYS[key]] = value
     if s["states"] == "auto":
         s["states"] = _select_states(s, [r.X for r in recs], out_dir, console)
     learner = KeyMotionLearner(
